@@ -1,0 +1,27 @@
+"""uavirl_edu: apprenticeship learning via IRL for a cellular-connected UAV, for teaching.
+
+Reproduces "Joint Path Planning and Power Allocation of a Cellular-Connected UAV using
+Apprenticeship Learning via Deep Inverse Reinforcement Learning" as a tested package.
+"""
+
+import gymnasium as _gym
+
+from .baselines import RandomPolicy, ShortestPathPolicy
+from .config import CHANNELS, PRESETS, EnvironmentPreset, SimConfig
+from .env import MDPTables, UAVEnv, decode_action, encode_action
+from .features import FEATURE_NAMES, FeatureTable, feature_table
+from .policies import Policy
+from .trajectories import Trajectory, rollout
+from .world import MOVE_NAMES, MOVES, UAV, BaseStation, HexGrid, UserEquipment, World
+
+__all__ = [
+    "CHANNELS", "PRESETS", "EnvironmentPreset", "SimConfig",
+    "MDPTables", "UAVEnv", "decode_action", "encode_action",
+    "FEATURE_NAMES", "FeatureTable", "feature_table",
+    "MOVE_NAMES", "MOVES", "UAV", "BaseStation", "HexGrid", "UserEquipment", "World",
+    "RandomPolicy", "ShortestPathPolicy", "Policy", "Trajectory", "rollout",
+]
+__version__ = "0.1.0"
+
+if "UAVIRL-v0" not in _gym.registry:
+    _gym.register(id="UAVIRL-v0", entry_point="uavirl_edu.env:UAVEnv")

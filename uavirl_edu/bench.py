@@ -1,0 +1,45 @@
+"""``python -m uavirl_edu bench``: speed figures of the package (benchmarks, not tests).
+
+Each benchmark is a function returning ``{json_key: value}``; :data:`BENCHMARKS` lists them in
+the order they run. ``fast=True`` shrinks every budget (for smoke tests).
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from .env import UAVEnv
+
+__all__ = ["BENCHMARKS", "bench_env_steps", "run_benchmarks"]
+
+
+def bench_env_steps(fast: bool = False) -> dict[str, float]:
+    """Environment steps per second: one environment, random actions, 100k steps."""
+    n_steps = 5_000 if fast else 100_000
+    env = UAVEnv()
+    rng = np.random.default_rng(0)
+    actions = rng.integers(env.action_space.n, size=n_steps).tolist()
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    elapsed = time.perf_counter() - start
+    return {"env_steps_per_s": n_steps / elapsed}
+
+
+BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [bench_env_steps]
+
+
+def run_benchmarks(fast: bool = False) -> dict[str, float]:
+    """Run every benchmark; add the process's peak resident memory in MiB."""
+    results: dict[str, float] = {}
+    for benchmark in BENCHMARKS:
+        results.update(benchmark(fast))
+    results["peak_memory_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return results

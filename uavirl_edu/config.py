@@ -1,0 +1,184 @@
+"""Validated, frozen configuration of the simulated world (paper Table 2 and its open choices).
+
+Every field says where its value comes from:
+
+- *paper*: Table 2 or sections 2 / 4.1 of the paper;
+- *code*: the authors' public simulator (facts in ``shared/DESIGN.md``);
+- *ours*: the paper is silent; our choice, with the reason next to it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+__all__ = ["EnvironmentPreset", "PRESETS", "CHANNELS", "UE_LAYOUTS", "FEATURE_MODELS", "SimConfig"]
+
+
+@dataclass(frozen=True)
+class EnvironmentPreset:
+    """Al-Hourani et al. (2014) air-to-ground parameters: eq. (3) constants and excess losses."""
+
+    name: str
+    c1: float
+    c2: float
+    eta_los_db: float
+    eta_nlos_db: float
+
+
+# Al-Hourani, Kandeepan, Lardner, "Optimal LAP altitude for maximum coverage", IEEE WCL 2014,
+# Table I. Dense urban uses the paper's Table 2 values (12.076, 0.114), which are that fit's.
+PRESETS: dict[str, EnvironmentPreset] = {
+    "suburban": EnvironmentPreset("suburban", 4.88, 0.43, 0.1, 21.0),
+    "urban": EnvironmentPreset("urban", 9.61, 0.16, 1.0, 20.0),
+    "dense_urban": EnvironmentPreset("dense_urban", 12.076, 0.114, 1.6, 23.0),
+    "high_rise_urban": EnvironmentPreset("high_rise_urban", 27.23, 0.08, 2.3, 34.0),
+}
+
+CHANNELS = ("probabilistic", "los")
+"""``"probabilistic"``: the LoS/NLoS mix of eq. (4); ``"los"``: always line of sight."""
+
+UE_LAYOUTS = ("reference", "random")
+"""``"reference"``: the authors' 75 fixed UE positions; ``"random"``: seeded uneven layout."""
+
+FEATURE_MODELS = ("paper",)
+"""``"paper"``: the section 3.1 features in [0, 1]."""
+
+
+def _fail(field_name: str, value: object, allowed: str) -> None:
+    raise ValueError(f"SimConfig.{field_name} = {value!r} is invalid: expected {allowed}")
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """All parameters of the simulated world; the defaults reproduce the paper's setting.
+
+    Invalid values raise ``ValueError`` naming the field, the value and what is allowed.
+    Use :meth:`replace` to derive a variant (``cfg.replace(channel="los")``).
+    """
+
+    # --- grid -------------------------------------------------------------------------------
+    n_rows: int = 5  # code: 5x5 cells (paper: 25 BSs)
+    n_cols: int = 5  # code
+    cell_radius_m: float = 10.0  # code: hexagon radius R = 10 m (paper silent)
+    source_cell: int = 0  # paper: BS_0 is the source (section 4.1)
+    destination_cell: int = 24  # paper: BS_24 is the destination
+    hop_limit: int = 8  # code: DIST_LIM = 8 hops (paper: "a certain number of movements")
+
+    # --- UAV --------------------------------------------------------------------------------
+    altitude_m: float = 50.0  # paper Table 2: H = 50 m
+    powers_mw: tuple[float, ...] = (50.0, 80.0, 110.0, 140.0, 170.0, 200.0)
+    # paper: six discrete powers from 50 to 200 mW; ours: evenly spaced (paper gives only the ends)
+    antenna_gain: float = 100.0  # paper Table 2: UAV antenna gain 100 (linear)
+
+    # --- radio ------------------------------------------------------------------------------
+    frequency_hz: float = 2.0e9  # paper Table 2: 2 GHz
+    noise_dbm: float = -90.0  # paper Table 2: N0 = -90 dBm; ours: read as noise power per RB
+    preset: str = "dense_urban"  # paper: dense urban environment
+    channel: str = "probabilistic"  # paper: eq. (4); "los" is the second scenario of section 4
+    n_resource_blocks: int = 4  # ours: K = 4 RBs for the UAV uplink (paper silent), power split evenly
+    rb_bandwidth_hz: float = 180e3  # ours: one LTE resource block is 180 kHz (paper silent)
+    rbs_shared_per_ue: int = 1  # paper eq. (7): "at least one" RB of each neighbour UE is shared
+    throughput_threshold_bps: float = 10.0e6
+    # ours: T_bar = 10 Mbit/s, below the UAV's rate at every power on the default world, so the
+    # constraint of eq. (13c) is active only when a user lowers the power range or raises T_bar.
+
+    # --- ground users -----------------------------------------------------------------------
+    n_ues: int = 75  # paper Table 2: 75 UEs
+    ue_power_mw: float = 2.0  # paper Table 2: UE transmit power 2 mW
+    ue_layout: str = "reference"  # code: the authors' 75 positions; "random" for other layouts
+    ue_seed: int = 0  # ours: seed of the "random" layout and of UE mobility
+    ue_mobility: bool = False  # paper: UEs move randomly; code: static. Off by default (code)
+    ue_step_m: float = 1.0  # ours: std of a UE's random-walk step per UAV step when mobile
+
+    # --- features ---------------------------------------------------------------------------
+    feature_model: str = "paper"  # one of FEATURE_MODELS
+
+    # derived, for convenience
+    n_cells: int = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for name in ("n_rows", "n_cols"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                _fail(name, value, "a positive integer")
+        if self.n_rows * self.n_cols < 2:
+            _fail("n_rows", self.n_rows, "a grid of at least two cells (n_rows * n_cols >= 2)")
+        n_cells = self.n_rows * self.n_cols
+        object.__setattr__(self, "n_cells", n_cells)
+        for name in ("cell_radius_m", "altitude_m", "antenna_gain", "frequency_hz",
+                     "rb_bandwidth_hz", "ue_power_mw"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                _fail(name, value, "a finite number > 0")
+        for name in ("source_cell", "destination_cell"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or not 0 <= value < n_cells:
+                _fail(name, value, f"a cell id in 0..{n_cells - 1} on a "
+                      f"{self.n_rows}x{self.n_cols} grid")
+        if self.source_cell == self.destination_cell:
+            _fail("destination_cell", self.destination_cell, "a cell other than source_cell")
+        if not isinstance(self.hop_limit, int) or self.hop_limit < 1:
+            _fail("hop_limit", self.hop_limit, "a positive integer")
+        powers = tuple(float(p) for p in self.powers_mw) if _iterable(self.powers_mw) else None
+        if not powers or not all(math.isfinite(p) and p > 0 for p in powers):
+            _fail("powers_mw", self.powers_mw, "a non-empty sequence of finite powers > 0 mW")
+        if list(powers) != sorted(set(powers)):
+            _fail("powers_mw", self.powers_mw, "distinct powers in increasing order")
+        object.__setattr__(self, "powers_mw", powers)
+        if not (isinstance(self.noise_dbm, (int, float)) and math.isfinite(self.noise_dbm)):
+            _fail("noise_dbm", self.noise_dbm, "a finite number of dBm")
+        if self.preset not in PRESETS:
+            _fail("preset", self.preset, f"one of {sorted(PRESETS)}")
+        if self.channel not in CHANNELS:
+            _fail("channel", self.channel, f"one of {list(CHANNELS)}")
+        for name in ("n_resource_blocks", "rbs_shared_per_ue"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                _fail(name, value, "a positive integer")
+        if self.rbs_shared_per_ue > self.n_resource_blocks:
+            _fail("rbs_shared_per_ue", self.rbs_shared_per_ue,
+                  f"at most n_resource_blocks = {self.n_resource_blocks}")
+        if not (isinstance(self.throughput_threshold_bps, (int, float))
+                and math.isfinite(self.throughput_threshold_bps)
+                and self.throughput_threshold_bps >= 0):
+            _fail("throughput_threshold_bps", self.throughput_threshold_bps, "a number >= 0")
+        if not isinstance(self.n_ues, int) or self.n_ues < 0:
+            _fail("n_ues", self.n_ues, "an integer >= 0")
+        if self.ue_layout not in UE_LAYOUTS:
+            _fail("ue_layout", self.ue_layout, f"one of {list(UE_LAYOUTS)}")
+        if self.ue_layout == "reference" and (n_cells != 25 or self.n_ues != 75
+                                              or self.cell_radius_m != 10.0):
+            _fail("ue_layout", self.ue_layout, "'random' unless the grid is 5x5 with radius "
+                  "10 m and n_ues = 75 (the authors' fixed positions exist only for that world)")
+        if not isinstance(self.ue_seed, int) or self.ue_seed < 0:
+            _fail("ue_seed", self.ue_seed, "an integer >= 0")
+        if not isinstance(self.ue_mobility, bool):
+            _fail("ue_mobility", self.ue_mobility, "True or False")
+        if not (isinstance(self.ue_step_m, (int, float)) and self.ue_step_m >= 0):
+            _fail("ue_step_m", self.ue_step_m, "a number >= 0")
+        if self.feature_model not in FEATURE_MODELS:
+            _fail("feature_model", self.feature_model, f"one of {list(FEATURE_MODELS)}")
+
+    @property
+    def environment(self) -> EnvironmentPreset:
+        """The Al-Hourani preset named by :attr:`preset`."""
+        return PRESETS[self.preset]
+
+    @property
+    def n_powers(self) -> int:
+        return len(self.powers_mw)
+
+    def replace(self, **changes: object) -> "SimConfig":
+        """A copy with ``changes`` applied and validated."""
+        return dataclasses.replace(self, **changes)
+
+
+
+def _iterable(value: object) -> bool:
+    try:
+        iter(value)  # type: ignore[call-overload]
+    except TypeError:
+        return False
+    return not isinstance(value, (str, bytes))
