@@ -1,0 +1,1 @@
+"""Policy learners of section 3: Q-learning with linear function approximation and a DQN."""

@@ -1,0 +1,1 @@
+"""ipywidgets controls (no Qt, no Tk): thin adapters over plain controller functions."""
