@@ -6,6 +6,7 @@ Apprenticeship Learning via Deep Inverse Reinforcement Learning" as a tested pac
 
 import gymnasium as _gym
 
+from ._fast import fast_mode
 from .baselines import RandomPolicy, ShortestPathPolicy
 from .config import CHANNELS, PRESETS, EnvironmentPreset, SimConfig
 from .env import MDPTables, UAVEnv, decode_action, encode_action
@@ -19,7 +20,7 @@ __all__ = [
     "MDPTables", "UAVEnv", "decode_action", "encode_action",
     "FEATURE_NAMES", "FeatureTable", "feature_table",
     "MOVE_NAMES", "MOVES", "UAV", "BaseStation", "HexGrid", "UserEquipment", "World",
-    "RandomPolicy", "ShortestPathPolicy", "Policy", "Trajectory", "rollout",
+    "RandomPolicy", "ShortestPathPolicy", "Policy", "Trajectory", "rollout", "fast_mode",
 ]
 __version__ = "0.1.0"
 
