@@ -7,7 +7,8 @@ import json
 from pathlib import Path
 
 from .baselines import ShortestPathPolicy
-from .env import UAVEnv, decode_action
+from .env import UAVEnv
+from .io import atomic_write
 
 __all__ = ["main", "demo"]
 
@@ -29,19 +30,18 @@ def demo(out_dir: Path, seed: int = 0) -> list[dict]:
         rows.append(info)
         done = terminated or truncated
     print(f"{'step':>4} {'cell':>4} {'power mW':>8} {'throughput Mbit/s':>17} "
-          f"{'interference pW':>15} {'hops to go':>10}")
+          f"{'interference uW':>15} {'hops to go':>10}")
     for t, row in enumerate(rows[1:], start=1):
         print(f"{t:>4} {row['cell']:>4} {row['power_mw']:>8.0f} "
-              f"{row['throughput_bps'] / 1e6:>17.3f} {row['interference_mw'] * 1e9:>15.3f} "
+              f"{row['throughput_bps'] / 1e6:>17.3f} {row['interference_mw'] * 1e3:>15.3f} "
               f"{row['distance_to_destination']:>10}")
     fig = Figure(figsize=(6, 6))
     ax = fig.add_subplot()
     draw_world(ax, env.world)
     draw_path(ax, env.world, env.world.uav.path, env.world.uav.powers)
     ax.set_title("Shortest path, fewest turns, random power\n(shade: UEs in neighbour cells)")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    target = out_dir / "demo_map.png"
-    fig.savefig(target, dpi=100)
+    target = atomic_write(Path(out_dir) / "demo_map.png",
+                          lambda handle: fig.savefig(handle, format="png", dpi=100))
     print(f"wrote {target}")
     return rows
 

@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, field
+
+import numpy as np
 
 __all__ = ["EnvironmentPreset", "PRESETS", "CHANNELS", "UE_LAYOUTS", "FEATURE_MODELS", "SimConfig"]
 
@@ -77,7 +80,7 @@ class SimConfig:
     noise_dbm: float = -90.0  # paper Table 2: N0 = -90 dBm; ours: read as noise power per RB
     preset: str = "dense_urban"  # paper: dense urban environment
     channel: str = "probabilistic"  # paper: eq. (4); "los" is the second scenario of section 4
-    n_resource_blocks: int = 4  # ours: K = 4 RBs for the UAV uplink (paper silent), power split evenly
+    n_resource_blocks: int = 4  # ours: K = 4 UAV uplink RBs (paper silent), power split evenly
     rb_bandwidth_hz: float = 180e3  # ours: one LTE resource block is 180 kHz (paper silent)
     rbs_shared_per_ue: int = 1  # paper eq. (7): "at least one" RB of each neighbour UE is shared
     throughput_threshold_bps: float = 10.0e6
@@ -88,7 +91,7 @@ class SimConfig:
     n_ues: int = 75  # paper Table 2: 75 UEs
     ue_power_mw: float = 2.0  # paper Table 2: UE transmit power 2 mW
     ue_layout: str = "reference"  # code: the authors' 75 positions; "random" for other layouts
-    ue_seed: int = 0  # ours: seed of the "random" layout and of UE mobility
+    ue_seed: int = 0  # ours: seed of the "random" layout (UE moves draw from the env's RNG)
     ue_mobility: bool = False  # paper: UEs move randomly; code: static. Off by default (code)
     ue_step_m: float = 1.0  # ours: std of a UE's random-walk step per UAV step when mobile
 
@@ -99,67 +102,76 @@ class SimConfig:
     n_cells: int = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        self._normalise_numbers()
         for name in ("n_rows", "n_cols"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or value < 1:
-                _fail(name, value, "a positive integer")
+            if getattr(self, name) < 1:
+                _fail(name, getattr(self, name), "a positive integer")
         if self.n_rows * self.n_cols < 2:
             _fail("n_rows", self.n_rows, "a grid of at least two cells (n_rows * n_cols >= 2)")
         n_cells = self.n_rows * self.n_cols
         object.__setattr__(self, "n_cells", n_cells)
         for name in ("cell_radius_m", "altitude_m", "antenna_gain", "frequency_hz",
                      "rb_bandwidth_hz", "ue_power_mw"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                _fail(name, value, "a finite number > 0")
+            if getattr(self, name) <= 0:
+                _fail(name, getattr(self, name), "a finite number > 0")
         for name in ("source_cell", "destination_cell"):
             value = getattr(self, name)
-            if not isinstance(value, int) or not 0 <= value < n_cells:
+            if not 0 <= value < n_cells:
                 _fail(name, value, f"a cell id in 0..{n_cells - 1} on a "
                       f"{self.n_rows}x{self.n_cols} grid")
         if self.source_cell == self.destination_cell:
-            _fail("destination_cell", self.destination_cell, "a cell other than source_cell")
-        if not isinstance(self.hop_limit, int) or self.hop_limit < 1:
+            _fail("destination_cell", self.destination_cell,
+                  f"a cell other than source_cell = {self.source_cell}")
+        if self.hop_limit < 1:
             _fail("hop_limit", self.hop_limit, "a positive integer")
-        powers = tuple(float(p) for p in self.powers_mw) if _iterable(self.powers_mw) else None
+        powers = _as_floats(self.powers_mw)
         if not powers or not all(math.isfinite(p) and p > 0 for p in powers):
             _fail("powers_mw", self.powers_mw, "a non-empty sequence of finite powers > 0 mW")
         if list(powers) != sorted(set(powers)):
             _fail("powers_mw", self.powers_mw, "distinct powers in increasing order")
         object.__setattr__(self, "powers_mw", powers)
-        if not (isinstance(self.noise_dbm, (int, float)) and math.isfinite(self.noise_dbm)):
-            _fail("noise_dbm", self.noise_dbm, "a finite number of dBm")
         if self.preset not in PRESETS:
             _fail("preset", self.preset, f"one of {sorted(PRESETS)}")
         if self.channel not in CHANNELS:
             _fail("channel", self.channel, f"one of {list(CHANNELS)}")
         for name in ("n_resource_blocks", "rbs_shared_per_ue"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or value < 1:
-                _fail(name, value, "a positive integer")
+            if getattr(self, name) < 1:
+                _fail(name, getattr(self, name), "a positive integer")
         if self.rbs_shared_per_ue > self.n_resource_blocks:
             _fail("rbs_shared_per_ue", self.rbs_shared_per_ue,
                   f"at most n_resource_blocks = {self.n_resource_blocks}")
-        if not (isinstance(self.throughput_threshold_bps, (int, float))
-                and math.isfinite(self.throughput_threshold_bps)
-                and self.throughput_threshold_bps >= 0):
-            _fail("throughput_threshold_bps", self.throughput_threshold_bps, "a number >= 0")
-        if not isinstance(self.n_ues, int) or self.n_ues < 0:
-            _fail("n_ues", self.n_ues, "an integer >= 0")
+        for name in ("throughput_threshold_bps", "ue_step_m"):
+            if getattr(self, name) < 0:
+                _fail(name, getattr(self, name), "a finite number >= 0")
+        for name in ("n_ues", "ue_seed"):
+            if getattr(self, name) < 0:
+                _fail(name, getattr(self, name), "an integer >= 0")
         if self.ue_layout not in UE_LAYOUTS:
             _fail("ue_layout", self.ue_layout, f"one of {list(UE_LAYOUTS)}")
         if self.ue_layout == "reference" and (n_cells != 25 or self.n_ues != 75
                                               or self.cell_radius_m != 10.0):
             _fail("ue_layout", self.ue_layout, "'random' unless the grid is 5x5 with radius "
                   "10 m and n_ues = 75 (the authors' fixed positions exist only for that world)")
-        if not isinstance(self.ue_seed, int) or self.ue_seed < 0:
-            _fail("ue_seed", self.ue_seed, "an integer >= 0")
-        if not isinstance(self.ue_mobility, bool):
+        if not isinstance(self.ue_mobility, (bool, np.bool_)):
             _fail("ue_mobility", self.ue_mobility, "True or False")
-        if not (isinstance(self.ue_step_m, (int, float)) and self.ue_step_m >= 0):
-            _fail("ue_step_m", self.ue_step_m, "a number >= 0")
+        object.__setattr__(self, "ue_mobility", bool(self.ue_mobility))
         if self.feature_model not in FEATURE_MODELS:
             _fail("feature_model", self.feature_model, f"one of {list(FEATURE_MODELS)}")
+
+    def _normalise_numbers(self) -> None:
+        """Store integer fields as ``int`` and real fields as ``float`` (numpy scalars are
+        accepted, e.g. from widgets); anything else, booleans included, is rejected."""
+        for name in _INT_FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                _fail(name, value, "an integer")
+            object.__setattr__(self, name, int(value))
+        for name in _FLOAT_FIELDS:
+            value = getattr(self, name)
+            if (isinstance(value, bool) or not isinstance(value, numbers.Real)
+                    or not math.isfinite(value)):
+                _fail(name, value, "a finite number")
+            object.__setattr__(self, name, float(value))
 
     @property
     def environment(self) -> EnvironmentPreset:
@@ -175,10 +187,20 @@ class SimConfig:
         return dataclasses.replace(self, **changes)
 
 
+_INT_FIELDS = ("n_rows", "n_cols", "source_cell", "destination_cell", "hop_limit",
+               "n_resource_blocks", "rbs_shared_per_ue", "n_ues", "ue_seed")
+_FLOAT_FIELDS = ("cell_radius_m", "altitude_m", "antenna_gain", "frequency_hz", "noise_dbm",
+                 "rb_bandwidth_hz", "throughput_threshold_bps", "ue_power_mw", "ue_step_m")
 
-def _iterable(value: object) -> bool:
+
+def _as_floats(value: object) -> tuple[float, ...] | None:
+    """``value`` as a tuple of floats, or None when it is not a sequence of real numbers."""
+    if isinstance(value, (str, bytes)):
+        return None
     try:
-        iter(value)  # type: ignore[call-overload]
+        items = tuple(value)  # type: ignore[call-overload]
     except TypeError:
-        return False
-    return not isinstance(value, (str, bytes))
+        return None
+    if not all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in items):
+        return None
+    return tuple(float(v) for v in items)

@@ -50,7 +50,8 @@ def feature_table(world: World) -> FeatureTable:
     - phi_4: UAV throughput (eq. 6), min-max scaled over all cells and powers;
     - phi_5: interference on neighbour UEs (eq. 7), min-max scaled over all cells and powers.
 
-    With UE mobility the interference may leave the initial range; it is clipped to [0, 1].
+    With UE mobility the environment rebuilds this table after every UE move, so the bounds
+    always come from the current layout.
     """
     cfg = world.config
     n_cells, n_hops, n_powers = cfg.n_cells, cfg.hop_limit + 1, cfg.n_powers
@@ -66,5 +67,5 @@ def feature_table(world: World) -> FeatureTable:
     values[..., 1] = (np.arange(n_hops) / cfg.hop_limit)[None, :, None]
     values[..., 2] = success[:, None, None]
     values[..., 3] = throughput[:, None, :]
-    values[..., 4] = np.clip(interference, 0.0, 1.0)[:, None, :]
+    values[..., 4] = interference[:, None, :]
     return FeatureTable(values)
