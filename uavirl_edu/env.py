@@ -174,6 +174,29 @@ class UAVEnv(gym.Env):
         reward = float(self._reward_table[self._cell, self._hops, self._power])
         return self._observation(), reward, terminated, truncated, self._info()
 
+    def push(self, cell: int) -> tuple[NDArray[np.float32], float, bool, bool, dict]:
+        """An external push (a wind gust): move the UAV into ``cell`` without using a hop.
+
+        Keeps the hop count and the power; returns what :meth:`step` returns, for the state
+        the UAV was pushed into (``terminated`` if that is the destination). Used by
+        :func:`uavirl_edu.expert.demonstrate` for windy demonstrations.
+        """
+        if not (isinstance(cell, (int, np.integer)) and 0 <= cell < self.config.n_cells):
+            raise ValueError(f"cell = {cell!r} is invalid: expected a cell id in "
+                             f"0..{self.config.n_cells - 1}")
+        if self._done:
+            raise RuntimeError("push() called after the episode ended: call reset() first")
+        self._cell = int(cell)
+        uav = self.world.uav
+        uav.cell = self._cell
+        uav.path.append(self._cell)
+        uav.powers.append(self._power)
+        terminated = self._cell == self.config.destination_cell
+        truncated = not terminated and self._hops >= self.config.hop_limit
+        self._done = terminated or truncated
+        reward = float(self._reward_table[self._cell, self._hops, self._power])
+        return self._observation(), reward, terminated, truncated, self._info()
+
     def render(self) -> NDArray[np.uint8] | None:
         if self.render_mode != "rgb_array":
             return None
