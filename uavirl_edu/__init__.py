@@ -11,6 +11,7 @@ from .baselines import RandomPolicy, ShortestPathPolicy
 from .config import CHANNELS, PRESETS, EnvironmentPreset, SimConfig
 from .env import MDPTables, UAVEnv, decode_action, encode_action
 from .features import FEATURE_NAMES, FeatureTable, feature_table
+from .irl import ApprenticeshipLearning, feature_expectation, max_margin_weights, projection_weights
 from .policies import Policy
 from .trajectories import Trajectory, rollout
 from .world import MOVE_NAMES, MOVES, UAV, BaseStation, HexGrid, UserEquipment, World
@@ -21,6 +22,7 @@ __all__ = [
     "FEATURE_NAMES", "FeatureTable", "feature_table",
     "MOVE_NAMES", "MOVES", "UAV", "BaseStation", "HexGrid", "UserEquipment", "World",
     "RandomPolicy", "ShortestPathPolicy", "Policy", "Trajectory", "rollout", "fast_mode",
+    "ApprenticeshipLearning", "feature_expectation", "max_margin_weights", "projection_weights",
 ]
 __version__ = "0.1.0"
 

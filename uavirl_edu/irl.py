@@ -1,0 +1,359 @@
+"""Apprenticeship learning via IRL (paper section 3.1, eq. 15-19, Algorithm 1).
+
+The expert's behaviour is summarised by its feature expectation mu_E (eq. 15). Each iteration
+picks reward weights w that separate mu_E from the feature expectations of the policies learned
+so far, trains a learner on the reward w . phi, and measures the hyper distance
+D = |w . (mu_E - mu_i)|; the loop stops when D < epsilon_IRL.
+
+Two ways to pick w (Abbeel and Ng, 2004):
+
+- ``"max-margin"``: the SVM-like QP of eq. (17), solved with cvxopt in the matrix form of
+  eq. (18)-(19): P = 2 I, q = 0, G = [-mu_E; mu_1; ...; mu_n], h = -1;
+- ``"projection"``: the projection method, which needs no QP solver.
+
+The learner plugs in through the learner contract: a scikit-learn estimator with
+``fit(env, weights) -> self`` and a greedy ``act(obs, info)`` (``QLearningLFA``, ``DQN`` or the
+exact planner ``OptimalExpert`` as "perfect RL").
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from cvxopt import matrix, solvers
+from numpy.typing import ArrayLike, NDArray
+from sklearn.base import BaseEstimator, clone
+from sklearn.utils.validation import check_is_fitted
+from tqdm.auto import tqdm
+
+from .baselines import RandomPolicy
+from .env import UAVEnv
+from .trajectories import Trajectory, rollout
+
+__all__ = ["METHODS", "feature_expectation", "QPMatrices", "svm_qp", "MaxMarginSolution",
+           "solve_max_margin", "max_margin_weights", "projection_points", "projection_weights",
+           "IRLIteration", "ApprenticeshipLearning"]
+
+logger = logging.getLogger(__name__)
+
+METHODS = ("max-margin", "projection")
+"""The two ways of choosing the reward weights w in each iteration of Algorithm 1."""
+
+_QP_OPTIONS = {"show_progress": False}
+"""cvxopt options passed to each call (never written into the global ``solvers.options``)."""
+_FEASIBILITY_TOL = 1e-6
+"""Largest violation of G w <= h (relative to |h| = 1) accepted from the solver."""
+
+
+# -- eq. (15): feature expectations ---------------------------------------------------------
+def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99
+                        ) -> NDArray[np.float64]:
+    """Eq. (15): mu = (1/N) sum_j sum_{t=0}^{T_j - 1} gamma^t phi(s_{t+1}^j).
+
+    As in the authors' code, the features summed are those of the states *reached*
+    (``obs[1:]``), which are also the ones the reward w . phi(s') of eq. (11) is paid on, so
+    that w . mu is the discounted return of the trajectory.
+    """
+    if not 0.0 < gamma <= 1.0:
+        raise ValueError(f"gamma = {gamma!r} is invalid: expected a discount in (0, 1]")
+    trajs = list(trajectories)
+    if not trajs:
+        raise ValueError("trajectories = [] is invalid: expected at least one Trajectory")
+    if not all(isinstance(t, Trajectory) for t in trajs):
+        kinds = sorted({type(t).__name__ for t in trajs})
+        raise ValueError(f"trajectories holds {kinds}: expected Trajectory objects only")
+    widths = {t.obs.shape[1] for t in trajs}
+    if len(widths) != 1:
+        raise ValueError(f"trajectories have different numbers of features {sorted(widths)}: "
+                         "expected all trajectories from the same environment")
+    total = np.zeros(widths.pop())
+    for traj in trajs:
+        total += gamma ** np.arange(len(traj)) @ traj.obs[1:]
+    return total / len(trajs)
+
+
+# -- eq. (17)-(19): the max-margin QP -------------------------------------------------------
+@dataclass(frozen=True)
+class QPMatrices:
+    """The QP of eq. (18): minimise 1/2 w'Pw + q'w subject to G w <= h (A, b empty)."""
+
+    P: NDArray[np.float64]
+    q: NDArray[np.float64]
+    G: NDArray[np.float64]
+    h: NDArray[np.float64]
+
+
+def _as_mus(mu_expert: ArrayLike, mu_learners: ArrayLike
+            ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Validate mu_E (k,) and the learners' mus (n, k), n >= 0."""
+    mu_e = np.asarray(mu_expert, dtype=float)
+    if mu_e.ndim != 1 or mu_e.size == 0 or not np.all(np.isfinite(mu_e)):
+        raise ValueError(f"mu_expert = {mu_expert!r} is invalid: expected a 1-D array of "
+                         "finite feature expectations")
+    mus = np.asarray(mu_learners, dtype=float)
+    if mus.size == 0:
+        mus = mus.reshape(0, mu_e.size)
+    if mus.ndim != 2 or mus.shape[1] != mu_e.size or not np.all(np.isfinite(mus)):
+        raise ValueError(f"mu_learners of shape {mus.shape} is invalid: expected rows of "
+                         f"{mu_e.size} finite feature expectations, one per learner")
+    return mu_e, mus
+
+
+def svm_qp(mu_expert: ArrayLike, mu_learners: ArrayLike) -> QPMatrices:
+    """The matrices of eq. (18)-(19) for the SVM problem (17).
+
+    P = 2 I_k and q = 0 make the objective ||w||^2; the first row of G and h is the expert's
+    constraint w . mu_E >= 1 written as -mu_E . w <= -1, the other rows are the learners'
+    constraints mu_i . w <= -1.
+    """
+    mu_e, mus = _as_mus(mu_expert, mu_learners)
+    k = mu_e.size
+    return QPMatrices(P=2.0 * np.eye(k), q=np.zeros(k), G=np.vstack([-mu_e, mus]),
+                      h=-np.ones(1 + mus.shape[0]))
+
+
+@dataclass(frozen=True)
+class MaxMarginSolution:
+    """What :func:`solve_max_margin` found.
+
+    ``weights`` is the unit-norm w; ``raw_weights`` the QP optimum (its norm is 1 / margin);
+    ``qp`` the problem actually solved, after dropping the ``n_dropped`` oldest learner rows
+    that made it infeasible.
+    """
+
+    weights: NDArray[np.float64]
+    raw_weights: NDArray[np.float64]
+    qp: QPMatrices
+    n_dropped: int
+
+    @property
+    def margin(self) -> float:
+        """Half the gap between the hyperplanes w . mu = +1 and -1: 1 / ||w_raw||."""
+        return float(1.0 / np.linalg.norm(self.raw_weights))
+
+
+def _solve_qp(qp: QPMatrices) -> NDArray[np.float64] | None:
+    """cvxopt's default QP solver, quiet; None unless it reports an optimal, feasible point."""
+    try:
+        result = solvers.qp(matrix(qp.P), matrix(qp.q), matrix(qp.G), matrix(qp.h),
+                            options=_QP_OPTIONS)
+    except (ArithmeticError, ValueError) as err:  # singular KKT system / rank deficiency
+        logger.debug("cvxopt failed on a %d-row QP: %s", qp.G.shape[0], err)
+        return None
+    w = np.array(result["x"]).ravel()
+    if result["status"] != "optimal" or np.max(qp.G @ w - qp.h) > _FEASIBILITY_TOL:
+        return None
+    return w
+
+
+def solve_max_margin(mu_expert: ArrayLike, mu_learners: ArrayLike) -> MaxMarginSolution:
+    """Eq. (17): min ||w||^2 s.t. w . mu_E >= 1 and w . mu_i <= -1 for every learner i.
+
+    **Infeasibility.** When no w separates mu_E from the learners through the origin (mu_E
+    lies in the cone of the learners' mus, which happens as the learners approach the expert),
+    cvxopt stops with status ``"unknown"``. Then, as the authors' code does, the oldest learner
+    row is dropped and the QP solved again, until it is feasible; each drop is logged as a
+    warning on the ``uavirl_edu.irl`` logger and counted in ``n_dropped``. With no learner
+    row left the problem is always feasible (w = mu_E / ||mu_E||^2), so this never fails for
+    a nonzero mu_E. A solution is accepted only with status ``"optimal"`` and all constraints
+    met, never silently.
+    """
+    mu_e, mus = _as_mus(mu_expert, mu_learners)
+    if not np.any(mu_e):
+        raise ValueError("mu_expert is all zeros: expected a nonzero feature expectation "
+                         "(w . mu_E >= 1 cannot hold)")
+    for n_dropped in range(mus.shape[0] + 1):
+        qp = svm_qp(mu_e, mus[n_dropped:])
+        w = _solve_qp(qp)
+        if w is not None:
+            return MaxMarginSolution(w / np.linalg.norm(w), w, qp, n_dropped)
+        logger.warning("max-margin QP infeasible with %d learner rows: dropping the oldest "
+                       "learner row and solving again", mus.shape[0] - n_dropped)
+    raise AssertionError("unreachable: the expert-only QP is feasible for a nonzero mu_E")
+
+
+def max_margin_weights(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[np.float64]:
+    """The unit-norm w of eq. (17) (see :func:`solve_max_margin` for infeasible sets)."""
+    return solve_max_margin(mu_expert, mu_learners).weights
+
+
+# -- the projection method (Abbeel and Ng, 2004, section 3.1) -------------------------------
+def projection_points(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[np.float64]:
+    """The points mu_bar_0, ..., mu_bar_n of the projection method, one per learner row.
+
+    mu_bar_0 = mu_0; mu_bar_i is the point of the segment [mu_bar_{i-1}, mu_i] closest to
+    mu_E. Abbeel and Ng project onto the whole line; clipping to the segment keeps mu_bar a
+    mixture of the policies found (with an exact learner the two agree). Either way
+    ||mu_E - mu_bar_i|| never increases.
+    """
+    mu_e, mus = _as_mus(mu_expert, mu_learners)
+    if mus.shape[0] == 0:
+        raise ValueError("mu_learners is empty: the projection method needs at least the "
+                         "initial (random) policy's feature expectation")
+    points = np.empty_like(mus)
+    points[0] = mus[0]
+    for i in range(1, mus.shape[0]):
+        step = mus[i] - points[i - 1]
+        length2 = float(step @ step)
+        t = 0.0 if length2 == 0.0 else float(np.clip(step @ (mu_e - points[i - 1]) / length2,
+                                                     0.0, 1.0))
+        points[i] = points[i - 1] + t * step
+    return points
+
+
+def projection_weights(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[np.float64]:
+    """The projection method's w = (mu_E - mu_bar) / ||mu_E - mu_bar|| (unit norm)."""
+    mu_e, _ = _as_mus(mu_expert, mu_learners)
+    w = mu_e - projection_points(mu_expert, mu_learners)[-1]
+    norm = float(np.linalg.norm(w))
+    if norm == 0.0:
+        raise ValueError("mu_expert equals the projection point: a mixture of the learners "
+                         "already matches the expert, so no direction w separates them")
+    return w / norm
+
+
+_WEIGHT_RULES = {"max-margin": max_margin_weights, "projection": projection_weights}
+
+
+# -- Algorithm 1 ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class IRLIteration:
+    """One iteration of Algorithm 1.
+
+    ``weights``: the unit-norm w_i; ``mu``: mu(pi_i) of the greedy rollout from the source;
+    ``hyper_distance``: D = |w_i . (mu_E - mu_i)|; ``distance``: ||mu_E - mu_i||_2;
+    ``episode_returns``: the learner's accumulated reward per training episode (Fig. 6);
+    ``policy``: the fitted learner; ``trajectory``: its greedy rollout.
+    """
+
+    iteration: int
+    weights: NDArray[np.float64]
+    mu: NDArray[np.float64]
+    hyper_distance: float
+    distance: float
+    episode_returns: NDArray[np.float64]
+    policy: Any
+    trajectory: Trajectory
+
+
+class ApprenticeshipLearning(BaseEstimator):
+    """Apprenticeship learning via IRL, Algorithm 1 of the paper.
+
+    Parameters
+    ----------
+    learner : a learner following the learner contract (``fit(env, weights) -> self``,
+        greedy ``act(obs, info)``, ``episode_returns_``). It is cloned every iteration, with
+        ``random_state`` set to a seed derived from ``random_state`` when it has that parameter.
+    method : ``"max-margin"`` (eq. 17 with cvxopt) or ``"projection"``.
+    epsilon : epsilon_IRL, the loop stops once D < epsilon (paper: 0.1).
+    max_iter : the most learner iterations (paper: 10).
+    gamma : the discount of the feature expectations (eq. 15).
+    random_state : seed of the initial random policy and of the learners.
+    progress : show a tqdm progress bar.
+
+    Attributes
+    ----------
+    mu_expert_ : mu_E of the demonstrations (eq. 15).
+    mu_learners_ : (n_iter_ + 1, k) the random policy's mu followed by each mu_i.
+    history_ : list of :class:`IRLIteration`, one per iteration.
+    best_iteration_ : index into ``history_`` of the iteration closest to the expert in
+        ||mu_E - mu_i||_2; ``policy_``, ``weights_`` and ``mu_`` are that iteration's.
+    n_iter_, converged_ : iterations run, and whether D < epsilon was reached.
+    """
+
+    def __init__(self, learner: Any, method: str = "max-margin", epsilon: float = 0.1,
+                 max_iter: int = 10, gamma: float = 0.99,
+                 random_state: int | np.random.Generator | None = None,
+                 progress: bool = True) -> None:
+        self.learner = learner
+        self.method = method
+        self.epsilon = epsilon
+        self.max_iter = max_iter
+        self.gamma = gamma
+        self.random_state = random_state
+        self.progress = progress
+
+    def _validate(self, demonstrations: Sequence[Trajectory], env: UAVEnv) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"method = {self.method!r} is invalid: expected one of "
+                             f"{list(METHODS)}")
+        if not (isinstance(self.epsilon, (int, float)) and self.epsilon > 0):
+            raise ValueError(f"epsilon = {self.epsilon!r} is invalid: expected a number > 0")
+        if not (isinstance(self.max_iter, (int, np.integer)) and self.max_iter >= 1):
+            raise ValueError(f"max_iter = {self.max_iter!r} is invalid: expected an integer "
+                             ">= 1")
+        if not all(hasattr(self.learner, name) for name in ("fit", "act", "get_params")):
+            raise ValueError(f"learner = {self.learner!r} is invalid: expected a scikit-learn "
+                             "style learner with fit(env, weights) and act(obs, info)")
+        if not isinstance(env, UAVEnv):
+            raise ValueError(f"env = {env!r} is invalid: expected a UAVEnv")
+        n_features = env.observation_space.shape[0]
+        widths = {t.obs.shape[1] for t in demonstrations if isinstance(t, Trajectory)}
+        if widths - {n_features}:
+            raise ValueError(f"demonstrations have {sorted(widths)} features: expected "
+                             f"{n_features}, those of env")
+
+    def fit(self, demonstrations: Sequence[Trajectory], env: UAVEnv) -> "ApprenticeshipLearning":
+        """Run Algorithm 1 on the expert's ``demonstrations`` in ``env``; returns self."""
+        self._validate(demonstrations, env)
+        mu_e = feature_expectation(demonstrations, self.gamma)
+        seeds = np.random.default_rng(self.random_state).integers(2**31 - 1,
+                                                                  size=self.max_iter + 1)
+        random_policy = RandomPolicy(env, random_state=int(seeds[0]))
+        mus = [feature_expectation([rollout(env, random_policy, seed=int(seeds[0]))],
+                                   self.gamma)]
+        history: list[IRLIteration] = []
+        self.converged_ = False
+        bar = tqdm(range(1, self.max_iter + 1), desc=f"IRL ({self.method})",
+                   disable=not self.progress)
+        for i in bar:
+            if self.method == "projection" and np.allclose(
+                    projection_points(mu_e, mus)[-1], mu_e, rtol=0.0, atol=1e-12):
+                self.converged_ = True  # a mixture of the policies found matches mu_E
+                break
+            w = _WEIGHT_RULES[self.method](mu_e, mus)
+            policy = self._fit_learner(env, w, int(seeds[i]))
+            traj = rollout(env, policy, seed=int(seeds[i]))
+            mu_i = feature_expectation([traj], self.gamma)
+            mus.append(mu_i)
+            gap = mu_e - mu_i
+            record = IRLIteration(i, w, mu_i, float(abs(w @ gap)), float(np.linalg.norm(gap)),
+                                  np.asarray(getattr(policy, "episode_returns_", []),
+                                             dtype=float), policy, traj)
+            history.append(record)
+            bar.set_postfix(D=f"{record.hyper_distance:.4f}")
+            if record.hyper_distance < self.epsilon:
+                self.converged_ = True
+                break
+        bar.close()
+        self.mu_expert_ = mu_e
+        self.mu_learners_ = np.array(mus)
+        self.history_ = history
+        self.n_iter_ = len(history)
+        self.best_iteration_ = int(np.argmin([r.distance for r in history])) if history else 0
+        if history:
+            best = history[self.best_iteration_]
+            self.policy_, self.weights_, self.mu_ = best.policy, best.weights, best.mu
+        return self
+
+    def _fit_learner(self, env: UAVEnv, weights: NDArray[np.float64], seed: int) -> Any:
+        """Line 9 of Algorithm 1: a fresh clone of the learner trained on the reward w . phi."""
+        learner = clone(self.learner)
+        if "random_state" in learner.get_params():
+            learner.set_params(random_state=seed)
+        return learner.fit(env, weights=weights)
+
+    @property
+    def hyper_distances_(self) -> NDArray[np.float64]:
+        """D of every iteration (the curve of Fig. 5)."""
+        check_is_fitted(self, "history_")
+        return np.array([r.hyper_distance for r in self.history_])
+
+    def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
+        """The greedy action of the returned policy ``policy_``."""
+        check_is_fitted(self, "policy_")
+        return int(self.policy_.act(obs, info))
