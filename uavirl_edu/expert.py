@@ -33,20 +33,23 @@ from .trajectories import Trajectory
 __all__ = ["DEFAULT_EXPERT_WEIGHTS", "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
            "demonstrate"]
 
-DEFAULT_EXPERT_WEIGHTS: tuple[float, ...] = (-0.30, -0.25, 0.60, 0.35, -0.60)
+DEFAULT_EXPERT_WEIGHTS: tuple[float, ...] = (-0.1, -0.1, 0.5, 0.2, -0.6)
 """Reward weights of the default expert, for (distance, hops, success, throughput,
-interference); ``||w||_2 < 1`` as section 3.1 asks.
+interference); ``||w||_2 = 0.82 <= 1`` as section 3.1 asks.
 
-Why these values (checked by ``tests/test_expert.py`` and shown in notebook 03):
+Why these values (checked by ``tests/test_expert.py``, shown in notebook 03):
 
-- *power*: phi_4 grows like ``log(P)`` (eq. 6 at high SNR) while phi_5 grows like ``P * n_c``,
-  ``n_c`` the UEs of the neighbour cells (eq. 7). Maximising ``0.35 phi_4 - 0.60 phi_5`` per
-  step gives ``P* ~ 1 / n_c``: the full 200 mW over the sparsest neighbourhoods, the minimum
-  50 mW over the densest, in between elsewhere (the trade-off of section 2.2 and Fig. 1);
-- *path*: the negative distance and hop weights make every step away from the destination
-  cost more than the throughput it earns, and ``success`` pays on arrival, so the expert
-  always reaches the destination; because sparse cells let it transmit loudly, a path through
-  sparse cells is worth a detour when the detour is short.
+- *power*: phi_4 grows like ``log P`` (eq. 6 at high SNR) while phi_5 grows like ``P * n_c``,
+  ``n_c`` the UEs of the neighbour cells (eq. 7). The power only affects the reward of the
+  step it is used in, so the expert picks ``argmax_P 0.2 phi_4 - 0.6 phi_5`` in each cell,
+  which is about ``P* = 1350 mW / n_c``: 200 mW over the sparsest neighbourhoods (n_c <= 6),
+  the minimum 50 mW over the densest (n_c >= 24), 80-170 mW in between;
+- *path*: the success weight pays on arrival and the small distance and hop weights make
+  wandering unprofitable, so the expert reaches the destination from every state that can
+  still reach it. Because sparse cells let it transmit loudly, it takes one extra hop
+  (0-1-2-3-9-14-19-24, 7 moves) around the two dense cells 8 and 13 (14 neighbour UEs each)
+  of the best 6-move path: a cheap detour. A two-hop detour is not worth it, and with
+  hop weight -0.2 the expert keeps to the 6-move path at lower power.
 """
 
 OBJECTIVES = ("reward", "paper")
