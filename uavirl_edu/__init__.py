@@ -8,7 +8,8 @@ import gymnasium as _gym
 
 from ._fast import fast_mode
 from .baselines import RandomPolicy, ShortestPathPolicy
-from .config import CHANNELS, PRESETS, EnvironmentPreset, SimConfig
+from .config import (CHANNELS, MODEL_PRESETS, PRESETS, RADIO_MODELS, EnvironmentPreset,
+                     SimConfig)
 from .env import MDPTables, UAVEnv, decode_action, encode_action
 from .features import FEATURE_NAMES, FeatureTable, feature_table
 from .irl import ApprenticeshipLearning, feature_expectation, max_margin_weights, projection_weights
@@ -17,7 +18,7 @@ from .trajectories import Trajectory, rollout
 from .world import MOVE_NAMES, MOVES, UAV, BaseStation, HexGrid, UserEquipment, World
 
 __all__ = [
-    "CHANNELS", "PRESETS", "EnvironmentPreset", "SimConfig",
+    "CHANNELS", "PRESETS", "EnvironmentPreset", "SimConfig", "MODEL_PRESETS", "RADIO_MODELS",
     "MDPTables", "UAVEnv", "decode_action", "encode_action",
     "FEATURE_NAMES", "FeatureTable", "feature_table",
     "MOVE_NAMES", "MOVES", "UAV", "BaseStation", "HexGrid", "UserEquipment", "World",
@@ -28,3 +29,6 @@ __version__ = "0.1.0"
 
 if "UAVIRL-v0" not in _gym.registry:
     _gym.register(id="UAVIRL-v0", entry_point="uavirl_edu.env:UAVEnv")
+if "UAVIRL-ReferenceCode-v0" not in _gym.registry:  # the authors' code's model (issue 8)
+    _gym.register(id="UAVIRL-ReferenceCode-v0", entry_point="uavirl_edu.env:UAVEnv",
+                  kwargs={"config": SimConfig.from_model_preset("reference-code")})

@@ -16,7 +16,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["EnvironmentPreset", "PRESETS", "CHANNELS", "UE_LAYOUTS", "FEATURE_MODELS", "SimConfig"]
+from . import reference_code
+
+__all__ = ["EnvironmentPreset", "PRESETS", "CHANNELS", "RADIO_MODELS", "UE_LAYOUTS",
+           "FEATURE_MODELS", "MODEL_PRESETS", "SimConfig"]
 
 
 @dataclass(frozen=True)
@@ -42,11 +45,32 @@ PRESETS: dict[str, EnvironmentPreset] = {
 CHANNELS = ("probabilistic", "los")
 """``"probabilistic"``: the LoS/NLoS mix of eq. (4); ``"los"``: always line of sight."""
 
+RADIO_MODELS = ("paper", "reference-code")
+"""``"paper"``: eq. (1)-(9) with the :data:`CHANNELS` scenario; ``"reference-code"``: the
+authors' code's ``|h|^2 = 2 G^2 / d^4``, throughput in bit/s/Hz and interference at the UEs
+(:mod:`uavirl_edu.reference_code`; the channel scenario, noise, frequency and resource blocks
+are not part of it, nor are the UEs' rates)."""
+
 UE_LAYOUTS = ("reference", "random")
 """``"reference"``: the authors' 75 fixed UE positions; ``"random"``: seeded uneven layout."""
 
-FEATURE_MODELS = ("paper",)
-"""``"paper"``: the section 3.1 features in [0, 1]."""
+FEATURE_MODELS = ("paper", "reference-code")
+"""``"paper"``: the section 3.1 features in [0, 1]; ``"reference-code"``: the authors' code's
+five (squared) features, success = 5 (:mod:`uavirl_edu.reference_code`)."""
+
+MODEL_PRESETS: dict[str, dict[str, object]] = {
+    "paper": {},
+    "reference-code": {
+        "radio_model": "reference-code",
+        "feature_model": "reference-code",
+        "powers_mw": reference_code.POWERS_MW,  # code: its six powers, 50 to 200 mW
+        "throughput_threshold_bps": 0.0,  # code: no throughput constraint
+    },
+}
+"""Whole-model presets, the fields they set on top of the defaults: ``"paper"`` is the paper's
+model (the defaults), ``"reference-code"`` the authors' public code, which reproduces its stored
+numbers. Select one with :meth:`SimConfig.from_model_preset` (``preset`` is the Al-Hourani
+environment of the channel, a different thing)."""
 
 
 def _fail(field_name: str, value: object, allowed: str) -> None:
@@ -95,7 +119,8 @@ class SimConfig:
     ue_mobility: bool = False  # paper: UEs move randomly; code: static. Off by default (code)
     ue_step_m: float = 1.0  # ours: std of a UE's random-walk step per UAV step when mobile
 
-    # --- features ---------------------------------------------------------------------------
+    # --- models (MODEL_PRESETS sets both) -----------------------------------------------------
+    radio_model: str = "paper"  # one of RADIO_MODELS
     feature_model: str = "paper"  # one of FEATURE_MODELS
 
     # derived, for convenience
@@ -155,6 +180,8 @@ class SimConfig:
         if not isinstance(self.ue_mobility, (bool, np.bool_)):
             _fail("ue_mobility", self.ue_mobility, "True or False")
         object.__setattr__(self, "ue_mobility", bool(self.ue_mobility))
+        if self.radio_model not in RADIO_MODELS:
+            _fail("radio_model", self.radio_model, f"one of {list(RADIO_MODELS)}")
         if self.feature_model not in FEATURE_MODELS:
             _fail("feature_model", self.feature_model, f"one of {list(FEATURE_MODELS)}")
 
@@ -185,6 +212,18 @@ class SimConfig:
     def replace(self, **changes: object) -> "SimConfig":
         """A copy with ``changes`` applied and validated."""
         return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_model_preset(cls, name: str, **changes: object) -> "SimConfig":
+        """The config of a :data:`MODEL_PRESETS` entry, with ``changes`` applied on top.
+
+        ``SimConfig.from_model_preset("reference-code")`` is the authors' code's model,
+        ``SimConfig.from_model_preset("paper")`` equals ``SimConfig()``.
+        """
+        if name not in MODEL_PRESETS:
+            raise ValueError(f"model preset = {name!r} is invalid: expected one of "
+                             f"{list(MODEL_PRESETS)}")
+        return cls(**{**MODEL_PRESETS[name], **changes})
 
 
 _INT_FIELDS = ("n_rows", "n_cols", "source_cell", "destination_cell", "hop_limit",

@@ -11,7 +11,7 @@ from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
 from .config import SimConfig
-from .features import FEATURE_NAMES, N_FEATURES, FeatureTable, feature_table
+from .features import N_FEATURES, FeatureTable, feature_table
 from .world import MOVE_NAMES, World
 
 __all__ = ["N_MOVES", "encode_action", "decode_action", "MDPTables", "UAVEnv"]
@@ -86,7 +86,8 @@ class UAVEnv(gym.Env):
 
     ## Observation Space
     ``Box(0, 1, (5,), float32)``: the features of eq. (10), (distance, hops, success,
-    throughput, interference); see :mod:`uavirl_edu.features`.
+    throughput, interference); see :mod:`uavirl_edu.features`. The bounds are the feature
+    table's (``config.feature_model = "reference-code"``: success reaches 5).
 
     ## Starting State
     The source cell (``options={"start_cell": k}`` picks another), zero hops, and the lowest
@@ -117,8 +118,10 @@ class UAVEnv(gym.Env):
         self.features = feature_table(self.world)
         self.tables = MDPTables.from_world(self.world, self.features)
         self.action_space = spaces.Discrete(self.tables.n_actions)
-        self.observation_space = spaces.Box(0.0, 1.0, (N_FEATURES,), dtype=np.float32)
-        self.feature_names = FEATURE_NAMES
+        self.observation_space = spaces.Box(np.array(self.features.low, dtype=np.float32),
+                                            np.array(self.features.high, dtype=np.float32),
+                                            dtype=np.float32)
+        self.feature_names = self.features.names
         self.set_weights(weights)
         self._done = True
         self._cell, self._hops, self._power = self.config.source_cell, 0, 0

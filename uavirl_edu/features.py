@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from . import reference_code
 from .world import World
 
 __all__ = ["FEATURE_NAMES", "N_FEATURES", "FeatureTable", "feature_table"]
@@ -32,10 +33,13 @@ def _min_max(values: NDArray[np.float64]) -> NDArray[np.float64]:
 
 @dataclass(frozen=True)
 class FeatureTable:
-    """``values[cell, hops, power_index]`` is phi(s) of eq. (10), float64 in [0, 1]."""
+    """``values[cell, hops, power_index]`` is phi(s) of eq. (10), float64 within
+    [``low``, ``high``] feature by feature ([0, 1] for the paper's features)."""
 
     values: NDArray[np.float64]
     names: tuple[str, ...] = FEATURE_NAMES
+    low: tuple[float, ...] = (0.0,) * N_FEATURES
+    high: tuple[float, ...] = (1.0,) * N_FEATURES
 
     def __call__(self, cell: int, hops: int, power_index: int) -> NDArray[np.float64]:
         return self.values[cell, hops, power_index]
@@ -52,8 +56,19 @@ def feature_table(world: World) -> FeatureTable:
 
     With UE mobility the environment rebuilds this table after every UE move, so the bounds
     always come from the current layout.
+
+    ``config.feature_model = "reference-code"`` gives the authors' code's features instead
+    (:func:`uavirl_edu.reference_code.feature_values`, the same for every hop count).
     """
     cfg = world.config
+    if cfg.feature_model == "reference-code":
+        t = world.tables
+        per_state = reference_code.feature_values(
+            world.hop_distance_to_destination, cfg.destination_cell, t.neighbour_ue_counts,
+            t.throughput_bps, t.interference_mw)
+        values = np.repeat(per_state[:, None], cfg.hop_limit + 1, axis=1)
+        return FeatureTable(values, reference_code.FEATURE_NAMES, reference_code.FEATURE_LOW,
+                            reference_code.FEATURE_HIGH)
     n_cells, n_hops, n_powers = cfg.n_cells, cfg.hop_limit + 1, cfg.n_powers
     hop_dist = world.hop_distance_to_destination.astype(float)
     reachable = hop_dist >= 0

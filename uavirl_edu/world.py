@@ -17,7 +17,7 @@ from importlib import resources
 import numpy as np
 from numpy.typing import NDArray
 
-from . import channel
+from . import channel, reference_code
 from .config import SimConfig
 
 __all__ = ["MOVES", "MOVE_NAMES", "HexGrid", "BaseStation", "UserEquipment", "UAV",
@@ -211,10 +211,15 @@ class World:
         horizontal = np.linalg.norm(self.grid.centres_m[:, None] - self.grid.centres_m[None],
                                     axis=2)
         env = cfg.environment
-        self.link_gain: NDArray[np.float64] = channel.channel_gain(
-            channel.path_loss_db(cfg.altitude_m, horizontal, cfg.frequency_hz, env.c1, env.c2,
-                                 env.eta_los_db, env.eta_nlos_db, cfg.channel),
-            cfg.antenna_gain)
+        self.link_gain: NDArray[np.float64]
+        if cfg.radio_model == "reference-code":  # the authors' code's |h|^2 = 2 G^2 / d^4
+            self.link_gain = reference_code.channel_gain(np.hypot(cfg.altitude_m, horizontal),
+                                                         cfg.antenna_gain)
+        else:
+            self.link_gain = channel.channel_gain(
+                channel.path_loss_db(cfg.altitude_m, horizontal, cfg.frequency_hz, env.c1,
+                                     env.c2, env.eta_los_db, env.eta_nlos_db, cfg.channel),
+                cfg.antenna_gain)
         self.tables = self._radio_tables()
 
     # -- UEs -------------------------------------------------------------------------------
@@ -248,6 +253,8 @@ class World:
     # -- radio -----------------------------------------------------------------------------
     def _radio_tables(self) -> RadioTables:
         cfg = self.config
+        if cfg.radio_model == "reference-code":
+            return self._reference_code_tables()
         env = cfg.environment
         powers = np.asarray(cfg.powers_mw)
         serving_gain = np.diag(self.link_gain).copy()
@@ -277,6 +284,30 @@ class World:
             interference_mw=interference,
             rate_loss_bps=rate_loss.sum(axis=1),
             neighbour_ue_counts=neighbour_counts,
+            meets_threshold=throughput >= cfg.throughput_threshold_bps,
+        )
+
+    def _reference_code_tables(self) -> RadioTables:
+        """The authors' code's radio model (:mod:`uavirl_edu.reference_code`): throughput in
+        bit/s/Hz, SNR without noise, interference at the neighbour UEs themselves; the code has no
+        UE rates, so ``rate_loss_bps`` is 0."""
+        cfg = self.config
+        powers = np.asarray(cfg.powers_mw)
+        serving_gain = np.diag(self.link_gain).copy()
+        throughput = reference_code.throughput(powers[None, :], serving_gain[:, None])
+        ue_cells = self.ue_cells
+        horizontal = np.linalg.norm(self.grid.centres_m[:, None] - self.ue_positions_m[None],
+                                    axis=2)
+        gain_to_ues = reference_code.channel_gain(np.hypot(cfg.altitude_m, horizontal),
+                                                  cfg.antenna_gain)
+        return RadioTables(
+            serving_gain=serving_gain,
+            snr_db=10.0 * np.log10(powers[None, :] * serving_gain[:, None]),
+            throughput_bps=throughput,
+            interference_mw=reference_code.interference_mw(powers, gain_to_ues,
+                                                           self.adjacency[:, ue_cells]),
+            rate_loss_bps=np.zeros_like(throughput),
+            neighbour_ue_counts=self.adjacency.astype(np.int64) @ self.ue_counts(),
             meets_threshold=throughput >= cfg.throughput_threshold_bps,
         )
 
