@@ -11,10 +11,11 @@ from .baselines import RandomPolicy, ShortestPathPolicy
 from .config import (CHANNELS, MODEL_PRESETS, PRESETS, RADIO_MODELS, EnvironmentPreset,
                      SimConfig)
 from .env import MDPTables, UAVEnv, decode_action, encode_action
+from .expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Plan, demonstrate, paper_cost
 from .features import FEATURE_NAMES, FeatureTable, feature_table
 from .irl import ApprenticeshipLearning, feature_expectation, max_margin_weights, projection_weights
 from .policies import Policy
-from .trajectories import Trajectory, rollout
+from .trajectories import Trajectory, load_trajectories, rollout, save_trajectories
 from .world import MOVE_NAMES, MOVES, UAV, BaseStation, HexGrid, UserEquipment, World
 
 __all__ = [
@@ -24,6 +25,8 @@ __all__ = [
     "MOVE_NAMES", "MOVES", "UAV", "BaseStation", "HexGrid", "UserEquipment", "World",
     "RandomPolicy", "ShortestPathPolicy", "Policy", "Trajectory", "rollout", "fast_mode",
     "ApprenticeshipLearning", "feature_expectation", "max_margin_weights", "projection_weights",
+    "DEFAULT_EXPERT_WEIGHTS", "OptimalExpert", "Plan", "demonstrate", "paper_cost",
+    "save_trajectories", "load_trajectories",
 ]
 __version__ = "0.1.0"
 
