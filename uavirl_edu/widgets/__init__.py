@@ -1,1 +1,7 @@
 """ipywidgets controls (no Qt, no Tk): thin adapters over plain controller functions."""
+
+from .app import POLICIES, SimulatorApp, SimulatorController, TrainingBudget
+from .playback import draw_trajectory_frame, trajectory_animation, trajectory_html
+
+__all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
+           "draw_trajectory_frame", "trajectory_animation", "trajectory_html"]

@@ -1,0 +1,334 @@
+"""The simulator app: its controller, every control of its view, and trajectory playback."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uavirl_edu import UAVEnv, rollout, ShortestPathPolicy, SimConfig, Trajectory
+from uavirl_edu.expert import OptimalExpert
+from uavirl_edu.widgets.app import (METRICS, POLICIES, HumanPolicy, SimulatorApp,
+                                    SimulatorController, TrainingBudget)
+from uavirl_edu.widgets.playback import (draw_trajectory_frame, figure_png,
+                                         trajectory_animation, trajectory_html)
+
+TINY = TrainingBudget(demonstrations=4, demo_wind=0.3, episodes=60, irl_iterations=1)
+"""Training budgets small enough for tests (the learned policies are not checked for quality
+here; their own tests do that)."""
+
+
+def n_frames(html: str) -> int:
+    return int(re.search(r"frames = new Array\((\d+)\)", html).group(1))
+
+
+@pytest.fixture
+def controller() -> SimulatorController:
+    return SimulatorController(budget=TINY, random_state=0)
+
+
+@pytest.fixture(scope="module")
+def app() -> SimulatorApp:
+    return SimulatorApp(budget=TINY, random_state=0, speed=50.0)
+
+
+# -- controller -----------------------------------------------------------------------------
+def test_reset_starts_at_the_source_with_an_empty_history(controller):
+    assert controller.policy_name == "shortest path"
+    assert controller.info["cell"] == controller.config.source_cell == 0
+    assert not controller.done and len(controller.trajectory) == 0
+    assert controller.metrics()["hops"].tolist() == [0.0]
+
+
+def test_play_flies_the_shortest_path_to_the_destination(controller):
+    assert controller.play() == 6  # the fewest-turn shortest path of the default grid
+    assert controller.done and controller.terminated
+    assert controller.trajectory.cells[-1] == 24
+    assert controller.step() is False and len(controller.trajectory) == 6
+
+
+def test_play_n_steps_then_reset_to_another_start_cell(controller):
+    assert controller.play(2) == 2 and len(controller.trajectory) == 2
+    controller.reset(start_cell=5)
+    assert controller.start_cell == 5 and controller.env.state == (5, 0, 0)
+    assert controller.trajectory.cells == [5]
+    controller.reset()  # keeps the start cell
+    assert controller.info["cell"] == 5
+
+
+def test_metrics_are_the_per_step_infos(controller):
+    controller.play()
+    history = controller.metrics()
+    assert set(history) == set(METRICS)
+    infos = controller.trajectory.infos
+    tables = controller.world.tables
+    for t, info in enumerate(infos):
+        assert history["throughput_bps"][t] == tables.throughput_bps[info["cell"],
+                                                                     info["power_index"]]
+        assert history["hops"][t] == t
+    assert history["distance_to_destination"][-1] == 0
+
+
+def test_human_flies_the_chosen_move_and_power(controller):
+    controller.set_policy("human")
+    controller.set_human("NE", 3)
+    controller.step()
+    controller.set_human(0, 5)  # N by index
+    controller.step()
+    assert controller.trajectory.cells == [0, 6, 7]
+    assert controller.trajectory.power_indices == [0, 3, 5]
+    assert isinstance(controller.policy, HumanPolicy)
+
+
+@pytest.mark.parametrize("name", POLICIES)
+def test_every_policy_flies_a_valid_episode(controller, name):
+    controller.set_policy(name)
+    assert controller.policy_name == name
+    controller.play()
+    traj = controller.trajectory
+    assert controller.done and 1 <= len(traj) <= controller.config.hop_limit
+    grid = controller.world.grid
+    for a, b in zip(traj.cells[:-1], traj.cells[1:]):
+        assert a == b or grid.adjacency()[a, b]
+
+
+def test_the_expert_flies_its_optimal_plan(controller):
+    controller.set_policy("expert")
+    controller.play()
+    plan = OptimalExpert().fit(UAVEnv()).plan(0)
+    assert tuple(controller.trajectory.cells) == plan.cells
+    assert tuple(controller.trajectory.acts) == plan.actions
+
+
+def test_learned_policies_are_cached_per_channel_and_preset(controller):
+    controller.set_policy("expert")
+    first = controller.policy
+    assert controller.is_cached("expert")
+    controller.set_policy("random")
+    controller.set_policy("expert")
+    assert controller.policy is first  # not trained again
+    controller.set_channel("los")
+    assert controller.policy is not first and controller.is_cached("expert")
+    controller.set_channel("probabilistic")
+    assert controller.policy is first
+
+
+def test_channel_preset_and_mobility_rebuild_the_world(controller):
+    controller.play(3)
+    controller.set_channel("los")
+    assert controller.config.channel == "los" == controller.env.config.channel
+    assert len(controller.trajectory) == 0  # a fresh episode
+    controller.set_preset("suburban")
+    assert controller.env.config.preset == "suburban"
+    assert controller.env.config.channel == "los"
+    controller.set_mobility(True)
+    controller.play()
+    positions, counts = controller.ue_history()
+    assert positions.shape == (len(controller.trajectory) + 1, 75, 2)
+    assert counts.shape == (len(controller.trajectory) + 1, 25)
+    assert not np.array_equal(positions[0], positions[-1])  # the UEs moved
+
+
+def test_wind_pushes_the_uav_into_neighbouring_cells_reproducibly():
+    runs = []
+    for _ in range(2):
+        c = SimulatorController(wind=1.0, random_state=3)
+        c.set_policy("expert")
+        c.play()
+        runs.append((c.trajectory.cells, c.gusts))
+        adjacency = c.world.grid.adjacency()
+        for step, blown_from, blown_into in c.gusts:
+            assert adjacency[blown_from, blown_into]
+            assert c.trajectory.cells[step] == blown_into
+        assert len(c.gusts) == len(c.trajectory) - (1 if c.terminated else 0)
+    assert runs[0] == runs[1]
+    calm = SimulatorController(random_state=3)
+    calm.reset(wind=0.0)
+    calm.play()
+    assert calm.gusts == []
+
+
+def test_speed_and_paced_play(controller):
+    controller.set_speed(50)
+    assert controller.speed == 50.0
+    assert controller.play(paced=True) == 6
+
+
+def test_live_training_view_is_called_every_n_episodes_and_can_be_switched_off(controller):
+    calls = []
+    controller.on_training.append(lambda c: calls.append(c.training_returns.size))
+    controller.set_live_training(True, every=20)
+    controller.set_policy("Q-learning")
+    assert calls and calls == sorted(calls) and calls[-1] == controller.training_returns.size
+    assert controller.training_policy == "Q-learning"
+    calls.clear()
+    controller.set_live_training(False)
+    controller.set_channel("los")  # trains Q-learning again, for the LoS channel
+    assert calls == []
+
+
+@pytest.mark.parametrize("method, value, match", [
+    ("reset", 25, r"start_cell = 25 is invalid: expected a cell id in 0\.\.24"),
+    ("set_channel", "rayleigh", r"channel = 'rayleigh' is invalid"),
+    ("set_preset", "mars", r"preset = 'mars' is invalid"),
+    ("set_mobility", "yes", r"mobility = 'yes' is invalid"),
+    ("set_policy", "oracle", r"policy = 'oracle' is invalid: expected one of"),
+    ("set_wind", 1.5, r"wind = 1\.5 is invalid: expected a probability"),
+    ("set_speed", 0, r"speed = 0 is invalid"),
+    ("set_live_training", 1, r"live_training = 1 is invalid"),
+    ("play", -1, r"n = -1 is invalid"),
+])
+def test_bad_settings_raise_value_errors(controller, method, value, match):
+    with pytest.raises(ValueError, match=match):
+        getattr(controller, method)(value)
+
+
+def test_bad_human_action_and_training_budget_raise():
+    c = SimulatorController()
+    with pytest.raises(ValueError, match=r"move = 'E' is invalid"):
+        c.set_human("E", 0)
+    with pytest.raises(ValueError, match=r"power_index = 6 is invalid"):
+        c.set_human("N", 6)
+    with pytest.raises(ValueError, match=r"train_every = 0 is invalid"):
+        c.set_live_training(True, every=0)
+    with pytest.raises(ValueError, match=r"TrainingBudget.episodes = 0 is invalid"):
+        TrainingBudget(episodes=0)
+    with pytest.raises(ValueError, match=r"TrainingBudget.demo_wind = 2 is invalid"):
+        TrainingBudget(demo_wind=2)
+
+
+def test_fast_budget_is_smaller():
+    fast, full = TrainingBudget.default(fast=True), TrainingBudget.default(fast=False)
+    assert fast.episodes < full.episodes and fast.irl_iterations <= full.irl_iterations
+
+
+# -- playback -------------------------------------------------------------------------------
+def test_animation_html_of_the_current_episode_has_one_frame_per_state(controller):
+    controller.set_mobility(True)
+    controller.play()
+    html = controller.animation_html()
+    assert "<script" in html and "Animation" in html
+    assert n_frames(html) == len(controller.trajectory) + 1
+
+
+def test_any_trajectory_plays_back():
+    env = UAVEnv()
+    traj = rollout(env, ShortestPathPolicy(env, random_state=1), seed=1)
+    html = trajectory_html(env.world, traj, interval_ms=100, dpi=30)
+    assert n_frames(html) == len(traj) + 1
+    assert "100.0" in html  # the interval between frames, in ms
+
+
+def test_frame_errors_name_the_problem():
+    env = UAVEnv()
+    traj = rollout(env, ShortestPathPolicy(env, random_state=1), seed=1)
+    from matplotlib.figure import Figure
+
+    ax = Figure().add_subplot()
+    assert draw_trajectory_frame(ax, env.world, traj, 3)
+    with pytest.raises(ValueError, match=r"t = 7 is invalid: expected a step in 0\.\.6"):
+        draw_trajectory_frame(ax, env.world, traj, 7)
+    bare = Trajectory(traj.obs, traj.acts)
+    with pytest.raises(ValueError, match="trajectory has no infos"):
+        trajectory_html(env.world, bare)
+    with pytest.raises(ValueError, match="interval_ms = 0 is invalid"):
+        trajectory_animation(env.world, traj, interval_ms=0)
+    with pytest.raises(ValueError, match=r"ue_positions_m has 1 entries: expected one per "
+                                         r"state of the trajectory \(7\)"):
+        trajectory_animation(env.world, traj, ue_positions_m=[env.world.ue_positions_m])
+
+
+# -- the view: every control drives the controller ------------------------------------------
+def test_buttons_step_play_reset_and_replay(app):
+    c = app.controller
+    app.reset_button.click()
+    app.step_button.click()
+    assert len(c.trajectory) == 1
+    app.play_button.click()
+    assert c.done
+    app.replay_button.click()
+    assert n_frames(app.animation_html) == len(c.trajectory) + 1
+    app.reset_button.click()
+    assert len(c.trajectory) == 0
+
+
+def test_dropdowns_and_checkboxes_change_the_controller(app):
+    c = app.controller
+    app.channel.value = "los"
+    assert c.config.channel == "los"
+    app.preset.value = "urban"
+    assert c.config.preset == "urban"
+    app.mobility.value = True
+    assert c.config.ue_mobility
+    app.mobility.value = False
+    app.channel.value = "probabilistic"
+    app.preset.value = "dense_urban"
+    app.policy.value = "expert"
+    assert c.policy_name == "expert" and c.is_cached("expert")
+    app.policy.value = "shortest path"
+    assert c.policy_name == "shortest path"
+
+
+def test_sliders_change_start_cell_wind_speed_and_training_view(app):
+    c = app.controller
+    app.start_cell.value = 5
+    assert c.start_cell == 5 and c.info["cell"] == 5
+    app.start_cell.value = 0
+    app.wind.value = 0.25
+    assert c.wind == 0.25
+    app.wind.value = 0.0
+    app.speed.value = 10.0
+    assert c.speed == 10.0
+    app.live_training.value = False
+    assert not c.live_training
+    app.train_every.value = 50
+    assert c.train_every == 50 and not c.live_training
+    app.live_training.value = True
+    assert c.live_training
+
+
+def test_human_controls(app):
+    c = app.controller
+    app.policy.value = "human"
+    assert not app.move.disabled
+    app.move.value = "SE"
+    app.power.value = 2
+    assert (c.human.move, c.human.power_index) == (2, 2)
+    app.step_button.click()
+    assert c.trajectory.cells == [0, 5] and c.trajectory.power_indices == [0, 2]
+    app.policy.value = "shortest path"
+    assert app.move.disabled
+
+
+def test_view_draws_pngs_and_saves_a_screenshot(app, tmp_path):
+    assert bytes(app.map_image.value).startswith(b"\x89PNG")
+    assert bytes(app.training_image.value).startswith(b"\x89PNG")
+    assert "throughput" in app.panel.value
+    target = tmp_path / "figures" / "app.png"
+    app.screenshot(target)
+    assert target.read_bytes().startswith(b"\x89PNG")
+    assert [p.name for p in target.parent.iterdir()] == ["app.png"]  # no temp file left
+    assert figure_png(app.figure) == figure_png(app.figure)
+
+
+def test_no_qt_no_tk_and_the_backend_is_left_alone():
+    code = (
+        "import sys, matplotlib\n"
+        "before = matplotlib.get_backend()\n"
+        "from uavirl_edu.widgets.app import SimulatorApp, TrainingBudget\n"
+        "app = SimulatorApp(budget=TrainingBudget(episodes=20, irl_iterations=1))\n"
+        "app.step_button.click(); app.replay_button.click()\n"
+        "bad = [m for m in sys.modules if m.split('.')[0].lower() in "
+        "('pyqt5', 'pyqt6', 'pyside2', 'pyside6', 'tkinter', '_tkinter', 'ipympl') "
+        "or 'backend_qt' in m or 'backend_tk' in m]\n"
+        "assert not bad, bad\n"
+        "assert matplotlib.get_backend() == before, (before, matplotlib.get_backend())\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+    package = Path(__file__).resolve().parents[1] / "uavirl_edu" / "widgets"
+    for source in package.glob("*.py"):
+        assert "matplotlib.use(" not in source.read_text()

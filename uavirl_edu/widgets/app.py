@@ -1,0 +1,550 @@
+"""The interactive simulator of section 4.1 in the notebook: watch, fly and compare policies.
+
+The paper's simulator has a GUI that draws the UAV, its power as a circle and its path as
+arrows, and that can be switched off for speed. Ours is split in two:
+
+- :class:`SimulatorController`, a plain class holding all state and logic (reset, step, play,
+  channel, environment preset, policy, human move and power, wind, speed, per-step metrics,
+  trajectory playback, the live training view). Tests and scripts drive it directly.
+- :class:`SimulatorApp`, the ipywidgets view: every callback is a one-line adapter over a
+  controller method, and the drawing functions below render plain matplotlib figures to PNG
+  on the Agg canvas (no Qt, no Tk, no ipympl; the kernel's backend is left alone).
+
+Learned policies (behavioural cloning, Q-learning, DQN) are trained lazily with small budgets
+the first time they are selected, and cached per (channel, preset).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
+
+from .._fast import fast_mode
+from ..baselines import RandomPolicy, ShortestPathPolicy
+from ..config import CHANNELS, PRESETS, SimConfig
+from ..env import UAVEnv, decode_action, encode_action
+from ..expert import OptimalExpert
+from ..policies import Policy
+from ..trajectories import Trajectory
+from ..world import MOVE_NAMES
+from .playback import draw_trajectory_frame, figure_png, trajectory_html
+
+__all__ = ["POLICIES", "METRICS", "TrainingBudget", "HumanPolicy", "SimulatorController",
+           "draw_app_figure", "draw_training_curve", "SimulatorApp"]
+
+POLICIES = ("expert", "behavioural cloning", "Q-learning", "DQN", "shortest path", "random",
+            "human")
+"""Policy names the app offers, in the order of its menu."""
+LEARNED_POLICIES = ("behavioural cloning", "Q-learning", "DQN")
+
+METRICS: dict[str, tuple[str, float]] = {
+    "throughput_bps": ("throughput (Mbit/s)", 1e-6),  # eq. (6)
+    "interference_mw": ("interference (µW)", 1e3),  # eq. (7), summed over neighbour UEs
+    "distance_to_destination": ("distance (hops to go)", 1.0),
+    "hops": ("hops used", 1.0),
+}
+"""Per-step metrics of the live panel: info key -> (label, scale to the displayed unit)."""
+
+
+@dataclass(frozen=True)
+class TrainingBudget:
+    """How much training a learned policy gets when first selected (small: it is an app).
+
+    ``demonstrations``/``demo_wind``: expert trajectories behavioural cloning is fitted on
+    (with wind for coverage of off-path states); ``episodes``: training episodes of Q-learning
+    and the DQN per apprenticeship-learning iteration; ``irl_iterations``: iterations of
+    Algorithm 1.
+    """
+
+    demonstrations: int = 60
+    demo_wind: float = 0.3
+    episodes: int = 2000
+    irl_iterations: int = 4
+
+    def __post_init__(self) -> None:
+        for name in ("demonstrations", "episodes", "irl_iterations"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                raise ValueError(f"TrainingBudget.{name} = {value!r} is invalid: expected a "
+                                 "positive integer")
+        if not 0.0 <= self.demo_wind <= 1.0:
+            raise ValueError(f"TrainingBudget.demo_wind = {self.demo_wind!r} is invalid: "
+                             "expected a probability in [0, 1]")
+
+    @classmethod
+    def default(cls, fast: bool | None = None) -> "TrainingBudget":
+        """The app's budget; ``fast`` (default: :func:`uavirl_edu.fast_mode`) shrinks it."""
+        fast = fast_mode() if fast is None else fast
+        return cls(demonstrations=15, episodes=200, irl_iterations=2) if fast else cls()
+
+
+class HumanPolicy:
+    """The human pilot: the move and power chosen in the app, the same at every step."""
+
+    def __init__(self, n_powers: int, move: int = 0, power_index: int = 0) -> None:
+        self.n_powers = n_powers
+        self.action = encode_action(move, power_index, n_powers)
+
+    def set(self, move: int, power_index: int) -> None:
+        """Choose the next move (0..5, N NE SE S SW NW) and power index."""
+        self.action = encode_action(move, power_index, self.n_powers)
+
+    @property
+    def move(self) -> int:
+        return decode_action(self.action, self.n_powers)[0]
+
+    @property
+    def power_index(self) -> int:
+        return decode_action(self.action, self.n_powers)[1]
+
+    def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
+        return self.action
+
+
+Listener = Callable[["SimulatorController"], None]
+
+
+class SimulatorController:
+    """All state and logic of the simulator app; no widgets, no drawing.
+
+    Parameters: ``config`` (default: the paper's world), ``policy`` (one of :data:`POLICIES`),
+    ``start_cell`` (default: the source), ``wind`` (probability per step that a gust pushes
+    the UAV into a random neighbouring cell after its move), ``speed`` (steps
+    per second when playing paced), ``live_training`` and ``train_every`` (the training view is
+    updated every ``train_every`` episodes; off for speed), ``budget`` (a
+    :class:`TrainingBudget`, default for the current fast mode), ``random_state``.
+
+    Listeners in :attr:`on_change` are called after every state change (the view redraws);
+    listeners in :attr:`on_training` every ``train_every`` training episodes.
+    """
+
+    def __init__(self, config: SimConfig | None = None, *, policy: str = "shortest path",
+                 start_cell: int | None = None, wind: float = 0.0, speed: float = 4.0,
+                 live_training: bool = True, train_every: int = 100,
+                 budget: TrainingBudget | None = None, random_state: int = 0) -> None:
+        self.config = config if config is not None else SimConfig()
+        self.budget = budget if budget is not None else TrainingBudget.default()
+        self.rng = np.random.default_rng(random_state)
+        self.on_change: list[Listener] = []
+        self.on_training: list[Listener] = []
+        self._cache: dict[tuple[str, str, str], Policy] = {}
+        self.env = UAVEnv(self.config)
+        self.human = HumanPolicy(self.config.n_powers)
+        self.start_cell = self.config.source_cell
+        self.wind = 0.0
+        self.speed = 4.0
+        self.live_training, self.train_every = True, 100
+        self.training_policy: str | None = None
+        self.training_returns: NDArray[np.float64] = np.zeros(0)
+        self.policy_name = "shortest path"
+        self.set_wind(wind)
+        self.set_speed(speed)
+        self.set_live_training(live_training, train_every)
+        if start_cell is not None:
+            self._check_cell(start_cell)
+            self.start_cell = int(start_cell)
+        self.policy: Policy = self.human
+        self.set_policy(policy)
+
+    # -- validation ---------------------------------------------------------------------------
+    def _check_cell(self, cell: object) -> None:
+        n = self.config.n_cells
+        if not (isinstance(cell, (int, np.integer)) and 0 <= cell < n):
+            raise ValueError(f"start_cell = {cell!r} is invalid: expected a cell id in "
+                             f"0..{n - 1}")
+
+    # -- episode ------------------------------------------------------------------------------
+    def reset(self, start_cell: int | None = None, wind: float | None = None) -> None:
+        """Start a new episode from ``start_cell`` (kept if None) with gust probability
+        ``wind`` (kept if None)."""
+        if start_cell is not None:
+            self._check_cell(start_cell)
+            self.start_cell = int(start_cell)
+        if wind is not None:
+            self.set_wind(wind, notify=False)
+        seed = int(self.rng.integers(2**31 - 1))
+        self.obs, self.info = self.env.reset(seed=seed, options={"start_cell": self.start_cell})
+        self.terminated = self.info["cell"] == self.config.destination_cell
+        self.done = self.terminated
+        self.gusts: list[tuple[int, int, int]] = []
+        self._obs, self._acts, self._infos = [self.obs], [], [self.info]
+        self._ues = [self.env.world.ue_positions_m.copy()]
+        self._counts = [self.env.world.tables.neighbour_ue_counts.copy()]
+        self._notify(self.on_change)
+
+    def step(self) -> bool:
+        """One step of the current policy (or the human's move and power); False when the
+        episode has already ended.
+
+        Wind as in :func:`uavirl_edu.expert.demonstrate`: after a move that does not end the
+        episode, with probability :attr:`wind` a gust pushes the UAV into a random
+        neighbouring cell (:meth:`UAVEnv.push`, no hop used); :attr:`gusts` records
+        ``(step, cell blown from, cell blown into)``.
+        """
+        if self.done:
+            return False
+        action = int(self.policy.act(self.obs, self.info))
+        self.obs, _, self.terminated, truncated, self.info = self.env.step(action)
+        if self.wind > 0.0 and not (self.terminated or truncated) \
+                and self.rng.random() < self.wind:
+            neighbours = self.world.grid.neighbour_table[self.info["cell"]]
+            target = int(self.rng.choice(neighbours[neighbours >= 0]))
+            self.gusts.append((len(self._acts) + 1, int(self.info["cell"]), target))
+            self.obs, _, self.terminated, truncated, self.info = self.env.push(target)
+        self.done = self.terminated or truncated
+        self._obs.append(self.obs)
+        self._acts.append(action)
+        self._infos.append(self.info)
+        self._ues.append(self.world.ue_positions_m.copy())
+        self._counts.append(self.world.tables.neighbour_ue_counts.copy())
+        self._notify(self.on_change)
+        return True
+
+    def play(self, n: int | None = None, *, paced: bool = False) -> int:
+        """Up to ``n`` steps (None: to the end of the episode); ``paced`` waits 1/speed s
+        between steps so a view can show them. Returns the number of steps taken."""
+        if n is not None and not (isinstance(n, (int, np.integer)) and n >= 0):
+            raise ValueError(f"n = {n!r} is invalid: expected None or an integer >= 0")
+        taken = 0
+        while (n is None or taken < n) and self.step():
+            taken += 1
+            if paced and not self.done:
+                time.sleep(1.0 / self.speed)
+        return taken
+
+    # -- settings -----------------------------------------------------------------------------
+    def _reconfigure(self, **changes: object) -> None:
+        self.config = self.config.replace(**changes)
+        self.env = UAVEnv(self.config)
+        self.human = HumanPolicy(self.config.n_powers, self.human.move,
+                                 min(self.human.power_index, self.config.n_powers - 1))
+        self.policy = self._policy_for(self.policy_name)
+        self.reset()
+
+    def set_channel(self, channel: str) -> None:
+        """``"probabilistic"`` (eq. 4) or ``"los"``; the learned policies of that channel are
+        trained (or taken from the cache) when used."""
+        if channel not in CHANNELS:
+            raise ValueError(f"channel = {channel!r} is invalid: expected one of "
+                             f"{list(CHANNELS)}")
+        self._reconfigure(channel=channel)
+
+    def set_preset(self, preset: str) -> None:
+        """An environment preset of :data:`uavirl_edu.PRESETS` (Al-Hourani's c1, c2, eta)."""
+        if preset not in PRESETS:
+            raise ValueError(f"preset = {preset!r} is invalid: expected one of "
+                             f"{sorted(PRESETS)}")
+        self._reconfigure(preset=preset)
+
+    def set_mobility(self, on: bool) -> None:
+        """UEs random-walk every step (section 2) when ``on``."""
+        if not isinstance(on, (bool, np.bool_)):
+            raise ValueError(f"mobility = {on!r} is invalid: expected True or False")
+        self._reconfigure(ue_mobility=bool(on))
+
+    def set_policy(self, name: str) -> None:
+        """Fly ``name`` (one of :data:`POLICIES`) from a fresh episode; learned policies are
+        trained now if this (channel, preset) has no cached one."""
+        if name not in POLICIES:
+            raise ValueError(f"policy = {name!r} is invalid: expected one of {list(POLICIES)}")
+        self.policy = self._policy_for(name)
+        self.policy_name = name
+        self.reset()
+
+    def set_human(self, move: int | str, power_index: int) -> None:
+        """The human pilot's next move (index 0..5 or a name of ``MOVE_NAMES``) and power."""
+        if isinstance(move, str):
+            if move not in MOVE_NAMES:
+                raise ValueError(f"move = {move!r} is invalid: expected one of "
+                                 f"{list(MOVE_NAMES)} or 0..{len(MOVE_NAMES) - 1}")
+            move = MOVE_NAMES.index(move)
+        self.human.set(move, power_index)
+        self._notify(self.on_change)
+
+    def set_wind(self, wind: float, *, notify: bool = True) -> None:
+        """Probability per step that a gust pushes the UAV into a random neighbouring cell."""
+        if not (isinstance(wind, (int, float)) and 0.0 <= wind <= 1.0):
+            raise ValueError(f"wind = {wind!r} is invalid: expected a probability in [0, 1]")
+        self.wind = float(wind)
+        if notify:
+            self._notify(self.on_change)
+
+    def set_speed(self, speed: float) -> None:
+        """Steps per second when playing paced, and frames per second of the playback."""
+        if not (isinstance(speed, (int, float)) and 0.0 < speed <= 50.0):
+            raise ValueError(f"speed = {speed!r} is invalid: expected steps per second in "
+                             "(0, 50]")
+        self.speed = float(speed)
+
+    def set_live_training(self, on: bool, every: int | None = None) -> None:
+        """Switch the live training view on or off (off is faster); update it every
+        ``every`` episodes (kept if None)."""
+        if not isinstance(on, (bool, np.bool_)):
+            raise ValueError(f"live_training = {on!r} is invalid: expected True or False")
+        if every is not None:
+            if not (isinstance(every, (int, np.integer)) and every >= 1):
+                raise ValueError(f"train_every = {every!r} is invalid: expected an integer "
+                                 ">= 1")
+            self.train_every = int(every)
+        self.live_training = bool(on)
+
+    # -- policies -----------------------------------------------------------------------------
+    def _policy_for(self, name: str) -> Policy:
+        if name == "human":
+            return self.human
+        if name == "shortest path":
+            return ShortestPathPolicy(self.env, random_state=int(self.rng.integers(2**31 - 1)))
+        if name == "random":
+            return RandomPolicy(self.env, random_state=int(self.rng.integers(2**31 - 1)))
+        key = (name, self.config.channel, self.config.preset)
+        if key not in self._cache:
+            self._cache[key] = self._train(name)
+        return self._cache[key]
+
+    def _train(self, name: str) -> Policy:
+        """Fit ``name`` on the static world of the current (channel, preset)."""
+        env = UAVEnv(self.config.replace(ue_mobility=False))
+        expert = OptimalExpert().fit(env)
+        if name == "expert":
+            return expert
+        raise ValueError(f"policy = {name!r} cannot be trained")
+
+    def is_cached(self, name: str) -> bool:
+        """True when ``name`` is trained for the current (channel, preset)."""
+        return (name, self.config.channel, self.config.preset) in self._cache
+
+    def _report_training(self, name: str, returns: Sequence[float]) -> None:
+        """Live training view: record the returns so far and tell the listeners."""
+        self.training_policy = name
+        self.training_returns = np.asarray(returns, dtype=float)
+        if self.live_training:
+            self._notify(self.on_training)
+
+    # -- what the view shows ------------------------------------------------------------------
+    @property
+    def world(self):
+        return self.env.world
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The current episode so far."""
+        return Trajectory(np.array(self._obs), np.array(self._acts, dtype=np.int64),
+                          tuple(self._infos), terminal=bool(self.terminated))
+
+    def metrics(self) -> dict[str, NDArray[np.float64]]:
+        """Per-state history of every metric in :data:`METRICS` (T + 1 values each)."""
+        return {key: np.array([float(info[key]) for info in self._infos]) for key in METRICS}
+
+    def ue_history(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+        """UE positions (T+1, n_ues, 2) and neighbour-UE counts (T+1, n_cells) per state."""
+        return np.array(self._ues), np.array(self._counts)
+
+    def animation_html(self, trajectory: Trajectory | None = None) -> str:
+        """HTML/JavaScript playback (``to_jshtml``) of ``trajectory`` (default: the current
+        episode, with its moving UEs) at :attr:`speed` frames per second."""
+        interval = 1000.0 / self.speed
+        if trajectory is None:
+            ues, counts = self.ue_history()
+            return trajectory_html(self.world, self.trajectory, interval_ms=interval,
+                                   ue_positions_m=ues, neighbour_ue_counts=counts)
+        return trajectory_html(self.world, trajectory, interval_ms=interval)
+
+    def _notify(self, listeners: list[Listener]) -> None:
+        for listener in listeners:
+            listener(self)
+
+
+# -- drawing (plain matplotlib on an ``ax`` / a ``Figure``) ----------------------------------
+def _status(controller: SimulatorController) -> str:
+    if controller.terminated:
+        return "reached the destination"
+    if controller.done:
+        return "hop limit used up"
+    return "flying"
+
+
+def draw_app_figure(fig: Figure, controller: SimulatorController) -> list[Axes]:
+    """The app's picture: the map with the episode so far (left) and small running plots of
+    every metric of :data:`METRICS` (right). Clears ``fig`` first; returns the axes."""
+    fig.clear()
+    grid = fig.add_gridspec(len(METRICS), 2, width_ratios=(1.6, 1.0), hspace=0.15,
+                            left=0.07, right=0.98, top=0.93, bottom=0.08, wspace=0.28)
+    ax_map = fig.add_subplot(grid[:, 0])
+    trajectory = controller.trajectory
+    draw_trajectory_frame(ax_map, controller.world, trajectory, len(trajectory))
+    ax_map.set_title(f"{controller.policy_name}: step {len(trajectory)}, {_status(controller)}"
+                     f"\n{controller.config.channel} channel, {controller.config.preset}",
+                     fontsize=9)
+    axes = [ax_map]
+    history = controller.metrics()
+    steps = np.arange(len(trajectory) + 1)
+    for row, (key, (label, scale)) in enumerate(METRICS.items()):
+        ax = fig.add_subplot(grid[row, 1])
+        ax.plot(steps, history[key] * scale, marker="o", markersize=3, color="tab:purple")
+        ax.set_xlim(-0.3, controller.config.hop_limit + 0.3)
+        ax.set_ylabel(label, fontsize=7)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+        if row < len(METRICS) - 1:
+            ax.tick_params(labelbottom=False)
+        axes.append(ax)
+    axes[-1].set_xlabel("step", fontsize=8)
+    return axes
+
+
+def draw_training_curve(ax: Axes, returns: NDArray[np.float64], every: int,
+                        name: str | None = None) -> list:
+    """Accumulated reward of each training episode and its running mean over ``every``
+    episodes (the reward-convergence plots of Fig. 6 and 7)."""
+    artists: list = []
+    episodes = np.arange(1, returns.size + 1)
+    if returns.size:
+        artists += ax.plot(episodes, returns, color="0.75", linewidth=0.6, label="episode")
+        window = min(every, returns.size)
+        mean = np.convolve(returns, np.ones(window) / window, mode="valid")
+        artists += ax.plot(episodes[window - 1:], mean, color="tab:purple",
+                           label=f"mean of {window}")
+        ax.legend(fontsize=7, loc="lower right")
+    ax.set_xlabel("training episode", fontsize=8)
+    ax.set_ylabel("accumulated reward", fontsize=8)
+    ax.set_title(f"training {name}" if name else "training (select a learned policy)",
+                 fontsize=9)
+    ax.tick_params(labelsize=7)
+    return artists
+
+
+def _live_panel_html(controller: SimulatorController) -> str:
+    info = controller.info
+    rows = [("policy", controller.policy_name), ("status", _status(controller)),
+            ("step", f"{info['hops']} of {controller.config.hop_limit}"),
+            ("cell", str(info["cell"])),
+            ("power", f"{info['power_mw']:.0f} mW"),
+            ("neighbour UEs", str(info["neighbour_ues"]))]
+    rows += [(label, f"{info[key] * scale:.3f}") for key, (label, scale) in METRICS.items()]
+    rows.append(("wind gusts", str(len(controller.gusts))))
+    cells = "".join(f"<tr><td>{k}</td><td><b>{v}</b></td></tr>" for k, v in rows)
+    return f"<table style='font-size:12px'>{cells}</table>"
+
+
+# -- the ipywidgets view --------------------------------------------------------------------
+class SimulatorApp:
+    """The simulator in the notebook: ``display(SimulatorApp())``.
+
+    Every widget callback is a one-line adapter over a :class:`SimulatorController` method
+    (``app.controller``); the figures are rendered to PNG into ``Image`` widgets, so the app
+    needs neither ipympl nor a GUI toolkit. Keyword arguments go to the controller.
+    """
+
+    def __init__(self, controller: SimulatorController | None = None, **kwargs: Any) -> None:
+        import ipywidgets as W
+
+        c = self.controller = controller if controller is not None else \
+            SimulatorController(**kwargs)
+        cfg = c.config
+        self.figure = Figure(figsize=(8.6, 5.4))
+        self.training_figure = Figure(figsize=(4.2, 2.6))
+        self.training_figure.subplots_adjust(left=0.2, bottom=0.2)
+        small = W.Layout(width="auto")
+        self.policy = W.Dropdown(options=POLICIES, value=c.policy_name, description="policy")
+        self.channel = W.Dropdown(options=CHANNELS, value=cfg.channel, description="channel")
+        self.preset = W.Dropdown(options=sorted(PRESETS), value=cfg.preset,
+                                 description="preset")
+        self.mobility = W.Checkbox(value=cfg.ue_mobility, description="UEs move")
+        self.start_cell = W.IntSlider(value=c.start_cell, min=0, max=cfg.n_cells - 1,
+                                      description="start cell")
+        self.wind = W.FloatSlider(value=c.wind, min=0.0, max=1.0, step=0.05,
+                                  description="wind")
+        self.speed = W.FloatSlider(value=c.speed, min=0.5, max=20.0, step=0.5,
+                                   description="steps/s")
+        self.move = W.ToggleButtons(options=list(MOVE_NAMES), value=MOVE_NAMES[c.human.move],
+                                    description="move", style={"button_width": "40px"})
+        self.power = W.Dropdown(options=[(f"{p:.0f} mW", i) for i, p in
+                                         enumerate(cfg.powers_mw)],
+                                value=c.human.power_index, description="power")
+        self.reset_button = W.Button(description="reset", icon="undo", layout=small)
+        self.step_button = W.Button(description="step", icon="step-forward", layout=small)
+        self.play_button = W.Button(description="play", icon="play", layout=small)
+        self.replay_button = W.Button(description="replay as animation", icon="film",
+                                      layout=small)
+        self.live_training = W.Checkbox(value=c.live_training, description="live training view")
+        self.train_every = W.IntSlider(value=c.train_every, min=10, max=1000, step=10,
+                                       description="every N ep.")
+        self.map_image = W.Image(format="png")
+        self.training_image = W.Image(format="png", layout=W.Layout(width="340px"))
+        self.panel = W.HTML()
+        self.animation = W.Output()
+        self.animation_html = ""  # the last playback shown below the app
+
+        # thin adapters: widget event -> controller method
+        self.policy.observe(lambda ch: c.set_policy(ch["new"]), names="value")
+        self.channel.observe(lambda ch: c.set_channel(ch["new"]), names="value")
+        self.preset.observe(lambda ch: c.set_preset(ch["new"]), names="value")
+        self.mobility.observe(lambda ch: c.set_mobility(ch["new"]), names="value")
+        self.start_cell.observe(lambda ch: c.reset(start_cell=ch["new"]), names="value")
+        self.wind.observe(lambda ch: c.set_wind(ch["new"]), names="value")
+        self.speed.observe(lambda ch: c.set_speed(ch["new"]), names="value")
+        self.move.observe(lambda ch: c.set_human(ch["new"], self.power.value), names="value")
+        self.power.observe(lambda ch: c.set_human(self.move.value, ch["new"]), names="value")
+        self.live_training.observe(lambda ch: c.set_live_training(ch["new"]), names="value")
+        self.train_every.observe(lambda ch: c.set_live_training(c.live_training, ch["new"]),
+                                 names="value")
+        self.reset_button.on_click(lambda _: c.reset())
+        self.step_button.on_click(lambda _: c.step())
+        self.play_button.on_click(lambda _: c.play(paced=True))
+        self.replay_button.on_click(lambda _: self.show_animation())
+        c.on_change.append(lambda _: self.redraw())
+        c.on_training.append(lambda _: self.redraw_training())
+
+        self.widget = W.VBox([
+            W.HBox([self.policy, self.channel, self.preset, self.mobility]),
+            W.HBox([self.start_cell, self.wind, self.speed]),
+            W.HBox([self.move, self.power]),
+            W.HBox([self.reset_button, self.step_button, self.play_button, self.replay_button,
+                    self.live_training, self.train_every]),
+            W.HBox([self.map_image, W.VBox([self.panel, self.training_image])]),
+            self.animation,
+        ])
+        self.redraw()
+        self.redraw_training()
+
+    def redraw(self) -> None:
+        """Draw the map, the running plots and the live panel from the controller's state."""
+        c = self.controller
+        self.move.disabled = self.power.disabled = c.policy_name != "human"
+        draw_app_figure(self.figure, c)
+        self.map_image.value = figure_png(self.figure)
+        self.panel.value = _live_panel_html(c)
+
+    def redraw_training(self) -> None:
+        """Draw the live training view (the returns the last trained learner reported)."""
+        c = self.controller
+        self.training_figure.clear()
+        draw_training_curve(self.training_figure.add_subplot(), c.training_returns,
+                            c.train_every, c.training_policy)
+        self.training_image.value = figure_png(self.training_figure)
+
+    def show_animation(self) -> None:
+        """Replay the current episode as a JavaScript animation below the app."""
+        from IPython.display import HTML, display
+
+        self.animation_html = self.controller.animation_html()
+        self.animation.clear_output(wait=True)
+        with self.animation:
+            display(HTML(self.animation_html))
+
+    def screenshot(self, path: str) -> None:
+        """Save the app's picture (map and running plots) as a PNG, atomically."""
+        from ..io import atomic_write
+
+        png = figure_png(self.figure, dpi=100)
+        atomic_write(path, lambda handle: handle.write(png))
+
+    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
+        return self.widget._repr_mimebundle_(**kwargs)
