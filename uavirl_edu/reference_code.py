@@ -23,12 +23,16 @@ powers; either model can also be switched alone, to see what each difference doe
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["POWERS_MW", "SUCCESS_VALUE", "FEATURE_GAMMA", "TD_GAMMA", "FEATURE_NAMES",
-           "FEATURE_LOW", "FEATURE_HIGH", "channel_gain", "throughput", "interference_mw",
-           "interference_bounds", "feature_values"]
+           "FEATURE_LOW", "FEATURE_HIGH", "DEMO_CELLS", "DEMO_POWERS_MW", "DEMO_MU",
+           "channel_gain", "throughput", "interference_mw", "interference_bounds",
+           "feature_values", "demonstration_actions", "ScriptedPolicy"]
 
 POWERS_MW = (50.0, 60.0, 80.0, 100.0, 150.0, 200.0)
 """The code's six UAV transmit powers (mW). The demonstration uses 150 and 200 mW, which the
@@ -46,6 +50,12 @@ FEATURE_NAMES = ("distance", "success", "neighbour_ues", "throughput", "interfer
 FEATURE_LOW = (0.0, 0.0, 0.0, 0.0, 0.0)
 FEATURE_HIGH = (1.0, SUCCESS_VALUE, 1.0, 1.0, 1.0)
 """Bounds of each feature by construction (the observation space of the environment)."""
+
+DEMO_CELLS = (0, 1, 2, 3, 9, 14, 19, 24)
+DEMO_POWERS_MW = (150.0, 150.0, 150.0, 150.0, 200.0, 150.0, 200.0)
+"""The authors' stored human demonstration: the cells flown and the power of each move."""
+DEMO_MU = (1.969558, 4.970075, 0.290486, 5.123328, 0.312990)
+"""Its feature expectation as the code stored it (6 decimals), with :data:`FEATURE_GAMMA`."""
 
 FloatArray = NDArray[np.float64]
 
@@ -121,3 +131,43 @@ def feature_values(hop_distance: ArrayLike, destination_cell: int,
     values[..., 3] = _scaled_squared(rate, 0.0, rate.max())
     values[..., 4] = _scaled_squared(interference, *interference_bounds(counts, interference))
     return values
+
+
+def demonstration_actions(neighbour_table: ArrayLike, powers_mw: Sequence[float],
+                          cells: Sequence[int] = DEMO_CELLS,
+                          demo_powers_mw: Sequence[float] = DEMO_POWERS_MW) -> list[int]:
+    """The joint actions (``power_index * 6 + move``) that fly ``cells`` with ``demo_powers_mw``.
+
+    ``neighbour_table`` is :attr:`HexGrid.neighbour_table <uavirl_edu.world.HexGrid>` and
+    ``powers_mw`` the config's power set. Raises ``ValueError`` when two consecutive cells are
+    not adjacent or a power is not in the set (the paper's default set lacks 150 mW).
+    """
+    table = np.asarray(neighbour_table)
+    powers = [float(p) for p in powers_mw]
+    if len(demo_powers_mw) != len(cells) - 1:
+        raise ValueError(f"demo_powers_mw has {len(demo_powers_mw)} powers: expected one per "
+                         f"move, {len(cells) - 1}")
+    actions = []
+    for a, b, power in zip(cells[:-1], cells[1:], demo_powers_mw):
+        moves = np.flatnonzero(table[a] == b)
+        if moves.size == 0:
+            raise ValueError(f"cells = {tuple(cells)!r} is invalid: {b} is not adjacent to {a}")
+        if float(power) not in powers:
+            raise ValueError(f"demo_powers_mw holds {power!r} mW: expected powers of the "
+                             f"config's set {tuple(powers)}")
+        actions.append(powers.index(float(power)) * table.shape[1] + int(moves[0]))
+    return actions
+
+
+class ScriptedPolicy:
+    """Replays a fixed list of joint actions: the action at ``info["hops"]``."""
+
+    def __init__(self, actions: Sequence[int]) -> None:
+        self.actions = [int(a) for a in actions]
+
+    def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
+        hops = int(info["hops"])
+        if not 0 <= hops < len(self.actions):
+            raise ValueError(f"info['hops'] = {hops} is invalid: the script has "
+                             f"{len(self.actions)} actions")
+        return self.actions[hops]
