@@ -92,6 +92,7 @@ class UAVEnv(gym.Env):
     ## Starting State
     The source cell (``options={"start_cell": k}`` picks another), zero hops, and the lowest
     power for the throughput and interference features (no transmission has been chosen yet).
+    Starting in the destination gives an episode that is already over.
 
     ## Reward
     ``weights . phi(s')`` of eq. (11) for the state reached; 0 when ``weights`` is None.

@@ -68,7 +68,7 @@ def draw_path(ax: Axes, world: World, cells: Sequence[int],
     and the UAV at its last cell. ``power_indices[t]`` is the power used in ``cells[t]``."""
     centres = world.grid.centres_m
     artists: list = []
-    for t, (a, b) in enumerate(zip(cells[:-1], cells[1:])):
+    for a, b in zip(cells[:-1], cells[1:]):
         start, end = centres[a], centres[b]
         if a == b:  # a move off the grid: the UAV stayed
             loop = Circle(start, 0.25 * world.grid.radius_m, fill=False, edgecolor=colour,
@@ -77,7 +77,8 @@ def draw_path(ax: Axes, world: World, cells: Sequence[int],
             artists.append(loop)
             continue
         arrow = FancyArrowPatch(start, end, arrowstyle="-|>", mutation_scale=14, color=colour,
-                                linewidth=1.8, zorder=4, label=label if t == 0 else None)
+                                linewidth=1.8, zorder=4, label=label)
+        label = None  # only the first arrow carries the legend label
         ax.add_patch(arrow)
         artists.append(arrow)
     if power_indices is not None:
