@@ -7,7 +7,7 @@ from gymnasium import spaces
 from gymnasium.utils.env_checker import check_env
 
 from uavirl_edu import (MODEL_PRESETS, ApprenticeshipLearning, SimConfig, UAVEnv,
-                        feature_expectation, rollout)
+                        feature_expectation)
 from uavirl_edu import reference_code as rc
 from uavirl_edu.expert import OptimalExpert
 
@@ -22,13 +22,8 @@ def env():
     return UAVEnv(SimConfig.from_model_preset("reference-code"))
 
 
-def fly_demonstration(env):
-    actions = rc.demonstration_actions(env.world.grid.neighbour_table, env.config.powers_mw)
-    return rollout(env, rc.ScriptedPolicy(actions))
-
-
 def test_demonstration_reproduces_the_stored_feature_expectation(env):
-    demo = fly_demonstration(env)
+    demo = rc.fly_demonstration(env)
     assert demo.cells == list(rc.DEMO_CELLS) and demo.terminal
     assert [env.config.powers_mw[p] for p in demo.power_indices[1:]] == list(rc.DEMO_POWERS_MW)
     mu = feature_expectation([demo], gamma=rc.FEATURE_GAMMA)
@@ -63,7 +58,7 @@ def test_feature_expectation_matches_a_hand_computation(env):
                (rate(power) / rate(200.0)) ** 2,
                ((interference(cell, power) - i_min) / (i_max - i_min)) ** 2]
         mu += 0.999 ** t * np.array(phi)
-    np.testing.assert_allclose(feature_expectation([fly_demonstration(env)], 0.999), mu,
+    np.testing.assert_allclose(feature_expectation([rc.fly_demonstration(env)], 0.999), mu,
                                rtol=1e-6)
 
 
@@ -94,14 +89,14 @@ def test_channel_and_throughput_known_values(env):
 def test_power_sets_with_the_codes_ends_all_reproduce_mu(powers):
     """The stored mu fixes only the powers used (150, 200 mW) and the ends (50, 200 mW)."""
     env = UAVEnv(SimConfig.from_model_preset("reference-code", powers_mw=powers))
-    mu = feature_expectation([fly_demonstration(env)], rc.FEATURE_GAMMA)
+    mu = feature_expectation([rc.fly_demonstration(env)], rc.FEATURE_GAMMA)
     np.testing.assert_allclose(mu, rc.DEMO_MU, atol=1e-5)
 
 
 def test_other_ends_do_not_reproduce_mu():
     env = UAVEnv(SimConfig.from_model_preset("reference-code",
                                              powers_mw=(80.0, 110.0, 150.0, 200.0)))
-    mu = feature_expectation([fly_demonstration(env)], rc.FEATURE_GAMMA)
+    mu = feature_expectation([rc.fly_demonstration(env)], rc.FEATURE_GAMMA)
     assert abs(mu[4] - rc.DEMO_MU[4]) > 1e-3
 
 
@@ -159,7 +154,7 @@ def test_model_presets_select_whole_models():
 
 def test_apprenticeship_learning_with_the_codes_discounts(env):
     """Algorithm 1 with mu discounted by 0.999 and an exact learner discounting by 0.9."""
-    demo = fly_demonstration(env)
+    demo = rc.fly_demonstration(env)
     al = ApprenticeshipLearning(OptimalExpert(gamma=rc.TD_GAMMA), gamma=rc.FEATURE_GAMMA,
                                 max_iter=10, random_state=0, progress=False).fit([demo], env)
     np.testing.assert_allclose(al.mu_expert_, rc.DEMO_MU, atol=1e-5)

@@ -24,15 +24,19 @@ powers; either model can also be switched alone, to see what each difference doe
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+if TYPE_CHECKING:
+    from .env import UAVEnv
+    from .trajectories import Trajectory
+
 __all__ = ["POWERS_MW", "SUCCESS_VALUE", "FEATURE_GAMMA", "TD_GAMMA", "FEATURE_NAMES",
            "FEATURE_LOW", "FEATURE_HIGH", "DEMO_CELLS", "DEMO_POWERS_MW", "DEMO_MU",
            "channel_gain", "throughput", "interference_mw", "interference_bounds",
-           "feature_values", "demonstration_actions", "ScriptedPolicy"]
+           "feature_values", "demonstration_actions", "ScriptedPolicy", "fly_demonstration"]
 
 POWERS_MW = (50.0, 60.0, 80.0, 100.0, 150.0, 200.0)
 """The code's six UAV transmit powers (mW). The demonstration uses 150 and 200 mW, which the
@@ -171,3 +175,12 @@ class ScriptedPolicy:
             raise ValueError(f"info['hops'] = {hops} is invalid: the script has "
                              f"{len(self.actions)} actions")
         return self.actions[hops]
+
+
+def fly_demonstration(env: UAVEnv) -> Trajectory:
+    """The authors' stored demonstration (:data:`DEMO_CELLS`, :data:`DEMO_POWERS_MW`) flown in
+    ``env``, whose power set must hold its powers (the code's :data:`POWERS_MW` does)."""
+    from .trajectories import rollout  # not at the top: config imports this module first
+
+    actions = demonstration_actions(env.world.grid.neighbour_table, env.config.powers_mw)
+    return rollout(env, ScriptedPolicy(actions))

@@ -1,7 +1,9 @@
 """ipywidgets controls (no Qt, no Tk): thin adapters over plain controller functions."""
 
 from .app import POLICIES, SimulatorApp, SimulatorController, TrainingBudget
+from .model_compare import ModelComparison, ModelComparisonApp
 from .playback import draw_trajectory_frame, trajectory_animation, trajectory_html
 
 __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
-           "draw_trajectory_frame", "trajectory_animation", "trajectory_html"]
+           "draw_trajectory_frame", "trajectory_animation", "trajectory_html",
+           "ModelComparison", "ModelComparisonApp"]
