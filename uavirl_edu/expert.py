@@ -206,33 +206,28 @@ class OptimalExpert(BaseEstimator):
             cost = np.where(radio.meets_threshold, cost, np.inf)[nxt, pw[None, :]]
             step_value = np.broadcast_to(cost[:, None, :], (n_cells, horizon + 1, cost.shape[1]))
             discount = 1.0
+        # value-to-go; terminal states keep their value: 0 at the destination (the episode is
+        # over), and at the hop limit 0 for the return or inf for (13) (destination missed)
         value = np.zeros((n_cells, horizon + 1))
         if not maximise:
             value[:, horizon] = np.inf
-            value[dest, :] = 0.0
+        value[dest, :] = 0.0
         policy = np.full((n_cells, horizon + 1), -1, dtype=np.int64)
         q_all = np.zeros((n_cells, horizon + 1, nxt.shape[1]))
-        for h in range(horizon - 1, -1, -1):
-            after = value[:, h + 1].copy()
-            if maximise:  # the episode ends at the destination or when the hops run out
-                after[dest] = 0.0
-                if h + 1 == horizon:
-                    after[:] = 0.0
-            q = step_value[:, h + 1, :] + discount * after[nxt]
-            q_all[:, h] = q
+        live = np.arange(n_cells) != dest
+        for h in range(horizon - 1, -1, -1):  # backward induction
+            q = step_value[:, h + 1, :] + discount * value[nxt, h + 1]
             signed = q if maximise else -q
             best = signed.max(axis=1, keepdims=True)
             finite = np.isfinite(best[:, 0])
             tol = _TIE_TOLERANCE * (1.0 + np.abs(np.where(finite[:, None], best, 0.0)))
-            policy[:, h] = np.argmax(signed >= best - tol, axis=1)
-            value[:, h] = best[:, 0] if maximise else -best[:, 0]
-            if not maximise:
-                stuck = ~finite
-                policy[stuck, h] = self._fallback(env, stuck)
-        policy[dest, :] = -1
-        value[dest, :] = 0.0
-        value[:, horizon] = np.where(np.arange(n_cells) == dest, 0.0,
-                                     0.0 if maximise else np.inf)
+            choice = np.argmax(signed >= best - tol, axis=1)  # lowest id among the best
+            if not maximise and not finite[live].all():
+                stuck = live & ~finite
+                choice[stuck] = self._fallback(env, stuck)
+            q_all[live, h] = q[live]
+            policy[live, h] = choice[live]
+            value[live, h] = best[live, 0] if maximise else -best[live, 0]
         self.policy_, self.value_, self.q_ = policy, value, q_all
         self.n_cells_, self.hop_limit_, self.destination_cell_ = n_cells, horizon, dest
         self.source_cell_ = tables.source_cell
