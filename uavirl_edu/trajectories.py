@@ -178,6 +178,10 @@ def load_trajectories(path: str | os.PathLike) -> list[Trajectory]:
         return ValueError(f"{str(target)!r} is not a valid trajectories file: {reason}")
 
     try:
+        with zipfile.ZipFile(target) as archive:  # numpy reads members without their CRC
+            damaged = archive.testzip()
+        if damaged is not None:
+            raise zipfile.BadZipFile(f"bad CRC-32 for {damaged}")
         with np.load(target, allow_pickle=False) as data:
             arrays = {name: data[name] for name in data.files}
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
@@ -191,7 +195,7 @@ def load_trajectories(path: str | os.PathLike) -> list[Trajectory]:
         raise bad(f"kind = {arrays['kind']!r}, expected {_FORMAT_KIND!r}")
     version = arrays["format_version"]
     if version.shape != () or int(version) != TRAJECTORY_FORMAT_VERSION:
-        raise bad(f"format version {version!r}, this version of uavirl_edu reads version "
+        raise bad(f"format version {version.tolist()!r}, this version of uavirl_edu reads version "
                   f"{TRAJECTORY_FORMAT_VERSION}")
     keys = [str(key) for key in arrays["info_keys"]]
     missing = [f"info:{key}" for key in keys if f"info:{key}" not in arrays]

@@ -1,0 +1,202 @@
+"""Trajectory validation, rollouts, and safe .npz files of demonstrations."""
+
+from __future__ import annotations
+
+import zipfile
+
+import numpy as np
+import pytest
+
+import uavirl_edu.trajectories as trajectories_module
+from uavirl_edu import (OptimalExpert, Trajectory, UAVEnv, demonstrate, load_trajectories,
+                        rollout, save_trajectories)
+from uavirl_edu.trajectories import TRAJECTORY_FORMAT_VERSION
+
+
+@pytest.fixture(scope="module")
+def demos() -> list[Trajectory]:
+    env = UAVEnv()
+    expert = OptimalExpert().fit(env)
+    windy = demonstrate(env, expert, 5, np.random.default_rng(0), wind=0.3)
+    bare = Trajectory(np.zeros((3, 5)), np.array([1, 2]), terminal=False)  # no infos
+    return [*windy, bare]
+
+
+def rewrite(path, **changes) -> None:
+    """Rewrite a saved file with some arrays replaced (None: removed)."""
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {name: data[name] for name in data.files}
+    for name, value in changes.items():
+        if value is None:
+            arrays.pop(name)
+        else:
+            arrays[name] = value
+    np.savez(path, **arrays)
+
+
+# -- Trajectory ------------------------------------------------------------------------------
+def test_trajectory_validates_itself():
+    with pytest.raises(ValueError, match="one more row than acts, got 2 and 2"):
+        Trajectory(np.zeros((2, 5)), np.array([0, 1]))
+    with pytest.raises(ValueError, match="2-D array"):
+        Trajectory(np.zeros(5), np.zeros(0))
+    with pytest.raises(ValueError, match="finite"):
+        Trajectory(np.full((2, 5), np.nan), np.array([0]))
+    with pytest.raises(ValueError, match="acts >= 0"):
+        Trajectory(np.zeros((2, 5)), np.array([-1]))
+    with pytest.raises(ValueError, match="one entry per state"):
+        Trajectory(np.zeros((2, 5)), np.array([0]), infos=({"cell": 0},))
+
+
+def test_trajectory_equality_compares_arrays_not_infos():
+    a = Trajectory(np.ones((2, 5)), np.array([3]), infos=({"cell": 0}, {"cell": 1}))
+    b = Trajectory(np.ones((2, 5)), np.array([3]))
+    assert a == b and a != Trajectory(np.ones((2, 5)), np.array([4]))
+    assert a != Trajectory(np.ones((2, 5)), np.array([3]), terminal=True)
+    with pytest.raises(TypeError):
+        hash(a)
+
+
+def test_rollout_records_every_state():
+    env = UAVEnv()
+    traj = rollout(env, OptimalExpert().fit(env))
+    assert len(traj.infos) == len(traj) + 1 and traj.terminal
+    assert traj.cells[0] == 0 and traj.cells[-1] == 24
+    assert traj.metric("power_mw").shape == (len(traj) + 1,)
+
+
+# -- save and load ---------------------------------------------------------------------------
+def test_round_trip_keeps_arrays_infos_and_types(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    back = load_trajectories(path)
+    assert back == demos
+    for original, loaded in zip(demos, back):
+        assert loaded.infos == original.infos
+        for info in loaded.infos:
+            assert isinstance(info["cell"], int) and isinstance(info["power_mw"], float)
+    assert [p.name for p in tmp_path.iterdir()] == ["demos.npz"]  # no temp file left
+
+
+def test_round_trip_of_an_empty_list(tmp_path):
+    assert load_trajectories(save_trajectories(tmp_path / "none.npz", [])) == []
+
+
+def test_files_hold_no_pickled_objects(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    with np.load(path, allow_pickle=False) as data:
+        assert all(data[name].dtype != object for name in data.files)
+        assert int(data["format_version"]) == TRAJECTORY_FORMAT_VERSION
+
+
+def test_failed_write_leaves_the_old_file_untouched(tmp_path, demos, monkeypatch):
+    path = save_trajectories(tmp_path / "demos.npz", demos[:1])
+    before = path.read_bytes()
+    real_write_array = np.lib.format.write_array
+    calls = []
+
+    def fail_midway(fp, array, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:  # two arrays written, then the disk "fills up"
+            fp.write(b"partial")
+            raise OSError("No space left on device")
+        return real_write_array(fp, array, *args, **kwargs)
+
+    monkeypatch.setattr(np.lib.format, "write_array", fail_midway)
+    with pytest.raises(OSError, match="No space left"):
+        save_trajectories(path, demos)
+    assert path.read_bytes() == before
+    calls.clear()
+    with pytest.raises(OSError, match="No space left"):
+        save_trajectories(tmp_path / "new.npz", demos)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demos.npz"]  # nothing half-written
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(FileNotFoundError, match="nowhere.npz"):
+        load_trajectories(tmp_path / "nowhere.npz")
+
+
+def test_truncated_file(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.raises(ValueError, match="demos.npz.*truncated or corrupted"):
+        load_trajectories(path)
+
+
+def test_corrupted_file(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    data = bytearray(path.read_bytes())
+    with zipfile.ZipFile(path) as archive:  # flip bytes inside the compressed obs array
+        info = archive.getinfo("obs.npy")
+    header = info.header_offset
+    name_len, extra_len = (int.from_bytes(data[header + k:header + k + 2], "little")
+                           for k in (26, 28))
+    start = header + 30 + name_len + extra_len + info.compress_size // 2
+    data[start:start + 4] = bytes(255 - b for b in data[start:start + 4])
+    path.write_bytes(bytes(data))
+    with pytest.raises(ValueError, match="demos.npz.*truncated or corrupted"):
+        load_trajectories(path)
+
+
+def test_not_a_zip_file(tmp_path):
+    path = tmp_path / "text.npz"
+    path.write_text("hello")
+    with pytest.raises(ValueError, match="text.npz.*truncated or corrupted"):
+        load_trajectories(path)
+
+
+def test_wrong_version(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    rewrite(path, format_version=np.array(99))
+    with pytest.raises(ValueError, match="demos.npz.*format version 99.*reads version 1"):
+        load_trajectories(path)
+
+
+def test_wrong_kind(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    rewrite(path, kind=np.array("something else"))
+    with pytest.raises(ValueError, match="demos.npz.*kind"):
+        load_trajectories(path)
+
+
+@pytest.mark.parametrize("name", ["acts", "n_states", "info:cell"])
+def test_missing_array(tmp_path, demos, name):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    rewrite(path, **{name: None})
+    with pytest.raises(ValueError, match=f"demos.npz.*missing arrays \\['{name}'\\]"):
+        load_trajectories(path)
+
+
+def test_inconsistent_sizes(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    rewrite(path, n_states=np.array([2, 2]))
+    with pytest.raises(ValueError, match="demos.npz.*array sizes disagree"):
+        load_trajectories(path)
+
+
+def test_invalid_trajectory_inside(tmp_path):
+    path = save_trajectories(tmp_path / "demos.npz",
+                             [Trajectory(np.zeros((2, 5)), np.array([0]))])
+    rewrite(path, acts=np.array([-3]))
+    with pytest.raises(ValueError, match="demos.npz.*trajectory 0: expected acts >= 0"):
+        load_trajectories(path)
+
+
+def test_save_checks_its_input(tmp_path):
+    good = Trajectory(np.zeros((2, 5)), np.array([0]))
+    with pytest.raises(ValueError, match="trajs\\[1\\] = list is invalid"):
+        save_trajectories(tmp_path / "x.npz", [good, []])
+    with pytest.raises(ValueError, match="\\[4, 5\\] features"):
+        save_trajectories(tmp_path / "x.npz", [good, Trajectory(np.zeros((2, 4)), np.array([0]))])
+    mixed = Trajectory(np.zeros((2, 5)), np.array([0]), infos=({"cell": 0}, {"hops": 1}))
+    with pytest.raises(ValueError, match="info keys \\['hops'\\], expected the same keys"):
+        save_trajectories(tmp_path / "x.npz", [mixed])
+    text = Trajectory(np.zeros((2, 5)), np.array([0]), infos=({"note": "a"}, {"note": "b"}))
+    with pytest.raises(ValueError, match="info key 'note' holds <U1 values"):
+        save_trajectories(tmp_path / "x.npz", [text])
+    assert not list(tmp_path.iterdir())
+
+
+def test_module_exports():
+    assert {"save_trajectories", "load_trajectories"} <= set(trajectories_module.__all__)
