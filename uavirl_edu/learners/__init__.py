@@ -1,1 +1,5 @@
 """Policy learners of section 3: Q-learning with linear function approximation and a DQN."""
+
+from .qlearning_lfa import QLearningLFA
+
+__all__ = ["QLearningLFA"]
