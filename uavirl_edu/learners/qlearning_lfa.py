@@ -72,6 +72,9 @@ class QLearningLFA(BaseEstimator):
     ----------
     theta_ : (n_actions, 1 + n_features) linear models, one row per joint action.
     episode_returns_ : accumulated (undiscounted) reward of each training episode (Fig. 6).
+    episode_cells_, episode_powers_ : (n_episodes, hop_limit + 1) int arrays, the cell and
+        power index of every state of every training episode from the start, -1 after its
+        end (for the training-phase metrics of Fig. 8).
     weights_ : the reward weights trained on.
     """
 
@@ -106,6 +109,7 @@ class QLearningLFA(BaseEstimator):
         theta = np.zeros((n_actions, x_table.shape[1]))
         epsilons = epsilon_schedule(self.n_episodes, self.epsilon_min).tolist()
         returns = np.zeros(self.n_episodes)
+        visited = np.full((self.n_episodes, hop_limit + 1), -1, dtype=np.int64)
         rng = np.random.default_rng(self.random_state)
         for block in range(0, self.n_episodes, _BLOCK_EPISODES):
             size = min(_BLOCK_EPISODES, self.n_episodes - block)
@@ -114,6 +118,7 @@ class QLearningLFA(BaseEstimator):
             for k in range(size):
                 episode = block + k
                 epsilon, s, total = epsilons[episode], mdp.start, 0.0
+                path = [s]
                 for step in range(hop_limit):  # while distance < DIST_LIM and not done
                     x = x_table[s]
                     if explore_draws[k][step] < epsilon:
@@ -128,11 +133,17 @@ class QLearningLFA(BaseEstimator):
                         target = r + gamma * float(np.max(theta @ x_table[s_next]))
                     theta[a] += alpha * (target - float(theta[a] @ x)) * x  # eq. (26)
                     total += r
+                    path.append(s_next)
                     if done[s_next]:
                         break
                     s = s_next
                 returns[episode] = total
+                visited[episode, :len(path)] = path
         self.theta_, self.episode_returns_, self.weights_ = theta, returns, w
+        cells, _, powers = np.unravel_index(np.maximum(visited, 0),
+                                            env.tables.features.values.shape[:3])
+        self.episode_cells_ = np.where(visited >= 0, cells, -1)
+        self.episode_powers_ = np.where(visited >= 0, powers, -1)
         return self
 
     # -- the greedy policy (eq. 21) ------------------------------------------------------------
