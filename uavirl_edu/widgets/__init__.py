@@ -3,10 +3,12 @@
 from .app import POLICIES, SimulatorApp, SimulatorController, TrainingBudget
 from .model_compare import ModelComparison, ModelComparisonApp
 from .playback import draw_trajectory_frame, trajectory_animation, trajectory_html
+from .recorder import DemonstrationRecorder, RecorderApp, suggested_power_mw
 from .world_explorer import (ChannelExplorer, ChannelExplorerView, WorldExplorer,
                              WorldExplorerView)
 
 __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "draw_trajectory_frame", "trajectory_animation", "trajectory_html",
            "ModelComparison", "ModelComparisonApp",
-           "WorldExplorer", "WorldExplorerView", "ChannelExplorer", "ChannelExplorerView"]
+           "WorldExplorer", "WorldExplorerView", "ChannelExplorer", "ChannelExplorerView",
+           "DemonstrationRecorder", "RecorderApp", "suggested_power_mw"]
