@@ -12,12 +12,13 @@ import pytest
 
 from uavirl_edu import UAVEnv, rollout, ShortestPathPolicy, SimConfig, Trajectory
 from uavirl_edu.expert import OptimalExpert
-from uavirl_edu.widgets.app import (METRICS, POLICIES, HumanPolicy, SimulatorApp,
-                                    SimulatorController, TrainingBudget)
+from uavirl_edu.widgets.app import (MAX_REPLAY_UPDATES, METRICS, POLICIES, HumanPolicy,
+                                    SimulatorApp, SimulatorController, TrainingBudget)
 from uavirl_edu.widgets.playback import (draw_trajectory_frame, figure_png,
                                          trajectory_animation, trajectory_html)
 
-TINY = TrainingBudget(demonstrations=4, demo_wind=0.3, episodes=60, irl_iterations=1)
+TINY = TrainingBudget(demonstrations=4, demo_wind=0.3, qlearning_episodes=60, dqn_episodes=30,
+                      irl_iterations=1)
 """Training budgets small enough for tests (the learned policies are not checked for quality
 here; their own tests do that)."""
 
@@ -158,23 +159,50 @@ def test_speed_and_paced_play(controller):
     assert controller.play(paced=True) == 6
 
 
-def test_live_training_view_is_called_every_n_episodes_and_can_be_switched_off(controller):
+def test_live_training_view_replays_every_n_episodes_and_can_be_switched_off(controller):
     calls = []
     controller.on_training.append(lambda c: calls.append(c.training_returns.size))
     controller.set_live_training(True, every=20)
-    controller.set_policy("Q-learning")
-    assert calls and calls == sorted(calls) and calls[-1] == controller.training_returns.size
+    controller.set_policy("Q-learning")  # 60 episodes, one IRL iteration
+    assert calls == [0, 20, 40, 60, 60]  # started, every 20 episodes, end, trained
     assert controller.training_policy == "Q-learning"
+    assert controller.training_status.startswith("Q-learning: trained in")
+    assert controller.training_segments == [0]
+    assert np.array_equal(controller.training_returns,
+                          controller.policy.history_[0].episode_returns)
     calls.clear()
     controller.set_live_training(False)
     controller.set_channel("los")  # trains Q-learning again, for the LoS channel
-    assert calls == []
+    assert calls == [0, 60, 60]
+    calls.clear()
+    controller.set_live_training(True, every=1)
+    controller.set_preset("urban")
+    assert 2 < len(calls) <= MAX_REPLAY_UPDATES + 2  # the replay is capped
+
+
+def test_apprenticeship_iterations_are_separate_segments():
+    budget = TrainingBudget(qlearning_episodes=30, irl_iterations=3)
+    c = SimulatorController(budget=budget, policy="Q-learning")
+    n_iter = c.policy.n_iter_
+    assert c.training_segments == [30 * i for i in range(n_iter)]
+    assert c.training_returns.size == 30 * n_iter
+
+
+def test_model_preset_switches_between_the_paper_and_the_reference_code(controller):
+    assert controller.model == "paper"
+    controller.set_channel("los")
+    controller.set_model("reference-code")
+    assert controller.model == "reference-code" == controller.env.config.radio_model
+    assert controller.config.channel == "los"
+    controller.set_model("paper")
+    assert controller.config == SimConfig(channel="los")
 
 
 @pytest.mark.parametrize("method, value, match", [
     ("reset", 25, r"start_cell = 25 is invalid: expected a cell id in 0\.\.24"),
     ("set_channel", "rayleigh", r"channel = 'rayleigh' is invalid"),
     ("set_preset", "mars", r"preset = 'mars' is invalid"),
+    ("set_model", "matlab", r"model = 'matlab' is invalid: expected one of"),
     ("set_mobility", "yes", r"mobility = 'yes' is invalid"),
     ("set_policy", "oracle", r"policy = 'oracle' is invalid: expected one of"),
     ("set_wind", 1.5, r"wind = 1\.5 is invalid: expected a probability"),
@@ -195,15 +223,17 @@ def test_bad_human_action_and_training_budget_raise():
         c.set_human("N", 6)
     with pytest.raises(ValueError, match=r"train_every = 0 is invalid"):
         c.set_live_training(True, every=0)
-    with pytest.raises(ValueError, match=r"TrainingBudget.episodes = 0 is invalid"):
-        TrainingBudget(episodes=0)
+    with pytest.raises(ValueError, match=r"TrainingBudget.dqn_episodes = 0 is invalid"):
+        TrainingBudget(dqn_episodes=0)
     with pytest.raises(ValueError, match=r"TrainingBudget.demo_wind = 2 is invalid"):
         TrainingBudget(demo_wind=2)
 
 
 def test_fast_budget_is_smaller():
     fast, full = TrainingBudget.default(fast=True), TrainingBudget.default(fast=False)
-    assert fast.episodes < full.episodes and fast.irl_iterations <= full.irl_iterations
+    assert fast.qlearning_episodes < full.qlearning_episodes
+    assert fast.dqn_episodes < full.dqn_episodes
+    assert fast.irl_iterations <= full.irl_iterations
 
 
 # -- playback -------------------------------------------------------------------------------
@@ -265,6 +295,10 @@ def test_dropdowns_and_checkboxes_change_the_controller(app):
     app.mobility.value = True
     assert c.config.ue_mobility
     app.mobility.value = False
+    app.model.value = "reference-code"
+    assert c.model == "reference-code"
+    assert app.power.options[1] == ("60 mW", 1)  # the code's powers
+    app.model.value = "paper"
     app.channel.value = "probabilistic"
     app.preset.value = "dense_urban"
     app.policy.value = "expert"
@@ -320,8 +354,8 @@ def test_no_qt_no_tk_and_the_backend_is_left_alone():
         "import sys, matplotlib\n"
         "before = matplotlib.get_backend()\n"
         "from uavirl_edu.widgets.app import SimulatorApp, TrainingBudget\n"
-        "app = SimulatorApp(budget=TrainingBudget(episodes=20, irl_iterations=1))\n"
-        "app.step_button.click(); app.replay_button.click()\n"
+        "app = SimulatorApp(budget=TrainingBudget(dqn_episodes=20, irl_iterations=1))\n"
+        "app.step_button.click(); app.replay_button.click(); app.policy.value = 'DQN'\n"
         "bad = [m for m in sys.modules if m.split('.')[0].lower() in "
         "('pyqt5', 'pyqt6', 'pyside2', 'pyside6', 'tkinter', '_tkinter', 'ipympl') "
         "or 'backend_qt' in m or 'backend_tk' in m]\n"

@@ -11,7 +11,7 @@ arrows, and that can be switched off for speed. Ours is split in two:
   on the Agg canvas (no Qt, no Tk, no ipympl; the kernel's backend is left alone).
 
 Learned policies (behavioural cloning, Q-learning, DQN) are trained lazily with small budgets
-the first time they are selected, and cached per (channel, preset).
+the first time they are selected, and cached per world (model, channel, preset).
 """
 
 from __future__ import annotations
@@ -28,9 +28,10 @@ from numpy.typing import NDArray
 
 from .._fast import fast_mode
 from ..baselines import RandomPolicy, ShortestPathPolicy
-from ..config import CHANNELS, PRESETS, SimConfig
+from ..config import CHANNELS, MODEL_PRESETS, PRESETS, SimConfig
 from ..env import UAVEnv, decode_action, encode_action
-from ..expert import OptimalExpert
+from ..expert import OptimalExpert, demonstrate
+from ..irl import ApprenticeshipLearning
 from ..policies import Policy
 from ..trajectories import Trajectory
 from ..world import MOVE_NAMES
@@ -51,6 +52,8 @@ METRICS: dict[str, tuple[str, float]] = {
     "hops": ("hops used", 1.0),
 }
 """Per-step metrics of the live panel: info key -> (label, scale to the displayed unit)."""
+MAX_REPLAY_UPDATES = 25
+"""Most redraws of the training view per training run (each costs a figure render)."""
 
 
 @dataclass(frozen=True)
@@ -58,18 +61,19 @@ class TrainingBudget:
     """How much training a learned policy gets when first selected (small: it is an app).
 
     ``demonstrations``/``demo_wind``: expert trajectories behavioural cloning is fitted on
-    (with wind for coverage of off-path states); ``episodes``: training episodes of Q-learning
-    and the DQN per apprenticeship-learning iteration; ``irl_iterations``: iterations of
-    Algorithm 1.
+    (with wind for coverage of off-path states); ``qlearning_episodes``/``dqn_episodes``:
+    training episodes of each learner per apprenticeship-learning iteration (the paper: 1e4);
+    ``irl_iterations``: most iterations of Algorithm 1 (the paper: 10; it stops once D < 0.1).
     """
 
     demonstrations: int = 60
     demo_wind: float = 0.3
-    episodes: int = 2000
-    irl_iterations: int = 4
+    qlearning_episodes: int = 10_000
+    dqn_episodes: int = 1_000
+    irl_iterations: int = 5
 
     def __post_init__(self) -> None:
-        for name in ("demonstrations", "episodes", "irl_iterations"):
+        for name in ("demonstrations", "qlearning_episodes", "dqn_episodes", "irl_iterations"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < 1:
                 raise ValueError(f"TrainingBudget.{name} = {value!r} is invalid: expected a "
@@ -82,7 +86,10 @@ class TrainingBudget:
     def default(cls, fast: bool | None = None) -> "TrainingBudget":
         """The app's budget; ``fast`` (default: :func:`uavirl_edu.fast_mode`) shrinks it."""
         fast = fast_mode() if fast is None else fast
-        return cls(demonstrations=15, episodes=200, irl_iterations=2) if fast else cls()
+        if fast:
+            return cls(demonstrations=15, qlearning_episodes=1_000, dqn_episodes=100,
+                       irl_iterations=2)
+        return cls()
 
 
 class HumanPolicy:
@@ -119,7 +126,8 @@ class SimulatorController:
     the UAV into a random neighbouring cell after its move), ``speed`` (steps
     per second when playing paced), ``live_training`` and ``train_every`` (the training view is
     updated every ``train_every`` episodes; off for speed), ``budget`` (a
-    :class:`TrainingBudget`, default for the current fast mode), ``random_state``.
+    :class:`TrainingBudget`, default for the current fast mode), ``progress`` (tqdm bars over
+    the apprenticeship iterations), ``random_state`` (seeds everything, training included).
 
     Listeners in :attr:`on_change` are called after every state change (the view redraws);
     listeners in :attr:`on_training` every ``train_every`` training episodes.
@@ -128,13 +136,16 @@ class SimulatorController:
     def __init__(self, config: SimConfig | None = None, *, policy: str = "shortest path",
                  start_cell: int | None = None, wind: float = 0.0, speed: float = 4.0,
                  live_training: bool = True, train_every: int = 100,
-                 budget: TrainingBudget | None = None, random_state: int = 0) -> None:
+                 budget: TrainingBudget | None = None, progress: bool = False,
+                 random_state: int = 0) -> None:
         self.config = config if config is not None else SimConfig()
+        self.progress = progress
         self.budget = budget if budget is not None else TrainingBudget.default()
         self.rng = np.random.default_rng(random_state)
         self.on_change: list[Listener] = []
         self.on_training: list[Listener] = []
-        self._cache: dict[tuple[str, str, str], Policy] = {}
+        self.random_state = random_state
+        self._cache: dict[tuple[str, SimConfig], Policy] = {}
         self.env = UAVEnv(self.config)
         self.human = HumanPolicy(self.config.n_powers)
         self.start_cell = self.config.source_cell
@@ -143,6 +154,8 @@ class SimulatorController:
         self.live_training, self.train_every = True, 100
         self.training_policy: str | None = None
         self.training_returns: NDArray[np.float64] = np.zeros(0)
+        self.training_segments: list[int] = []
+        self.training_status = "no learned policy trained yet"
         self.policy_name = "shortest path"
         self.set_wind(wind)
         self.set_speed(speed)
@@ -243,6 +256,23 @@ class SimulatorController:
                              f"{sorted(PRESETS)}")
         self._reconfigure(preset=preset)
 
+    @property
+    def model(self) -> str:
+        """The whole-model preset in use: ``"paper"`` or ``"reference-code"``."""
+        return "reference-code" if self.config.radio_model == "reference-code" else "paper"
+
+    def set_model(self, model: str) -> None:
+        """A whole-model preset of :data:`uavirl_edu.config.MODEL_PRESETS` (the paper's model
+        or the authors' code's), keeping the channel, environment preset and mobility; the
+        other fields take that preset's values."""
+        if model not in MODEL_PRESETS:
+            raise ValueError(f"model = {model!r} is invalid: expected one of "
+                             f"{list(MODEL_PRESETS)}")
+        cfg = self.config
+        self.config = SimConfig.from_model_preset(model, channel=cfg.channel, preset=cfg.preset,
+                                                  ue_mobility=cfg.ue_mobility)
+        self._reconfigure()
+
     def set_mobility(self, on: bool) -> None:
         """UEs random-walk every step (section 2) when ``on``."""
         if not isinstance(on, (bool, np.bool_)):
@@ -303,28 +333,77 @@ class SimulatorController:
             return ShortestPathPolicy(self.env, random_state=int(self.rng.integers(2**31 - 1)))
         if name == "random":
             return RandomPolicy(self.env, random_state=int(self.rng.integers(2**31 - 1)))
-        key = (name, self.config.channel, self.config.preset)
+        key = (name, self._training_config())
         if key not in self._cache:
+            self.training_policy, self.training_returns, self.training_segments = name, \
+                np.zeros(0), []
+            self.training_status = f"training {name}..."
+            self._notify(self.on_training)
+            start = time.perf_counter()
             self._cache[key] = self._train(name)
+            self.training_status = f"{name}: trained in {time.perf_counter() - start:.1f} s"
+            self._notify(self.on_training)
         return self._cache[key]
 
+    def _training_config(self) -> SimConfig:
+        """Policies are trained on the static world (the UEs' starting layout)."""
+        return self.config.replace(ue_mobility=False)
+
     def _train(self, name: str) -> Policy:
-        """Fit ``name`` on the static world of the current (channel, preset)."""
-        env = UAVEnv(self.config.replace(ue_mobility=False))
+        """Fit ``name`` on the current world with :attr:`budget`, seeded by ``random_state``.
+
+        The expert is the exact planner (:class:`~uavirl_edu.expert.OptimalExpert`);
+        behavioural cloning is fitted on windy expert demonstrations (section 3.4); Q-learning
+        and the DQN are the policies that apprenticeship learning (Algorithm 1) returns from
+        the expert's demonstration, as in the paper.
+        """
+        env = UAVEnv(self._training_config())
         expert = OptimalExpert().fit(env)
         if name == "expert":
             return expert
-        raise ValueError(f"policy = {name!r} cannot be trained")
+        rng = np.random.default_rng(self.random_state)
+        # the learners are imported when first trained: the DQN's module imports torch
+        if name == "behavioural cloning":
+            from ..bc import BehavioralCloning
+
+            demos = demonstrate(env, expert, self.budget.demonstrations, rng,
+                                wind=self.budget.demo_wind)
+            return BehavioralCloning(random_state=self.random_state).fit(demos)
+        if name == "DQN":
+            from ..learners.dqn import DQN
+
+            learner = DQN(n_episodes=self.budget.dqn_episodes, random_state=self.random_state)
+        else:
+            from ..learners.qlearning_lfa import QLearningLFA
+
+            learner = QLearningLFA(n_episodes=self.budget.qlearning_episodes,
+                                   random_state=self.random_state)
+        irl = ApprenticeshipLearning(learner, max_iter=self.budget.irl_iterations,
+                                     random_state=self.random_state, progress=self.progress)
+        irl.fit(demonstrate(env, expert, 1, rng), env)
+        self._replay_training([record.episode_returns for record in irl.history_])
+        return irl
 
     def is_cached(self, name: str) -> bool:
-        """True when ``name`` is trained for the current (channel, preset)."""
-        return (name, self.config.channel, self.config.preset) in self._cache
+        """True when ``name`` is trained for the current world (model, channel, preset)."""
+        return (name, self._training_config()) in self._cache
 
-    def _report_training(self, name: str, returns: Sequence[float]) -> None:
-        """Live training view: record the returns so far and tell the listeners."""
-        self.training_policy = name
-        self.training_returns = np.asarray(returns, dtype=float)
-        if self.live_training:
+    def _replay_training(self, segments: Sequence[NDArray[np.float64]]) -> None:
+        """The training view: the per-episode returns of each apprenticeship iteration.
+
+        The learners train in one call and record their returns, so the view replays them:
+        with :attr:`live_training` on, every :attr:`train_every` episodes (at most
+        :data:`MAX_REPLAY_UPDATES` updates), else once at the end. :attr:`training_segments`
+        holds the episode at which each iteration starts (each iteration has its own reward
+        weights, so the curves are not joined).
+        """
+        returns = np.concatenate([np.asarray(r, dtype=float) for r in segments]) \
+            if segments else np.zeros(0)
+        self.training_segments = np.cumsum([0] + [len(r) for r in segments])[:-1].tolist()
+        every = max(self.train_every, -(-returns.size // MAX_REPLAY_UPDATES))
+        shown = range(every, returns.size, every) if self.live_training else range(0)
+        for n in [*shown, returns.size]:
+            self.training_returns = returns[:n]
             self._notify(self.on_training)
 
     # -- what the view shows ------------------------------------------------------------------
@@ -400,22 +479,26 @@ def draw_app_figure(fig: Figure, controller: SimulatorController) -> list[Axes]:
 
 
 def draw_training_curve(ax: Axes, returns: NDArray[np.float64], every: int,
-                        name: str | None = None) -> list:
+                        title: str = "", segments: Sequence[int] = (0,)) -> list:
     """Accumulated reward of each training episode and its running mean over ``every``
-    episodes (the reward-convergence plots of Fig. 6 and 7)."""
+    episodes (the reward-convergence plots of Fig. 6 and 7); ``segments`` are the episodes at
+    which apprenticeship iterations start (a dashed line each, means not joined across)."""
     artists: list = []
-    episodes = np.arange(1, returns.size + 1)
     if returns.size:
+        episodes = np.arange(1, returns.size + 1)
         artists += ax.plot(episodes, returns, color="0.75", linewidth=0.6, label="episode")
-        window = min(every, returns.size)
-        mean = np.convolve(returns, np.ones(window) / window, mode="valid")
-        artists += ax.plot(episodes[window - 1:], mean, color="tab:purple",
-                           label=f"mean of {window}")
+        bounds = [b for b in segments if b < returns.size] + [returns.size]
+        for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:])):
+            window = min(every, hi - lo)
+            mean = np.convolve(returns[lo:hi], np.ones(window) / window, mode="valid")
+            artists += ax.plot(episodes[lo + window - 1:hi], mean, color="tab:purple",
+                               label=f"mean of {every}" if i == 0 else None)
+            if lo > 0:
+                artists.append(ax.axvline(lo + 0.5, color="k", linestyle="--", linewidth=0.8))
         ax.legend(fontsize=7, loc="lower right")
-    ax.set_xlabel("training episode", fontsize=8)
+    ax.set_xlabel("training episode (dashed: next IRL iteration)", fontsize=8)
     ax.set_ylabel("accumulated reward", fontsize=8)
-    ax.set_title(f"training {name}" if name else "training (select a learned policy)",
-                 fontsize=9)
+    ax.set_title(title, fontsize=9)
     ax.tick_params(labelsize=7)
     return artists
 
@@ -445,6 +528,7 @@ class SimulatorApp:
     def __init__(self, controller: SimulatorController | None = None, **kwargs: Any) -> None:
         import ipywidgets as W
 
+        kwargs.setdefault("progress", True)
         c = self.controller = controller if controller is not None else \
             SimulatorController(**kwargs)
         cfg = c.config
@@ -456,6 +540,7 @@ class SimulatorApp:
         self.channel = W.Dropdown(options=CHANNELS, value=cfg.channel, description="channel")
         self.preset = W.Dropdown(options=sorted(PRESETS), value=cfg.preset,
                                  description="preset")
+        self.model = W.Dropdown(options=list(MODEL_PRESETS), value=c.model, description="model")
         self.mobility = W.Checkbox(value=cfg.ue_mobility, description="UEs move")
         self.start_cell = W.IntSlider(value=c.start_cell, min=0, max=cfg.n_cells - 1,
                                       description="start cell")
@@ -465,9 +550,8 @@ class SimulatorApp:
                                    description="steps/s")
         self.move = W.ToggleButtons(options=list(MOVE_NAMES), value=MOVE_NAMES[c.human.move],
                                     description="move", style={"button_width": "40px"})
-        self.power = W.Dropdown(options=[(f"{p:.0f} mW", i) for i, p in
-                                         enumerate(cfg.powers_mw)],
-                                value=c.human.power_index, description="power")
+        self.power = W.Dropdown(options=self._power_options(), value=c.human.power_index,
+                                description="power")
         self.reset_button = W.Button(description="reset", icon="undo", layout=small)
         self.step_button = W.Button(description="step", icon="step-forward", layout=small)
         self.play_button = W.Button(description="play", icon="play", layout=small)
@@ -480,13 +564,22 @@ class SimulatorApp:
         self.training_image = W.Image(format="png", layout=W.Layout(width="340px"))
         self.panel = W.HTML()
         self.animation = W.Output()
+        self.progress = W.Output()  # tqdm bars of apprenticeship learning while it trains
         self.animation_html = ""  # the last playback shown below the app
 
-        # thin adapters: widget event -> controller method
-        self.policy.observe(lambda ch: c.set_policy(ch["new"]), names="value")
-        self.channel.observe(lambda ch: c.set_channel(ch["new"]), names="value")
-        self.preset.observe(lambda ch: c.set_preset(ch["new"]), names="value")
-        self.mobility.observe(lambda ch: c.set_mobility(ch["new"]), names="value")
+        # thin adapters: widget event -> controller method (those that may train a learned
+        # policy run inside the progress output, where its tqdm bars appear)
+        def training(method: Callable[[Any], None]) -> Callable[[dict], None]:
+            def adapter(change: dict) -> None:
+                with self.progress:
+                    method(change["new"])
+            return adapter
+
+        self.policy.observe(training(c.set_policy), names="value")
+        self.channel.observe(training(c.set_channel), names="value")
+        self.preset.observe(training(c.set_preset), names="value")
+        self.model.observe(training(c.set_model), names="value")
+        self.mobility.observe(training(c.set_mobility), names="value")
         self.start_cell.observe(lambda ch: c.reset(start_cell=ch["new"]), names="value")
         self.wind.observe(lambda ch: c.set_wind(ch["new"]), names="value")
         self.speed.observe(lambda ch: c.set_speed(ch["new"]), names="value")
@@ -503,12 +596,13 @@ class SimulatorApp:
         c.on_training.append(lambda _: self.redraw_training())
 
         self.widget = W.VBox([
-            W.HBox([self.policy, self.channel, self.preset, self.mobility]),
+            W.HBox([self.policy, self.channel, self.preset, self.model, self.mobility]),
             W.HBox([self.start_cell, self.wind, self.speed]),
             W.HBox([self.move, self.power]),
             W.HBox([self.reset_button, self.step_button, self.play_button, self.replay_button,
                     self.live_training, self.train_every]),
             W.HBox([self.map_image, W.VBox([self.panel, self.training_image])]),
+            self.progress,
             self.animation,
         ])
         self.redraw()
@@ -518,16 +612,21 @@ class SimulatorApp:
         """Draw the map, the running plots and the live panel from the controller's state."""
         c = self.controller
         self.move.disabled = self.power.disabled = c.policy_name != "human"
+        if self.power.options != self._power_options():  # another model's powers
+            self.power.options = self._power_options()
         draw_app_figure(self.figure, c)
         self.map_image.value = figure_png(self.figure)
         self.panel.value = _live_panel_html(c)
+
+    def _power_options(self) -> tuple[tuple[str, int], ...]:
+        return tuple((f"{p:.0f} mW", i) for i, p in enumerate(self.controller.config.powers_mw))
 
     def redraw_training(self) -> None:
         """Draw the live training view (the returns the last trained learner reported)."""
         c = self.controller
         self.training_figure.clear()
         draw_training_curve(self.training_figure.add_subplot(), c.training_returns,
-                            c.train_every, c.training_policy)
+                            c.train_every, c.training_status, c.training_segments or (0,))
         self.training_image.value = figure_png(self.training_figure)
 
     def show_animation(self) -> None:
