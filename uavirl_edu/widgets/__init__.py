@@ -3,6 +3,7 @@
 from .app import POLICIES, SimulatorApp, SimulatorController, TrainingBudget
 from .model_compare import ModelComparison, ModelComparisonApp
 from .playback import draw_trajectory_frame, trajectory_animation, trajectory_html
+from .expert_explorer import ExpertExplorer, ExpertExplorerView
 from .recorder import DemonstrationRecorder, RecorderApp, suggested_power_mw
 from .world_explorer import (ChannelExplorer, ChannelExplorerView, WorldExplorer,
                              WorldExplorerView)
@@ -11,4 +12,5 @@ __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "draw_trajectory_frame", "trajectory_animation", "trajectory_html",
            "ModelComparison", "ModelComparisonApp",
            "WorldExplorer", "WorldExplorerView", "ChannelExplorer", "ChannelExplorerView",
-           "DemonstrationRecorder", "RecorderApp", "suggested_power_mw"]
+           "DemonstrationRecorder", "RecorderApp", "suggested_power_mw",
+           "ExpertExplorer", "ExpertExplorerView"]
