@@ -1,4 +1,4 @@
-"""Command line: ``python -m uavirl_edu {demo,bench}``."""
+"""Command line: ``python -m uavirl_edu {demo,bench,reproduce}``."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from .baselines import ShortestPathPolicy
 from .env import UAVEnv
 from .io import atomic_write
 
-__all__ = ["main", "demo"]
+__all__ = ["main", "demo", "reproduce_command"]
 
 
 def demo(out_dir: Path, seed: int = 0) -> list[dict]:
@@ -46,6 +46,31 @@ def demo(out_dir: Path, seed: int = 0) -> list[dict]:
     return rows
 
 
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: expected an integer >= 1")
+    return value
+
+
+def reproduce_command(args: argparse.Namespace) -> None:
+    """``reproduce``: run section 4 and print where the files went and the claims' verdicts."""
+    from ._fast import fast_mode
+    from .reproduce import claims, reproduce
+
+    budget = {name: value for name, value in (("qlfa_episodes", args.qlfa_episodes),
+                                              ("dqn_episodes", args.dqn_episodes))
+              if value is not None}
+    result = reproduce(args.out, fast=args.fast or fast_mode(), n_runs=args.runs,
+                       progress=not args.quiet, **budget)
+    rows = claims(result)
+    print(f"wrote the figures, results.json and results.md into {args.out}/ in "
+          f"{sum(result.seconds[k] for k in ('experiment_s', 'writing_s')):.0f} s")
+    print(f"{sum(c.agree for c in rows)} of {len(rows)} claims of the paper agree:")
+    for claim in rows:
+        print(f"  {'agree ' if claim.agree else 'differ'}  {claim.claim}: {claim.measured}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m uavirl_edu", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -55,9 +80,23 @@ def main(argv: list[str] | None = None) -> int:
     p_bench = sub.add_parser("bench", help="speed benchmarks")
     p_bench.add_argument("--json", action="store_true", help="print one JSON object")
     p_bench.add_argument("--fast", action="store_true", help="shrink every budget")
+    p_repro = sub.add_parser("reproduce", help="regenerate the figures and numbers of the "
+                             "paper's section 4 (results.json, results.md, PNGs)")
+    p_repro.add_argument("--fast", action="store_true",
+                         help="3 runs and tiny training budgets (also when UAVIRL_FAST=1)")
+    p_repro.add_argument("--runs", type=_positive, default=None,
+                         help="number of runs, seeds 0..N-1 (default 25; 3 with --fast)")
+    p_repro.add_argument("--out", type=Path, default=Path("figures"), help="output folder")
+    p_repro.add_argument("--qlfa-episodes", type=_positive, default=None,
+                         help="Q-learning episodes per IRL iteration (default 1e4)")
+    p_repro.add_argument("--dqn-episodes", type=_positive, default=None,
+                         help="DQN episodes per IRL iteration (default 1e3; the paper 1e4)")
+    p_repro.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     if args.command == "demo":
         demo(args.out, args.seed)
+    elif args.command == "reproduce":
+        reproduce_command(args)
     elif args.command == "bench":
         from .bench import run_benchmarks
 

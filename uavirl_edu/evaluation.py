@@ -1,0 +1,562 @@
+"""Evaluation of section 4: scenarios, rollouts, per-step metrics and statistics over runs.
+
+The paper compares five ways to fly (IRL + Q-learning, IRL + DQN, behavioural cloning, the
+shortest path, a random policy) on two scenarios, each under the two UAV channels:
+
+- **nominal** (section 4.5): the UAV starts in the source cell;
+- **wind** (section 4.6): a gust pushes the UAV into cell 5 before it starts, a start state the
+  expert never demonstrated.
+
+Every method is trained and flown once per *run*; run ``k`` uses seed ``k`` for everything it
+draws (the learners, the IRL loop, the demonstrations, the baselines' random powers). The
+exact optimum (:class:`~uavirl_edu.expert.OptimalExpert`) is flown beside them as the
+reference, and each method's *optimality gap* is the expert's discounted return minus the
+method's, both scored with the expert's reward weights (``w_E . phi`` of eq. 11).
+
+Per-step curves have one column per step ``t = 1 .. hop_limit`` (the state after the t-th
+action): throughput and interference are NaN once the episode is over (nothing is
+transmitted); the distance keeps its final value (the UAV stays where it stopped).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .baselines import RandomPolicy, ShortestPathPolicy
+from .config import CHANNELS, SimConfig
+from .env import UAVEnv
+from .policies import Policy
+from .trajectories import Trajectory, rollout
+
+__all__ = [
+    "SCENARIOS", "METHODS", "METHOD_LABELS", "STEP_METRICS", "Scenario", "make_scenarios",
+    "Episode", "episode_from_trajectory", "evaluate_policy", "discounted_return",
+    "StepStats", "step_statistics", "ExperimentConfig", "IRLRecord", "BCRecord", "RunResult",
+    "ExperimentResult", "train_methods", "run_once", "run_experiment",
+]
+
+SCENARIOS = ("nominal", "wind")
+"""The two scenarios of section 4: start in the source cell, or pushed by wind into cell 5."""
+
+METHODS = ("expert", "irl_qlearning", "irl_dqn", "bc", "shortest_path", "random")
+"""Every way to fly that the evaluation compares, the exact optimum first."""
+
+METHOD_LABELS = {
+    "expert": "expert (exact optimum)",
+    "irl_qlearning": "IRL + Q-learning",
+    "irl_dqn": "IRL + DQN",
+    "bc": "behavioural cloning",
+    "shortest_path": "shortest path",
+    "random": "random",
+}
+
+STEP_METRICS = ("throughput_bps", "interference_mw", "distance_to_destination")
+"""The per-step quantities of Figs. 8-12, as named in the environment's ``info``."""
+
+_HELD_METRICS = frozenset({"distance_to_destination"})
+
+
+# -- scenarios ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Scenario:
+    """Where an evaluation episode starts."""
+
+    name: str
+    start_cell: int
+    description: str
+
+
+def make_scenarios(config: SimConfig, wind_cell: int = 5) -> dict[str, Scenario]:
+    """The nominal and wind scenarios of ``config`` (section 4.5 and 4.6).
+
+    ``wind_cell`` must be a neighbour of the source cell other than the destination (the gust
+    moves the UAV by one cell).
+    """
+    from .world import HexGrid
+
+    grid = HexGrid(config.n_rows, config.n_cols, config.cell_radius_m)
+    neighbours = sorted(int(c) for c in grid.neighbour_table[config.source_cell] if c >= 0
+                        and c != config.destination_cell)
+    if wind_cell not in neighbours:
+        raise ValueError(f"wind_cell = {wind_cell!r} is invalid: expected a neighbour of the "
+                         f"source cell {config.source_cell} other than the destination, one "
+                         f"of {neighbours}")
+    return {
+        "nominal": Scenario("nominal", config.source_cell,
+                            f"start in the source cell {config.source_cell}"),
+        "wind": Scenario("wind", int(wind_cell),
+                         f"a gust pushes the UAV from cell {config.source_cell} into cell "
+                         f"{wind_cell} before its first step"),
+    }
+
+
+# -- one episode --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Scoring:
+    """How an episode is scored against the expert.
+
+    ``weights`` and ``gamma``: the expert's reward weights and discount, for its discounted
+    return ``sum_t gamma^t w . phi(s_{t+1})`` (eq. 14); ``alpha``, ``beta``, ``delta``: the
+    weights of problem (13) (see :func:`~uavirl_edu.expert.paper_cost`).
+    """
+
+    weights: NDArray[np.float64]
+    gamma: float
+    alpha: float = 1e3
+    beta: float = 1.0
+    delta: float = 0.0
+
+    @classmethod
+    def of(cls, expert: Any, paper_expert: Any) -> "Scoring":
+        """The scoring of a fitted reward expert and a fitted problem-(13) expert."""
+        return cls(np.asarray(expert.weights_, dtype=float), float(expert.gamma),
+                   float(paper_expert.alpha), float(paper_expert.beta),
+                   float(paper_expert.delta))
+
+
+def discounted_return(env: UAVEnv, trajectory: Trajectory, weights: ArrayLike,
+                      gamma: float) -> float:
+    """``sum_t gamma^t w . phi(s_{t+1})`` (eq. 14) of a trajectory, from the exact float64
+    feature table (the observations are float32)."""
+    cells, hops, powers = _states(trajectory)
+    phi = env.features.values[cells[1:], hops[1:], powers[1:]]
+    rewards = phi @ np.asarray(weights, dtype=float)
+    return float(np.sum(gamma ** np.arange(rewards.size) * rewards))
+
+
+def _states(trajectory: Trajectory) -> tuple[NDArray[np.int64], ...]:
+    infos = trajectory.infos
+    if not infos:
+        raise ValueError("expected a trajectory with infos (from rollout), got none")
+    return tuple(np.array([int(info[key]) for info in infos])
+                 for key in ("cell", "hops", "power_index"))
+
+
+def paper_cost_or_none(env: UAVEnv, cells: Sequence[int], powers: Sequence[int],
+                       scoring: Scoring) -> float | None:
+    """Cost of problem (13) of a flown path, or None when the path is not feasible for (13):
+    it must end at the destination, visit no cell twice and meet the throughput threshold
+    (13c) in every cell it transmits from. ``powers[t]`` is the power used in ``cells[t]``
+    (``powers[0]``, the start, is not a transmission)."""
+    from .expert import paper_cost
+
+    meets = env.world.tables.meets_threshold
+    feasible = (cells[-1] == env.config.destination_cell and len(set(cells)) == len(cells)
+                and all(meets[c, p] for c, p in zip(cells[1:], powers[1:])))
+    if not feasible:
+        return None
+    return paper_cost(env, cells, powers[1:], alpha=scoring.alpha, beta=scoring.beta,
+                      delta=scoring.delta)
+
+
+@dataclass(frozen=True)
+class Episode:
+    """What one method did in one scenario of one run.
+
+    ``cells`` and ``powers`` list the T+1 states (the power of the start state is the reset
+    value 0); ``steps[metric]`` has ``hop_limit`` entries, one per step (see the module
+    docstring); ``arrival_step`` is the step at which the destination was reached (None:
+    never); ``expert_return`` is the discounted return under the expert's weights and
+    ``paper_cost`` the cost of problem (13) (None when infeasible).
+    """
+
+    cells: tuple[int, ...]
+    powers: tuple[int, ...]
+    steps: dict[str, NDArray[np.float64]] = field(compare=False)
+    arrival_step: int | None
+    expert_return: float
+    paper_cost: float | None
+
+    @property
+    def reached(self) -> bool:
+        return self.arrival_step is not None
+
+
+def episode_from_trajectory(env: UAVEnv, trajectory: Trajectory, scoring: Scoring) -> Episode:
+    """Per-step metrics, arrival step and both scores of one rollout."""
+    hop_limit = env.config.hop_limit
+    if len(trajectory) > hop_limit:
+        raise ValueError(f"expected a trajectory of at most hop_limit = {hop_limit} steps, got "
+                         f"{len(trajectory)}")
+    steps = {}
+    for metric in STEP_METRICS:
+        values = trajectory.metric(metric)[1:]
+        padded = np.full(hop_limit, np.nan)
+        padded[:values.size] = values
+        if metric in _HELD_METRICS and values.size:
+            padded[values.size:] = values[-1]
+        steps[metric] = padded
+    cells, _, powers = (tuple(a.tolist()) for a in _states(trajectory))
+    arrival = len(trajectory) if trajectory.terminal else None
+    return Episode(cells, powers, steps, arrival,
+                   discounted_return(env, trajectory, scoring.weights, scoring.gamma),
+                   paper_cost_or_none(env, cells, powers, scoring))
+
+
+def evaluate_policy(env: UAVEnv, policy: Policy, scenario: Scenario, scoring: Scoring,
+                    seed: int | None = None) -> Episode:
+    """Fly ``policy`` once in ``scenario`` and measure it (see :class:`Episode`)."""
+    trajectory = rollout(env, policy, start_cell=scenario.start_cell, seed=seed)
+    return episode_from_trajectory(env, trajectory, scoring)
+
+
+# -- statistics over runs -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class StepStats:
+    """Mean and population standard deviation (ddof = 0) over runs, per column, ignoring NaN;
+    ``count`` is the number of runs that contributed (NaN mean and std where it is 0)."""
+
+    mean: NDArray[np.float64]
+    std: NDArray[np.float64]
+    count: NDArray[np.int64]
+
+    def to_dict(self) -> dict[str, list]:
+        return {"mean": self.mean.tolist(), "std": self.std.tolist(),
+                "count": self.count.tolist()}
+
+
+def step_statistics(values: ArrayLike) -> StepStats:
+    """:class:`StepStats` of a ``(n_runs, n_columns)`` array (a 1-D array is one column)."""
+    data = np.asarray(values, dtype=float)
+    if data.ndim == 1:
+        data = data[:, None]
+    if data.ndim != 2 or data.shape[0] == 0:
+        raise ValueError(f"values of shape {data.shape} are invalid: expected a non-empty "
+                         "(n_runs, n_columns) array")
+    present = ~np.isnan(data)
+    count = present.sum(axis=0)
+    total = np.where(present, data, 0.0).sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(count > 0, total / np.maximum(count, 1), np.nan)
+        spread = np.where(present, (data - mean) ** 2, 0.0).sum(axis=0)
+        std = np.where(count > 0, np.sqrt(spread / np.maximum(count, 1)), np.nan)
+    return StepStats(mean, std, count.astype(np.int64))
+
+
+# -- the experiment -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """Budgets and seeds of the section-4 experiment (run ``k`` uses seed ``first_seed + k``).
+
+    ``qlfa_episodes`` and ``dqn_episodes`` are the training episodes of every policy learner
+    inside the IRL loop (the paper's Table 2: 1e4 epochs); :meth:`reproduce` and :meth:`fast`
+    give the budgets ``python -m uavirl_edu reproduce`` uses.
+    """
+
+    n_runs: int = 25
+    first_seed: int = 0
+    channels: tuple[str, ...] = CHANNELS
+    wind_cell: int = 5
+    gamma: float = 0.99
+    irl_epsilon: float = 0.1
+    irl_max_iter: int = 10
+    qlfa_episodes: int = 10_000
+    dqn_episodes: int = 10_000
+    n_bc_demos: int = 200
+    bc_wind: float = 0.2
+    base_config: SimConfig = field(default_factory=SimConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("n_runs", "irl_max_iter", "qlfa_episodes", "dqn_episodes", "n_bc_demos"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"ExperimentConfig.{name} = {value!r} is invalid: expected a "
+                                 "positive integer")
+        if not isinstance(self.first_seed, (int, np.integer)) or self.first_seed < 0:
+            raise ValueError(f"ExperimentConfig.first_seed = {self.first_seed!r} is invalid: "
+                             "expected an integer >= 0")
+        channels = tuple(self.channels)
+        if not channels or any(c not in CHANNELS for c in channels) or len(set(channels)) != len(
+                channels):
+            raise ValueError(f"ExperimentConfig.channels = {self.channels!r} is invalid: "
+                             f"expected distinct names from {list(CHANNELS)}")
+        object.__setattr__(self, "channels", channels)
+        if not 0.0 < self.gamma <= 1.0:
+            raise ValueError(f"ExperimentConfig.gamma = {self.gamma!r} is invalid: expected a "
+                             "number in (0, 1]")
+        if not self.irl_epsilon > 0.0:
+            raise ValueError(f"ExperimentConfig.irl_epsilon = {self.irl_epsilon!r} is invalid: "
+                             "expected a number > 0")
+        if not 0.0 <= self.bc_wind <= 1.0:
+            raise ValueError(f"ExperimentConfig.bc_wind = {self.bc_wind!r} is invalid: expected "
+                             "a probability in [0, 1]")
+        make_scenarios(self.base_config, self.wind_cell)  # validates wind_cell
+
+    @property
+    def seeds(self) -> list[int]:
+        return list(range(self.first_seed, self.first_seed + self.n_runs))
+
+    def replace(self, **changes: Any) -> "ExperimentConfig":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class IRLRecord:
+    """One run of apprenticeship learning (Algorithm 1) with one policy learner.
+
+    ``hyper_distances[i]`` is D of iteration i + 1 (Fig. 5), ``episode_returns[i]`` its
+    learner's accumulated reward per training episode (Figs. 6 and 7). ``training`` holds
+    per-episode metrics of the training of the returned policy (Fig. 8): the mean throughput
+    and interference over the episode's steps and the hop distance where it ended.
+    """
+
+    hyper_distances: NDArray[np.float64]
+    distances: NDArray[np.float64]
+    converged: bool
+    best_iteration: int
+    weights: NDArray[np.float64]
+    episode_returns: tuple[NDArray[np.float64], ...] = field(repr=False)
+    training: dict[str, NDArray[np.float64]] = field(repr=False)
+
+    @property
+    def n_iterations(self) -> int:
+        return int(self.hyper_distances.size)
+
+    @property
+    def final_hyper_distance(self) -> float:
+        """D of the last iteration run (below epsilon_IRL when the loop stopped on it)."""
+        return float(self.hyper_distances[-1])
+
+
+@dataclass(frozen=True)
+class BCRecord:
+    """The fitted decision tree of behavioural cloning (section 3.4)."""
+
+    accuracy: float
+    depth: int
+    n_leaves: int
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Everything one run (one seed, one channel) trained and measured.
+
+    ``episodes[scenario][method]``; ``policies[method]`` are the trained objects (kept for
+    notebooks, not compared or serialised).
+    """
+
+    seed: int
+    irl: dict[str, IRLRecord]
+    bc: BCRecord
+    episodes: dict[str, dict[str, Episode]]
+    policies: dict[str, Policy] = field(default_factory=dict, compare=False, repr=False)
+
+
+def training_metrics(env: UAVEnv, learner: Any) -> dict[str, NDArray[np.float64]]:
+    """Per training episode of ``learner`` (Fig. 8): the mean throughput (bit/s) and mean
+    interference (mW) over the episode's steps, and the hop distance to the destination of
+    the cell where the episode ended.
+
+    Reads the learner's ``episode_cells_`` and ``episode_powers_`` ((n_episodes,
+    hop_limit + 1) arrays of the states visited, -1 after the episode's end).
+    """
+    cells = np.asarray(learner.episode_cells_)
+    powers = np.asarray(learner.episode_powers_)
+    flown = cells[:, 1:] >= 0
+    tables = env.world.tables
+    c, p = np.maximum(cells[:, 1:], 0), np.maximum(powers[:, 1:], 0)
+    n_steps = np.maximum(flown.sum(axis=1), 1)
+    last_cell = cells[np.arange(cells.shape[0]), flown.sum(axis=1)]
+    return {
+        "throughput_bps": np.where(flown, tables.throughput_bps[c, p], 0.0).sum(axis=1) / n_steps,
+        "interference_mw": np.where(flown, tables.interference_mw[c, p], 0.0).sum(axis=1)
+        / n_steps,
+        "distance_to_destination":
+            env.world.hop_distance_to_destination[last_cell].astype(float),
+    }
+
+
+def _irl_record(env: UAVEnv, irl: Any) -> IRLRecord:
+    history = irl.history_
+    best = history[irl.best_iteration_]
+    return IRLRecord(
+        hyper_distances=np.array([r.hyper_distance for r in history]),
+        distances=np.array([r.distance for r in history]),
+        converged=bool(irl.converged_),
+        best_iteration=int(irl.best_iteration_),
+        weights=np.asarray(irl.weights_, dtype=float),
+        episode_returns=tuple(np.asarray(r.episode_returns, dtype=float) for r in history),
+        training=training_metrics(env, best.policy),
+    )
+
+
+def train_methods(env: UAVEnv, expert: Any, demonstrations: Sequence[Trajectory],
+                  config: ExperimentConfig, seed: int
+                  ) -> tuple[dict[str, Policy], dict[str, IRLRecord], BCRecord, dict[str, float]]:
+    """Train every learning method of one run on ``seed``.
+
+    IRL + Q-learning and IRL + DQN: Algorithm 1 on ``demonstrations`` with the learner's
+    budget; behavioural cloning: a decision tree on ``config.n_bc_demos`` expert
+    demonstrations flown with wind probability ``config.bc_wind``; the shortest path and the
+    random policy draw their powers from ``seed``. Returns the policies, the IRL records,
+    the BC record and the seconds each method took.
+    """
+    from .bc import BehavioralCloning
+    from .expert import demonstrate
+    from .irl import ApprenticeshipLearning
+    from .learners import DQN, QLearningLFA
+
+    learners = {
+        "irl_qlearning": QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma),
+        "irl_dqn": DQN(n_episodes=config.dqn_episodes, gamma=config.gamma),
+    }
+    policies: dict[str, Policy] = {"expert": expert}
+    records: dict[str, IRLRecord] = {}
+    seconds: dict[str, float] = {}
+    for name, learner in learners.items():
+        start = time.perf_counter()
+        irl = ApprenticeshipLearning(learner, epsilon=config.irl_epsilon,
+                                     max_iter=config.irl_max_iter, gamma=config.gamma,
+                                     random_state=seed, progress=False)
+        irl.fit(demonstrations, env)
+        policies[name], records[name] = irl.policy_, _irl_record(env, irl)
+        seconds[name] = time.perf_counter() - start
+    start = time.perf_counter()
+    bc_demos = demonstrate(env, expert, config.n_bc_demos, np.random.default_rng(seed),
+                           wind=config.bc_wind)
+    bc = BehavioralCloning(random_state=seed).fit(bc_demos)
+    policies["bc"] = bc
+    seconds["bc"] = time.perf_counter() - start
+    bc_record = BCRecord(float(bc.accuracy_), int(bc.depth_), int(bc.n_leaves_))
+    policies["shortest_path"] = ShortestPathPolicy(env, random_state=seed)
+    policies["random"] = RandomPolicy(env, random_state=seed)
+    return policies, records, bc_record, seconds
+
+
+def run_once(env: UAVEnv, expert: Any, demonstrations: Sequence[Trajectory],
+             scoring: Scoring, config: ExperimentConfig, seed: int
+             ) -> tuple[RunResult, dict[str, float]]:
+    """Train every method on ``seed`` and fly each in both scenarios (one run)."""
+    policies, records, bc_record, seconds = train_methods(env, expert, demonstrations, config,
+                                                          seed)
+    scenarios = make_scenarios(env.config, config.wind_cell)
+    episodes = {name: {method: evaluate_policy(env, policies[method], scenario, scoring,
+                                               seed=seed)
+                       for method in METHODS}
+                for name, scenario in scenarios.items()}
+    return RunResult(seed, records, bc_record, episodes, policies), seconds
+
+
+@dataclass(frozen=True)
+class ChannelSetup:
+    """What every run of one channel shares: the environment, the two exact experts (reward
+    and problem (13)), the demonstrations for IRL and the scoring."""
+
+    channel: str
+    env: UAVEnv
+    expert: Any
+    paper_expert: Any
+    demonstrations: tuple[Trajectory, ...]
+    scoring: Scoring
+
+
+def setup_channel(config: ExperimentConfig, channel: str) -> ChannelSetup:
+    """Build the environment of ``channel`` and fit both experts on it (once per channel)."""
+    from .expert import OptimalExpert, demonstrate
+
+    env = UAVEnv(config.base_config.replace(channel=channel))
+    expert = OptimalExpert(gamma=config.gamma).fit(env)
+    paper_expert = OptimalExpert(objective="paper").fit(env)
+    # without wind the expert's demonstrations are its single optimal trajectory
+    demos = tuple(demonstrate(env, expert, 1, np.random.default_rng(0)))
+    return ChannelSetup(channel, env, expert, paper_expert, demos,
+                        Scoring.of(expert, paper_expert))
+
+
+@dataclass
+class ExperimentResult:
+    """All runs of :func:`run_experiment`, with the statistics of section 4.
+
+    ``runs[channel]`` lists the :class:`RunResult` of every seed; ``setups[channel]`` the
+    shared :class:`ChannelSetup`; ``seconds`` the wall-clock time per phase (not results).
+    """
+
+    config: ExperimentConfig
+    setups: dict[str, ChannelSetup]
+    runs: dict[str, list[RunResult]]
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    def episodes(self, channel: str, scenario: str, method: str) -> list[Episode]:
+        """The episode of ``method`` in ``scenario`` of every run of ``channel``."""
+        self._check(channel, scenario, method)
+        return [run.episodes[scenario][method] for run in self.runs[channel]]
+
+    def step_stats(self, channel: str, scenario: str, method: str, metric: str) -> StepStats:
+        """Mean and std over runs of one per-step metric (Figs. 9, 10 and 12)."""
+        if metric not in STEP_METRICS:
+            raise ValueError(f"metric = {metric!r} is invalid: expected one of "
+                             f"{list(STEP_METRICS)}")
+        return step_statistics([e.steps[metric] for e in self.episodes(channel, scenario,
+                                                                       method)])
+
+    def arrival_steps(self, channel: str, scenario: str, method: str) -> list[int | None]:
+        return [e.arrival_step for e in self.episodes(channel, scenario, method)]
+
+    def optimality_gaps(self, channel: str, scenario: str, method: str) -> NDArray[np.float64]:
+        """Per run: the expert's discounted return minus the method's (both scored with the
+        expert's weights); 0 for the expert, >= 0 for every method."""
+        optimum = self.episodes(channel, scenario, "expert")
+        return np.array([o.expert_return - e.expert_return
+                         for o, e in zip(optimum, self.episodes(channel, scenario, method))])
+
+    def paper_cost_gaps(self, channel: str, scenario: str, method: str) -> NDArray[np.float64]:
+        """Per run: the method's cost of problem (13) minus the exact optimum of (13) from the
+        same start; NaN when the method's path is infeasible for (13)."""
+        start = make_scenarios(self.config.base_config, self.config.wind_cell)[scenario]
+        optimum = self.setups[channel].paper_expert.plan(start.start_cell).value
+        return np.array([np.nan if e.paper_cost is None else e.paper_cost - optimum
+                         for e in self.episodes(channel, scenario, method)])
+
+    def irl_records(self, channel: str, learner: str) -> list[IRLRecord]:
+        if learner not in ("irl_qlearning", "irl_dqn"):
+            raise ValueError(f"learner = {learner!r} is invalid: expected 'irl_qlearning' or "
+                             "'irl_dqn'")
+        self._check(channel, SCENARIOS[0], learner)
+        return [run.irl[learner] for run in self.runs[channel]]
+
+    def bc_records(self, channel: str) -> list[BCRecord]:
+        self._check(channel, SCENARIOS[0], "bc")
+        return [run.bc for run in self.runs[channel]]
+
+    def _check(self, channel: str, scenario: str, method: str) -> None:
+        if channel not in self.runs:
+            raise ValueError(f"channel = {channel!r} is invalid: expected one of "
+                             f"{list(self.runs)}")
+        if scenario not in SCENARIOS:
+            raise ValueError(f"scenario = {scenario!r} is invalid: expected one of "
+                             f"{list(SCENARIOS)}")
+        if method not in METHODS:
+            raise ValueError(f"method = {method!r} is invalid: expected one of {list(METHODS)}")
+
+
+def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = True
+                   ) -> ExperimentResult:
+    """Section 4 end to end: for every channel and run, train every method on the run's
+    seed and fly it in both scenarios. tqdm shows one step per (channel, run)."""
+    from tqdm.auto import tqdm
+
+    config = config if config is not None else ExperimentConfig()
+    setups: dict[str, ChannelSetup] = {}
+    runs: dict[str, list[RunResult]] = {}
+    seconds: dict[str, float] = {}
+    bar = tqdm(total=len(config.channels) * config.n_runs, desc="section 4 runs",
+               disable=not progress)
+    for channel in config.channels:
+        setup = setups[channel] = setup_channel(config, channel)
+        runs[channel] = []
+        for seed in config.seeds:
+            bar.set_postfix(channel=channel, seed=seed)
+            run, spent = run_once(setup.env, setup.expert, setup.demonstrations, setup.scoring,
+                                  config, seed)
+            runs[channel].append(run)
+            for name, value in spent.items():
+                seconds[f"{name}_s"] = seconds.get(f"{name}_s", 0.0) + value
+            bar.update()
+    bar.close()
+    return ExperimentResult(config, setups, runs, seconds)

@@ -1,0 +1,703 @@
+"""``python -m uavirl_edu reproduce``: the figures, numbers and claims of the paper's section 4.
+
+:func:`reproduce` runs :func:`~uavirl_edu.evaluation.run_experiment` and writes, atomically,
+into one folder (``figures/`` by default):
+
+- one PNG per results figure of section 4 (:data:`FIGURES`), each titled with what it shows;
+- ``results.json``: every number measured, machine-readable and deterministic (the same seeds
+  give the same file; no timings in it);
+- ``results.md``: every numeric claim of the paper beside our measured value, agree or differ,
+  and why, then the per-method tables;
+- ``timings.json``: the wall-clock seconds of each phase (not results: they vary).
+
+The drawing functions take an ``ax`` (as :mod:`uavirl_edu.plots` does) so notebooks and the
+evaluation widgets reuse them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections import Counter
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
+
+from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentConfig,
+                         ExperimentResult, make_scenarios, run_experiment, step_statistics)
+from .io import atomic_write
+
+__all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "arrival_summary",
+           "claims", "results_dict",
+           "results_markdown", "plot_step_metric", "plot_hyper_distance",
+           "plot_reward_convergence", "plot_training_metric", "plot_paths", "make_figures",
+           "write_results", "reproduce"]
+
+LEARNERS = ("irl_qlearning", "irl_dqn")
+METRIC_LABELS = {
+    "throughput_bps": "throughput (Mbit/s)",
+    "interference_mw": "interference on neighbour UEs (uW)",
+    "distance_to_destination": "distance to destination (hops)",
+}
+_METRIC_SCALE = {"throughput_bps": 1e-6, "interference_mw": 1e3, "distance_to_destination": 1.0}
+_SHORT = {"throughput_bps": "throughput", "interference_mw": "interference",
+          "distance_to_destination": "distance"}
+CHANNEL_LABELS = {"probabilistic": "probabilistic channel", "los": "LoS channel"}
+_COLOURS = {"expert": "k", "irl_qlearning": "tab:blue", "irl_dqn": "tab:red", "bc": "tab:green",
+            "shortest_path": "tab:orange", "random": "tab:gray"}
+_MAIN_CHANNEL = "probabilistic"  # "Through all the experimental results a probabilistic
+# channel ... is considered" (section 4)
+
+
+# -- budgets ------------------------------------------------------------------------------------
+def reproduce_config(fast: bool = False, n_runs: int | None = None,
+                     **budget: Any) -> ExperimentConfig:
+    """The experiment ``reproduce`` runs.
+
+    Full: 25 runs (seeds 0..24) on both channels; Q-learning at the paper's 1e4 episodes per
+    IRL iteration; the DQN at 1e3 episodes per iteration (a tenth of the paper's budget, so
+    that 25 runs x 2 channels fit in about 15 minutes on a 2-core CPU: at the paper's budget
+    one IRL + DQN run alone takes several minutes here). ``fast``: 3 runs and tiny budgets,
+    for tests and notebooks (every step still runs). ``budget`` overrides any field of
+    :class:`~uavirl_edu.evaluation.ExperimentConfig` (e.g. ``dqn_episodes=10_000``).
+    """
+    if fast:
+        config = ExperimentConfig(n_runs=3, qlfa_episodes=300, dqn_episodes=100,
+                                  irl_max_iter=3, n_bc_demos=40)
+    else:
+        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=1_000)
+    if n_runs is not None:
+        budget["n_runs"] = n_runs
+    return config.replace(**budget)
+
+
+# -- the paper's claims -------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Check:
+    """The outcome of checking one claim on one channel."""
+
+    agree: bool
+    measured: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One numeric claim of section 4 beside what we measured.
+
+    ``measured``, ``agree`` and ``reason`` are those of the probabilistic channel (the paper's
+    default in section 4); ``measured_los`` is the same measurement on the LoS channel.
+    """
+
+    id: str
+    claim: str
+    paper: str
+    measured: str
+    agree: bool
+    reason: str
+    measured_los: str
+
+
+def arrival_summary(steps: Sequence[int | None]) -> tuple[int | None, str]:
+    """The most common arrival step (None = never) and a phrase such as
+    "step 6 in 24/25 runs, never in 1/25"."""
+    counts = Counter(steps)
+    ranked = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0] is None, kv[0] or 0))
+    parts = [f"{'never' if k is None else f'step {k}'} in {v}/{len(steps)} runs"
+             for k, v in ranked]
+    return ranked[0][0], ", ".join(parts)
+
+
+def _check_irl_stop(learner: str) -> Callable[[ExperimentResult, str], Check]:
+    def check(result: ExperimentResult, channel: str) -> Check:
+        cfg = result.config
+        records = result.irl_records(channel, learner)
+        stopped = [r.n_iterations for r in records if r.converged]
+        measured = f"{len(stopped)}/{len(records)} runs stop with D < {cfg.irl_epsilon:g}"
+        if stopped:
+            measured += f" (iterations: median {np.median(stopped):g}, max {max(stopped)})"
+        episodes = cfg.qlfa_episodes if learner == "irl_qlearning" else cfg.dqn_episodes
+        label = METHOD_LABELS[learner]
+        agree = 2 * len(stopped) > len(records)
+        reason = (f"{label} ({episodes} training episodes per iteration) matches mu_E of the "
+                  "exact expert within the iteration budget" if agree else
+                  f"with {episodes} training episodes per iteration the learned policy stays "
+                  f"too far from mu_E in {len(records) - len(stopped)} of {len(records)} runs")
+        return Check(agree, measured, reason)
+    return check
+
+
+def _check_final_distance(result: ExperimentResult, channel: str) -> Check:
+    ds = [r.final_hyper_distance for learner in LEARNERS
+          for r in result.irl_records(channel, learner) if r.converged]
+    if not ds:
+        return Check(False, "no run stopped", "no IRL run got D below epsilon_IRL")
+    median = float(np.median(ds))
+    agree = abs(median - 0.057) <= 0.01
+    return Check(agree, f"median {median:.3f} over the {len(ds)} stopped runs of both learners "
+                 f"(range {min(ds):.3f}-{max(ds):.3f})",
+                 "D at the stop is only bounded by epsilon_IRL: its value depends on the "
+                 "expert, the features and the learner's last policy")
+
+
+def _check_bc(attr: str, target: float, tolerance: float, scale: float = 1.0,
+              unit: str = "") -> Callable[[ExperimentResult, str], Check]:
+    def check(result: ExperimentResult, channel: str) -> Check:
+        cfg = result.config
+        values = np.array([getattr(r, attr) for r in result.bc_records(channel)]) * scale
+        mean = float(values.mean())
+        what = ("how separable our expert's actions are in feature space" if attr == "accuracy"
+                else "how many distinct expert decisions the tree must separate")
+        return Check(abs(mean - target) <= tolerance,
+                     f"{mean:.4g}{unit} (mean of {values.size} runs, range "
+                     f"{values.min():.4g}-{values.max():.4g}{unit})",
+                     f"gini tree on {cfg.n_bc_demos} demonstrations of our exact expert with "
+                     f"wind p = {cfg.bc_wind:g}; it measures {what}, not the authors' data")
+    return check
+
+
+def _check_arrival(scenario: str, method: str, step: int | None
+                   ) -> Callable[[ExperimentResult, str], Check]:
+    def check(result: ExperimentResult, channel: str) -> Check:
+        mode, measured = arrival_summary(result.arrival_steps(channel, scenario, method))
+        setup = result.setups[channel]
+        start = make_scenarios(setup.env.config, result.config.wind_cell)[scenario].start_cell
+        hops = int(setup.env.world.hop_distance_to_destination[start])
+        expert = len(setup.expert.plan(start).actions)
+        outcome = "never arrives" if mode is None else f"arrives at step {mode}"
+        reason = (f"from cell {start} the fewest-hop route has {hops} hops and the exact "
+                  f"expert flies {expert}; {METHOD_LABELS[method]} most often {outcome}")
+        values = setup.env.features.values
+        source = setup.env.config.source_cell
+        if (scenario == "wind" and method in ("bc", "irl_qlearning", "irl_dqn")
+                and np.allclose(values[start, 0], values[source, 0])):
+            reason += (f"; at hop 0 cell {start} has the same features as cell {source}, so a "
+                       "feature-based policy starts as if it were in the source cell")
+        return Check(mode == step, measured, reason)
+    return check
+
+
+def _check_training_distance(channel_name: str) -> Callable[[ExperimentResult, str], Check]:
+    """Fig. 8c / 8f: where the training episodes end, for both learners."""
+    def check(result: ExperimentResult, channel: str) -> Check:
+        ends = {}
+        for learner in LEARNERS:
+            curves = [r.training["distance_to_destination"]
+                      for r in result.irl_records(channel, learner)]
+            tail = max(1, curves[0].size // 10)
+            ends[learner] = float(np.mean([c[-tail:].mean() for c in curves]))
+        dqn_zero, q_zero = ends["irl_dqn"] < 0.5, ends["irl_qlearning"] < 0.5
+        agree = dqn_zero and (q_zero if channel_name == "los" else not q_zero)
+        return Check(agree, f"Q-learning {ends['irl_qlearning']:.2f}, DQN {ends['irl_dqn']:.2f} "
+                     "hops (mean over runs of the last 10 % of training episodes)",
+                     "the training episodes explore with epsilon >= 0.1 and the two channels "
+                     "give nearly identical normalised features on our map (they differ by "
+                     f"{_channel_feature_gap(result):.1e}), so both channels train alike")
+    return check
+
+
+def _channel_feature_gap(result: ExperimentResult) -> float:
+    tables = [s.env.features.values for s in result.setups.values()]
+    return float(max(np.abs(t - tables[0]).max() for t in tables))
+
+
+_CLAIMS: tuple[tuple[str, str, str, Callable[[ExperimentResult, str], Check]], ...] = (
+    ("irl_qlearning_stops", "IRL with the Q-learning learner stops within 10 iterations, "
+     "D < epsilon_IRL = 0.1", "stops by iteration 10", _check_irl_stop("irl_qlearning")),
+    ("irl_dqn_stops", "IRL with the DQN learner stops within 10 iterations, D < 0.1",
+     "stops by iteration 10", _check_irl_stop("irl_dqn")),
+    ("irl_final_distance", "hyper distance D when IRL stops (agree within +-0.01)",
+     "D = 0.057", _check_final_distance),
+    ("bc_accuracy", "BC accuracy on held-out expert states (agree within +-2 points)",
+     "89.08 %", _check_bc("accuracy", 89.08, 2.0, 100.0, " %")),
+    ("bc_depth", "BC decision tree depth", "5", _check_bc("depth", 5, 0.0)),
+    ("bc_leaves", "BC decision tree leaves", "7", _check_bc("n_leaves", 7, 0.0)),
+    ("nominal_bc_step", "nominal: BC reaches the destination at step 6", "step 6",
+     _check_arrival("nominal", "bc", 6)),
+    ("nominal_shortest_path_step", "nominal: the shortest path reaches the destination at "
+     "step 6", "step 6", _check_arrival("nominal", "shortest_path", 6)),
+    ("nominal_dqn_step", "nominal: IRL + DQN reaches the destination at step 7", "step 7",
+     _check_arrival("nominal", "irl_dqn", 7)),
+    ("nominal_random_never", "nominal: the random policy never reaches the destination",
+     "never", _check_arrival("nominal", "random", None)),
+    ("wind_dqn_step", "wind: IRL + DQN reaches the destination at step 6", "step 6",
+     _check_arrival("wind", "irl_dqn", 6)),
+    ("wind_bc_fails", "wind: BC does not reach the destination", "never",
+     _check_arrival("wind", "bc", None)),
+    ("wind_qlearning_fails", "wind: IRL + Q-learning does not reach the destination", "never",
+     _check_arrival("wind", "irl_qlearning", None)),
+    ("training_distance_probabilistic", "training, probabilistic channel: DQN ends at "
+     "distance 0, Q-learning does not", "DQN 0, Q-learning > 0",
+     _check_training_distance("probabilistic")),
+    ("training_distance_los", "training, LoS channel: Q-learning and DQN both end at "
+     "distance 0", "both 0", _check_training_distance("los")),
+)
+
+CLAIM_IDS = tuple(c[0] for c in _CLAIMS)
+"""Every claim :func:`claims` checks, in the order of section 4."""
+
+
+def claims(result: ExperimentResult) -> list[Claim]:
+    """Every numeric claim of section 4 (:data:`CLAIM_IDS`) beside our measurement.
+
+    A claim about arriving ("reaches the destination at step k", "does not reach it") agrees
+    when the most common outcome over the runs is the claimed one; "stops within 10
+    iterations" when most runs stop; a point value when the mean (median for D) is within the
+    tolerance the claim states. The verdict is the probabilistic channel's (the channel the
+    paper uses throughout section 4, and the only channel of the training claims that name
+    one: the LoS rows are checked on the LoS channel).
+    """
+    channels = list(result.runs)
+    main = _MAIN_CHANNEL if _MAIN_CHANNEL in channels else channels[0]
+    rows = []
+    for cid, text, paper, check in _CLAIMS:
+        named = next((c for c in channels if cid.endswith(f"_{c}")), None)
+        if cid.startswith("training_") and named is None:
+            continue  # that channel was not run
+        verdict = check(result, named or main)
+        los = ("(this row is about one channel)" if named else
+               check(result, "los").measured if "los" in channels and main != "los" else
+               "not run")
+        rows.append(Claim(cid, text, paper, verdict.measured, verdict.agree, verdict.reason,
+                          los))
+    return rows
+
+
+# -- results.json and results.md ----------------------------------------------------------------
+def _clean(value: Any, digits: int = 6) -> Any:
+    """JSON-ready copy: floats to ``digits`` significant digits, NaN and inf to None."""
+    if isinstance(value, dict):
+        return {str(k): _clean(v, digits) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v, digits) for v in value]
+    if isinstance(value, np.ndarray):
+        return _clean(value.tolist(), digits)
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(f"{value:.{digits}g}") if math.isfinite(value) else None
+    return value
+
+
+def _binned(values: NDArray[np.float64], n_bins: int = 100) -> NDArray[np.float64]:
+    """Means of ``n_bins`` consecutive blocks of a per-episode curve (fewer if it is short)."""
+    values = np.asarray(values, dtype=float)
+    return np.array([b.mean() for b in np.array_split(values, min(n_bins, values.size))])
+
+
+def _stats(values: NDArray[np.float64]) -> dict[str, Any]:
+    finite = values[np.isfinite(values)]
+    return {"mean": float(finite.mean()) if finite.size else None,
+            "std": float(finite.std()) if finite.size else None,
+            "n": int(finite.size), "per_run": values}
+
+
+def _training_curves(result: ExperimentResult, channel: str, learner: str
+                     ) -> dict[str, dict[str, NDArray[np.float64]]]:
+    """Per metric: the mean and std over runs of the binned per-episode training curve."""
+    out = {}
+    for metric in STEP_METRICS:
+        binned = np.array([_binned(r.training[metric])
+                           for r in result.irl_records(channel, learner)])
+        stats = step_statistics(binned)
+        out[metric] = {"mean": stats.mean, "std": stats.std}
+    return out
+
+
+def results_dict(result: ExperimentResult) -> dict[str, Any]:
+    """Every number of the experiment as plain JSON types (deterministic for fixed seeds)."""
+    cfg = result.config
+    config = {k: v for k, v in asdict(cfg).items() if k != "base_config"}
+    config["base_config"] = {k: v for k, v in asdict(cfg.base_config).items()
+                             if k in {f.name for f in cfg.base_config.__dataclass_fields__.values()
+                                      if f.init}}
+    channels: dict[str, Any] = {}
+    for channel, runs in result.runs.items():
+        setup = result.setups[channel]
+        scenarios = make_scenarios(setup.env.config, cfg.wind_cell)
+        expert = {}
+        for name, scenario in scenarios.items():
+            plan = setup.expert.plan(scenario.start_cell)
+            paper = setup.paper_expert.plan(scenario.start_cell)
+            expert[name] = {"start_cell": scenario.start_cell, "cells": plan.cells,
+                            "power_indices": plan.power_indices, "return": plan.value,
+                            "paper_optimum_cells": paper.cells, "paper_optimum_cost": paper.value}
+        irl = {}
+        for learner in LEARNERS:
+            records = result.irl_records(channel, learner)
+            irl[learner] = {
+                "n_iterations": [r.n_iterations for r in records],
+                "converged": [r.converged for r in records],
+                "hyper_distances": [r.hyper_distances for r in records],
+                "feature_distances": [r.distances for r in records],
+                "weights": [r.weights for r in records],
+                "first_seed_episode_returns_binned": [_binned(x) for x in
+                                                      records[0].episode_returns[:3]],
+                "training_binned": _training_curves(result, channel, learner),
+            }
+        bc = result.bc_records(channel)
+        per_scenario: dict[str, Any] = {}
+        for name in SCENARIOS:
+            per_scenario[name] = {}
+            for method in METHODS:
+                episodes = result.episodes(channel, name, method)
+                arrivals = result.arrival_steps(channel, name, method)
+                per_scenario[name][method] = {
+                    "arrival_steps": arrivals,
+                    "success_rate": float(np.mean([a is not None for a in arrivals])),
+                    "optimality_gap": _stats(result.optimality_gaps(channel, name, method)),
+                    "paper_cost_gap": _stats(result.paper_cost_gaps(channel, name, method)),
+                    "steps": {m: result.step_stats(channel, name, method, m).to_dict()
+                              for m in STEP_METRICS},
+                    "cells": [e.cells for e in episodes],
+                    "power_indices": [e.powers for e in episodes],
+                }
+        channels[channel] = {
+            "expert": expert, "irl": irl,
+            "bc": {"accuracy": [r.accuracy for r in bc], "depth": [r.depth for r in bc],
+                   "n_leaves": [r.n_leaves for r in bc]},
+            "scenarios": per_scenario,
+        }
+    return _clean({"format": "uavirl_edu.results", "version": 1, "config": config,
+                   "claims": [asdict(c) for c in claims(result)], "channels": channels})
+
+
+def _md_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
+    cells = [[str(c).replace("|", "/") for c in row] for row in rows]
+    return (["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            + ["| " + " | ".join(row) + " |" for row in cells])
+
+
+def results_markdown(result: ExperimentResult, command: str = "python -m uavirl_edu reproduce"
+                     ) -> str:
+    """``results.md``: the claims table, then per channel and scenario one row per method."""
+    cfg = result.config
+    lines = [
+        "# Section 4 of the paper, reproduced", "",
+        f"Produced by `{command}`: {cfg.n_runs} runs (seeds {cfg.seeds[0]}..{cfg.seeds[-1]}; "
+        "run k trains every learner on seed k) on the channels "
+        f"{', '.join(result.runs)}; IRL: max-margin, epsilon_IRL = {cfg.irl_epsilon:g}, at most "
+        f"{cfg.irl_max_iter} iterations; Q-learning {cfg.qlfa_episodes} and DQN "
+        f"{cfg.dqn_episodes} training episodes per IRL iteration (the paper: 1e4); BC on "
+        f"{cfg.n_bc_demos} expert demonstrations with wind p = {cfg.bc_wind:g}. Means and "
+        "standard deviations (ddof = 0) are over runs.", "",
+        "## The paper's numeric claims", "",
+    ]
+    rows = [(i + 1, c.claim, c.paper, c.measured, c.measured_los,
+             "agree" if c.agree else "differ", c.reason) for i, c in enumerate(claims(result))]
+    lines += _md_table(("#", "claim", "paper", "ours (probabilistic)", "ours (LoS)", "verdict",
+                        "reason"), rows)
+    for channel in result.runs:
+        for scenario in SCENARIOS:
+            start = make_scenarios(cfg.base_config, cfg.wind_cell)[scenario].start_cell
+            lines += ["", f"## {scenario.capitalize()} scenario (start in cell {start}), "
+                      f"{CHANNEL_LABELS[channel]}", ""]
+            rows = []
+            for method in METHODS:
+                _, arrivals = arrival_summary(result.arrival_steps(channel, scenario, method))
+                gap = result.optimality_gaps(channel, scenario, method)
+                cost = result.paper_cost_gaps(channel, scenario, method)
+                feasible = np.isfinite(cost)
+                rows.append((
+                    METHOD_LABELS[method], arrivals,
+                    _fmt(_episode_mean(result, channel, scenario, method, "throughput_bps")
+                         * 1e-6),
+                    _fmt(_episode_mean(result, channel, scenario, method, "interference_mw")
+                         * 1e3),
+                    f"{gap.mean():.4f} +- {gap.std():.4f}",
+                    (f"{cost[feasible].mean():.3f} ({feasible.sum()}/{cost.size} feasible)"
+                     if feasible.any() else f"infeasible in all {cost.size} runs")))
+            lines += _md_table(("method", "arrival", "mean throughput (Mbit/s)",
+                                "mean interference (uW)", "optimality gap (return)",
+                                "gap on problem (13)"), rows)
+    lines += ["", "The optimality gap is the exact expert's discounted return minus the "
+              "method's, both scored with the expert's reward weights (0 for the expert); the "
+              "gap on problem (13) is the method's cost minus the exact minimum of (13), over "
+              "the runs whose path is feasible for (13).", ""]
+    return "\n".join(lines)
+
+
+def _episode_mean(result: ExperimentResult, channel: str, scenario: str, method: str,
+                  metric: str) -> float:
+    """Mean over runs of the per-episode mean of a per-step metric (flown steps only)."""
+    return float(np.mean([np.nanmean(e.steps[metric])
+                          for e in result.episodes(channel, scenario, method)]))
+
+
+def _fmt(x: float, digits: int = 4) -> str:
+    return "n/a" if not math.isfinite(x) else f"{x:.{digits}g}"
+
+
+# -- drawing (each function takes an ax) --------------------------------------------------------
+def plot_step_metric(ax: Axes, result: ExperimentResult, channel: str, scenario: str,
+                     metric: str, methods: Sequence[str] = METHODS) -> list:
+    """Mean and std over runs of ``metric`` at every step, one line per method (Figs. 9,
+    10, 12). Methods are shifted a little sideways so their error bars stay readable."""
+    artists = []
+    width = 0.5 / max(len(methods), 1)
+    for k, method in enumerate(methods):
+        stats = result.step_stats(channel, scenario, method, metric)
+        steps = np.arange(1, stats.mean.size + 1) + (k - (len(methods) - 1) / 2) * width
+        scale = _METRIC_SCALE[metric]
+        artists.append(ax.errorbar(steps, stats.mean * scale, yerr=stats.std * scale,
+                                   marker="o", ms=3, capsize=2, color=_COLOURS[method],
+                                   label=METHOD_LABELS[method]))
+    ax.set_xlabel("step")
+    ax.set_ylabel(METRIC_LABELS[metric])
+    ax.set_xticks(range(1, result.config.base_config.hop_limit + 1))
+    ax.set_title(f"{_SHORT[metric]}, {scenario}, {CHANNEL_LABELS[channel]}", fontsize=9)
+    return artists
+
+
+def plot_hyper_distance(ax: Axes, result: ExperimentResult, channel: str) -> list:
+    """Fig. 5: D per IRL iteration, every run thin and the mean over runs bold."""
+    artists = []
+    for learner in LEARNERS:
+        records = result.irl_records(channel, learner)
+        longest = max(r.n_iterations for r in records)
+        table = np.full((len(records), longest), np.nan)
+        for row, record in zip(table, records):
+            row[:record.n_iterations] = record.hyper_distances
+            artists += ax.plot(np.arange(1, record.n_iterations + 1), record.hyper_distances,
+                               color=_COLOURS[learner], alpha=0.2, lw=0.8)
+        mean = step_statistics(table).mean
+        artists += ax.plot(np.arange(1, longest + 1), mean, color=_COLOURS[learner], lw=2,
+                           marker="o", label=f"{METHOD_LABELS[learner]} (mean of runs)")
+    artists.append(ax.axhline(result.config.irl_epsilon, color="k", ls="--",
+                              label=f"epsilon_IRL = {result.config.irl_epsilon:g}"))
+    ax.set_xlabel("IRL iteration")
+    ax.set_ylabel("hyper distance D = |w . (mu_E - mu_i)|")
+    ax.set_title(f"Hyper distance per IRL iteration, {CHANNEL_LABELS[channel]}", fontsize=9)
+    return artists
+
+
+def plot_reward_convergence(ax: Axes, result: ExperimentResult, channel: str, learner: str,
+                            iteration: int, run: int = 0) -> list:
+    """Figs. 6 and 7: accumulated reward per training episode at one IRL iteration (1-based)
+    of one run, raw and as a moving average of 1 % of the episodes."""
+    record = result.irl_records(channel, learner)[run]
+    ax.set_xlabel("training episode")
+    ax.set_ylabel("accumulated reward")
+    ax.set_title(f"{METHOD_LABELS[learner]}, iteration {iteration} (seed "
+                 f"{result.runs[channel][run].seed})", fontsize=9)
+    if iteration > record.n_iterations:
+        return [ax.text(0.5, 0.5, f"IRL stopped after {record.n_iterations} iteration(s)",
+                        transform=ax.transAxes, ha="center")]
+    returns = record.episode_returns[iteration - 1]
+    window = max(1, returns.size // 100)
+    smooth = np.convolve(returns, np.ones(window) / window, mode="valid")
+    return (ax.plot(returns, color=_COLOURS[learner], alpha=0.25, lw=0.5)
+            + ax.plot(np.arange(smooth.size) + window - 1, smooth, color=_COLOURS[learner],
+                      lw=1.5, label=f"moving average ({window} episodes)"))
+
+
+def plot_training_metric(ax: Axes, result: ExperimentResult, channel: str, metric: str) -> list:
+    """Fig. 8: a metric of every training episode of the returned IRL policy, mean over runs
+    (in 100 blocks of episodes) with a one-std band, for both learners."""
+    artists = []
+    for learner in LEARNERS:
+        curves = _training_curves(result, channel, learner)[metric]
+        mean, std = curves["mean"] * _METRIC_SCALE[metric], curves["std"] * _METRIC_SCALE[metric]
+        n_episodes = result.irl_records(channel, learner)[0].training[metric].size
+        x = (np.arange(mean.size) + 0.5) * n_episodes / mean.size
+        artists += ax.plot(x, mean, color=_COLOURS[learner], label=METHOD_LABELS[learner])
+        artists.append(ax.fill_between(x, mean - std, mean + std, color=_COLOURS[learner],
+                                       alpha=0.2))
+    ax.set_xlabel("training episode")
+    ax.set_ylabel(METRIC_LABELS[metric].replace("(", "per step (") if metric != 
+                  "distance_to_destination" else "final " + METRIC_LABELS[metric])
+    ax.set_title(f"training: {_SHORT[metric]}, {CHANNEL_LABELS[channel]}", fontsize=9)
+    return artists
+
+
+def plot_paths(ax: Axes, result: ExperimentResult, channel: str, scenario: str,
+               method: str) -> list:
+    """The paths ``method`` flew in ``scenario`` over the map (Fig. 11): the most frequent
+    path bold with its power circles, the others thin; the gust as a dashed arrow."""
+    from matplotlib.patches import FancyArrowPatch
+
+    from .plots import draw_path, draw_world
+
+    setup = result.setups[channel]
+    world = setup.env.world
+    artists = draw_world(ax, world, show_ues=True)
+    episodes = result.episodes(channel, scenario, method)
+    counts = Counter(e.cells for e in episodes)
+    (main_cells, main_count), *others = counts.most_common()
+    for cells, _ in others:
+        faint = draw_path(ax, world, cells, colour=_COLOURS[method], show_uav=False)
+        for artist in faint:
+            artist.set_alpha(0.3)
+        artists += faint
+    main = next(e for e in episodes if e.cells == main_cells)
+    artists += draw_path(ax, world, main.cells, main.powers, colour=_COLOURS[method])
+    source = setup.env.config.source_cell
+    if main.cells[0] != source:
+        centres = world.grid.centres_m
+        gust = FancyArrowPatch(centres[source], centres[main.cells[0]], arrowstyle="-|>",
+                               mutation_scale=14, color="tab:purple", ls="--", lw=1.5)
+        ax.add_patch(gust)
+        artists.append(gust)
+    reached = sum(e.reached for e in episodes)
+    ax.set_title(f"{METHOD_LABELS[method]}, {scenario}: reached {reached}/{len(episodes)} runs;"
+                 f"\nbold path flown in {main_count} run(s)", fontsize=9)
+    return artists
+
+
+# -- the figures --------------------------------------------------------------------------------
+def _figure(n_rows: int, n_cols: int, title: str, size: tuple[float, float] = (4.2, 3.3)
+            ) -> tuple[Figure, NDArray]:
+    fig = Figure(figsize=(size[0] * n_cols, size[1] * n_rows + 0.6), layout="constrained")
+    axes = np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
+    fig.suptitle(title)
+    return fig, axes
+
+
+def _legend_below(fig: Figure, ax: Axes) -> None:
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 6),
+               fontsize=8)
+
+
+FIGURES = (
+    "fig05_hyper_distance", "fig06_qlearning_reward_convergence", "fig07_dqn_reward_convergence",
+    "fig08_training_phase", "fig09_nominal_throughput_interference", "fig10_nominal_distance",
+    "fig11_wind_paths", "fig12_wind_metrics", "optimality_gaps",
+)
+"""The PNG files :func:`reproduce` writes (paper figure numbers; the last one is ours)."""
+
+_WIND_METHODS = ("expert", "irl_qlearning", "irl_dqn", "bc", "shortest_path")
+
+
+def make_figures(result: ExperimentResult) -> dict[str, Figure]:
+    """Every figure of :data:`FIGURES`, keyed by file stem."""
+    channels = list(result.runs)
+    main = _MAIN_CHANNEL if _MAIN_CHANNEL in channels else channels[0]
+    n = result.config.n_runs
+    figs: dict[str, Figure] = {}
+
+    fig, axes = _figure(1, len(channels), "Fig. 5: hyper distance between the expert's and "
+                        f"the learner's feature expectations per IRL iteration ({n} runs)")
+    for ax, channel in zip(axes[0], channels):
+        plot_hyper_distance(ax, result, channel)
+    _legend_below(fig, axes[0, 0])
+    figs["fig05_hyper_distance"] = fig
+
+    for stem, learner, number in (("fig06_qlearning_reward_convergence", "irl_qlearning", 6),
+                                  ("fig07_dqn_reward_convergence", "irl_dqn", 7)):
+        fig, axes = _figure(1, 3, f"Fig. {number}: accumulated reward per training episode of "
+                            f"{METHOD_LABELS[learner]} at IRL iterations 1-3 "
+                            f"({CHANNEL_LABELS[main]})")
+        for k, ax in enumerate(axes[0], start=1):
+            plot_reward_convergence(ax, result, main, learner, k)
+        figs[stem] = fig
+
+    fig, axes = _figure(len(channels), 3, "Fig. 8: throughput, interference and final "
+                        "distance of the training episodes of the returned IRL policy "
+                        f"(mean and std over {n} runs)")
+    for row, channel in zip(axes, channels):
+        for ax, metric in zip(row, STEP_METRICS):
+            plot_training_metric(ax, result, channel, metric)
+    _legend_below(fig, axes[0, 0])
+    figs["fig08_training_phase"] = fig
+
+    fig, axes = _figure(len(channels), 2, "Fig. 9: throughput and interference per step, "
+                        f"nominal scenario (mean and std over {n} runs)")
+    for row, channel in zip(axes, channels):
+        for ax, metric in zip(row, STEP_METRICS[:2]):
+            plot_step_metric(ax, result, channel, "nominal", metric)
+    _legend_below(fig, axes[0, 0])
+    figs["fig09_nominal_throughput_interference"] = fig
+
+    fig, axes = _figure(1, len(channels), "Fig. 10: distance to the destination per step, "
+                        f"nominal scenario (mean and std over {n} runs)")
+    for ax, channel in zip(axes[0], channels):
+        plot_step_metric(ax, result, channel, "nominal", "distance_to_destination")
+    _legend_below(fig, axes[0, 0])
+    figs["fig10_nominal_distance"] = fig
+
+    fig, axes = _figure(1, 3, f"Fig. 11: paths after a gust pushes the UAV from cell "
+                        f"{result.config.base_config.source_cell} into cell "
+                        f"{result.config.wind_cell} ({CHANNEL_LABELS[main]}, {n} runs)",
+                        size=(4.6, 4.6))
+    for ax, method in zip(axes[0], ("bc", "irl_qlearning", "irl_dqn")):
+        plot_paths(ax, result, main, "wind", method)
+    figs["fig11_wind_paths"] = fig
+
+    fig, axes = _figure(len(channels), 3, "Fig. 12: throughput, interference and distance per "
+                        f"step in the wind scenario (mean and std over {n} runs)")
+    for row, channel in zip(axes, channels):
+        for ax, metric in zip(row, STEP_METRICS):
+            plot_step_metric(ax, result, channel, "wind", metric, _WIND_METHODS)
+    _legend_below(fig, axes[0, 0])
+    figs["fig12_wind_metrics"] = fig
+
+    fig, axes = _figure(1, len(channels), "Optimality gap: the exact expert's discounted return "
+                        f"minus each method's, under the expert's weights (mean and std over "
+                        f"{n} runs)")
+    for ax, channel in zip(axes[0], channels):
+        _plot_gaps(ax, result, channel)
+    figs["optimality_gaps"] = fig
+    return figs
+
+
+def _plot_gaps(ax: Axes, result: ExperimentResult, channel: str) -> list:
+    artists = []
+    x = np.arange(len(METHODS))
+    for k, scenario in enumerate(SCENARIOS):
+        gaps = [result.optimality_gaps(channel, scenario, m) for m in METHODS]
+        artists.append(ax.bar(x + (k - 0.5) * 0.38, [g.mean() for g in gaps], 0.38,
+                              yerr=[g.std() for g in gaps], capsize=2, label=scenario))
+    ax.set_xticks(x, [METHOD_LABELS[m] for m in METHODS], rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("optimality gap (return)")
+    ax.set_title(CHANNEL_LABELS[channel], fontsize=9)
+    ax.legend(fontsize=8)
+    return artists
+
+
+# -- writing ------------------------------------------------------------------------------------
+def _save_figure(fig: Figure, path: Path) -> Path:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)
+    return atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=110))
+
+
+def write_results(result: ExperimentResult, out_dir: str | Path,
+                  command: str = "python -m uavirl_edu reproduce") -> list[Path]:
+    """Write every figure, ``results.json`` and ``results.md`` into ``out_dir``."""
+    out = Path(out_dir)
+    written = [_save_figure(fig, out / f"{stem}.png")
+               for stem, fig in make_figures(result).items()]
+    text = json.dumps(results_dict(result), indent=1, sort_keys=True) + "\n"
+    written.append(atomic_write(out / "results.json", lambda h: h.write(text.encode())))
+    md = results_markdown(result, command)
+    written.append(atomic_write(out / "results.md", lambda h: h.write(md.encode())))
+    return written
+
+
+def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: int | None = None,
+              progress: bool = True, **budget: Any) -> ExperimentResult:
+    """Run the section-4 experiment (:func:`reproduce_config`) and write its files, then
+    ``timings.json`` (the seconds of each phase)."""
+    config = reproduce_config(fast, n_runs, **budget)
+    start = time.perf_counter()
+    result = run_experiment(config, progress=progress)
+    result.seconds["experiment_s"] = time.perf_counter() - start
+    command = "python -m uavirl_edu reproduce" + (" --fast" if fast else "") + (
+        f" --runs {n_runs}" if n_runs is not None else "")
+    start = time.perf_counter()
+    write_results(result, out_dir, command)
+    result.seconds["writing_s"] = time.perf_counter() - start
+    timings = json.dumps(_clean(result.seconds, 4), indent=1, sort_keys=True) + "\n"
+    atomic_write(Path(out_dir) / "timings.json", lambda h: h.write(timings.encode()))
+    return result
