@@ -9,6 +9,7 @@ from sklearn.base import clone
 
 from uavirl_edu import (DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Plan, SimConfig, UAVEnv,
                         demonstrate, paper_cost, rollout)
+from uavirl_edu.expert import simple_paths
 from uavirl_edu.env import MDPTables
 
 SMALL_GRIDS = {
@@ -72,32 +73,34 @@ def brute_force_paper_walks(env: UAVEnv, start: int, alpha: float, beta: float,
     return float(np.where(alive, np.inf, total).min())
 
 
-def simple_paths(env: UAVEnv, start: int) -> list[tuple[int, ...]]:
-    """Every simple path from ``start`` to the destination with at most hop_limit moves."""
-    table, goal, limit = env.world.grid.neighbour_table, env.config.destination_cell, \
-        env.config.hop_limit
-    found: list[tuple[int, ...]] = []
-
-    def extend(path: list[int]) -> None:
-        if path[-1] == goal:
-            found.append(tuple(path))
-            return
-        if len(path) - 1 == limit:
-            return
-        for nxt in table[path[-1]]:
-            if nxt >= 0 and nxt not in path:
-                extend(path + [int(nxt)])
-
-    extend([start])
-    return found
-
-
 def best_simple_path_cost(env: UAVEnv, path: tuple[int, ...], alpha: float, beta: float,
                           delta: float) -> float:
     """Cost (13) of a simple path with the best admissible power in every cell."""
     radio = env.world.tables
     step = np.where(radio.meets_threshold, alpha * radio.interference_mw, np.inf).min(axis=1)
     return float(step[list(path[1:])].sum() + (beta + delta) * (len(path) - 1))
+
+
+def test_simple_paths_are_the_simple_walks_that_reach_the_destination(small_envs):
+    env = small_envs["3x3"]
+    tables, goal = env.tables, env.config.destination_cell
+    walks = set()
+    seqs = all_action_sequences(tables.n_actions, tables.hop_limit)
+    for seq in seqs[(seqs < 6).all(axis=1)]:  # the moves at power 0
+        cells = [env.config.source_cell]
+        for action in seq:
+            cells.append(int(tables.next_cell[cells[-1], action]))
+            if cells[-1] == goal:
+                break
+        if cells[-1] == goal and len(set(cells)) == len(cells):
+            walks.add(tuple(cells))
+    paths = simple_paths(env)
+    assert len(paths) == len(set(paths)) and set(paths) == walks
+    assert simple_paths(env, max_moves=1) == []
+    with pytest.raises(ValueError, match="start = 9 is invalid"):
+        simple_paths(env, 9)
+    with pytest.raises(ValueError, match="max_moves = -1 is invalid"):
+        simple_paths(env, max_moves=-1)
 
 
 # -- the reward objective --------------------------------------------------------------------

@@ -31,7 +31,7 @@ from .features import N_FEATURES
 from .trajectories import Trajectory
 
 __all__ = ["DEFAULT_EXPERT_WEIGHTS", "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
-           "demonstrate"]
+           "simple_paths", "demonstrate"]
 
 DEFAULT_EXPERT_WEIGHTS: tuple[float, ...] = (-0.1, -0.1, 0.5, 0.2, -0.6)
 """Reward weights of the default expert, for (distance, hops, success, throughput,
@@ -98,6 +98,34 @@ def paper_cost(env: UAVEnv, cells: ArrayLike, power_indices: ArrayLike, *, alpha
     interference = env.world.tables.interference_mw[cells[1:], powers].sum()
     n_moves = cells.size - 1
     return float(alpha * interference + beta * n_moves + delta * (n_moves + 1))
+
+
+def simple_paths(env: UAVEnv, start: int | None = None,
+                 max_moves: int | None = None) -> list[tuple[int, ...]]:
+    """Every simple path (no cell twice, (13f)-(13g)) from ``start`` (default: the source) to
+    the destination with at most ``max_moves`` moves (default: the hop limit), by depth-first
+    search in move order. The paths of (13) before choosing powers; used to check the planner
+    by enumeration and to count the problem's size."""
+    cfg = env.config
+    start = cfg.source_cell if start is None else start
+    limit = cfg.hop_limit if max_moves is None else max_moves
+    if not (isinstance(start, (int, np.integer)) and 0 <= start < cfg.n_cells):
+        raise ValueError(f"start = {start!r} is invalid: expected a cell id in "
+                         f"0..{cfg.n_cells - 1}")
+    if not (isinstance(limit, (int, np.integer)) and limit >= 0):
+        raise ValueError(f"max_moves = {max_moves!r} is invalid: expected an integer >= 0")
+    table, goal = env.world.grid.neighbour_table, cfg.destination_cell
+    found: list[tuple[int, ...]] = []
+    stack: list[tuple[int, ...]] = [(int(start),)]
+    while stack:
+        path = stack.pop()
+        if path[-1] == goal:
+            found.append(path)
+            continue
+        if len(path) - 1 < limit:
+            stack.extend(path + (int(nxt),) for nxt in table[path[-1]][::-1]
+                         if nxt >= 0 and nxt not in path)
+    return found
 
 
 class OptimalExpert(BaseEstimator):
