@@ -253,6 +253,22 @@ def test_any_trajectory_plays_back():
     assert "100.0" in html  # the interval between frames, in ms
 
 
+def test_gusts_are_drawn_as_dashed_arrows_after_the_move():
+    c = SimulatorController(wind=1.0, random_state=2, policy="expert")
+    c.play()
+    from matplotlib.figure import Figure
+
+    ax = Figure().add_subplot()
+    artists = draw_trajectory_frame(ax, c.world, c.trajectory, len(c.trajectory),
+                                    gusts=c.gusts)
+    dashed = [a for a in artists if hasattr(a, "get_linestyle") and a.get_linestyle() == "--"]
+    assert len(dashed) == len(c.gusts) > 0
+    calm = draw_trajectory_frame(Figure().add_subplot(), c.world, c.trajectory,
+                                 len(c.trajectory))
+    assert len(artists) == len(calm) + 3 * len(c.gusts)  # the move's arrow, circle, the gust
+    assert n_frames(c.animation_html()) == len(c.trajectory) + 1
+
+
 def test_frame_errors_name_the_problem():
     env = UAVEnv()
     traj = rollout(env, ShortestPathPolicy(env, random_state=1), seed=1)

@@ -432,7 +432,8 @@ class SimulatorController:
         if trajectory is None:
             ues, counts = self.ue_history()
             return trajectory_html(self.world, self.trajectory, interval_ms=interval,
-                                   ue_positions_m=ues, neighbour_ue_counts=counts)
+                                   ue_positions_m=ues, neighbour_ue_counts=counts,
+                                   gusts=self.gusts)
         return trajectory_html(self.world, trajectory, interval_ms=interval)
 
     def _notify(self, listeners: list[Listener]) -> None:
@@ -457,9 +458,11 @@ def draw_app_figure(fig: Figure, controller: SimulatorController) -> list[Axes]:
                             left=0.07, right=0.98, top=0.93, bottom=0.08, wspace=0.28)
     ax_map = fig.add_subplot(grid[:, 0])
     trajectory = controller.trajectory
-    draw_trajectory_frame(ax_map, controller.world, trajectory, len(trajectory))
+    draw_trajectory_frame(ax_map, controller.world, trajectory, len(trajectory),
+                          gusts=controller.gusts)
+    gusts = f", {len(controller.gusts)} gusts (dashed)" if controller.gusts else ""
     ax_map.set_title(f"{controller.policy_name}: step {len(trajectory)}, {_status(controller)}"
-                     f"\n{controller.config.channel} channel, {controller.config.preset}",
+                     f"\n{controller.config.channel} channel, {controller.config.preset}{gusts}",
                      fontsize=9)
     axes = [ax_map]
     history = controller.metrics()

@@ -11,6 +11,7 @@ depends on (or changes) the kernel's matplotlib backend.
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
 
 import numpy as np
 from matplotlib.animation import FuncAnimation
@@ -18,7 +19,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle
+from matplotlib.patches import Circle, FancyArrowPatch
 from numpy.typing import ArrayLike
 
 from ..plots import draw_path, draw_world, power_radius_m
@@ -39,12 +40,14 @@ def _check_frame(trajectory: Trajectory, t: int) -> None:
 def draw_trajectory_frame(ax: Axes, world: World, trajectory: Trajectory, t: int, *,
                           ue_positions_m: ArrayLike | None = None,
                           neighbour_ue_counts: ArrayLike | None = None,
+                          gusts: Sequence[tuple[int, int, int]] = (),
                           colour: str = "k") -> list:
     """Step ``t`` of ``trajectory``: the map, the path of states 0..t, the current power circle.
 
     ``ue_positions_m`` (UE x, y in metres) and ``neighbour_ue_counts`` (one per cell, the
     shading) override the world's own, so moving UEs can be replayed; by default the world's
-    current UEs are drawn.
+    current UEs are drawn. ``gusts`` lists wind pushes ``(step, cell blown from, cell blown
+    into)``: the move of that step ends in the first cell, a dashed arrow shows the push.
     """
     _check_frame(trajectory, t)
     artists = draw_world(ax, world, show_ues=False)
@@ -56,9 +59,24 @@ def draw_trajectory_frame(ax: Axes, world: World, trajectory: Trajectory, t: int
     ues = world.ue_positions_m if ue_positions_m is None else np.asarray(ue_positions_m)
     if len(ues):
         artists.append(ax.scatter(*np.asarray(ues).T, s=8, c="tab:blue", zorder=3, label="UE"))
-    cells = trajectory.cells[: t + 1]
-    powers = trajectory.power_indices[: t + 1]
+    blown_from = {step: origin for step, origin, _ in gusts if step <= t}
+    cells, powers = [], []
+    for step, (cell, power) in enumerate(zip(trajectory.cells[: t + 1],
+                                             trajectory.power_indices[: t + 1])):
+        if step in blown_from:  # the move ended here, then the gust pushed the UAV on
+            cells.append(blown_from[step])
+            powers.append(power)
+        cells.append(cell)
+        powers.append(power)
     artists += draw_path(ax, world, cells, powers, colour=colour)
+    centres = world.grid.centres_m
+    for step, origin, target in gusts:
+        if step <= t:
+            gust = FancyArrowPatch(centres[origin], centres[target], arrowstyle="-|>",
+                                   mutation_scale=14, color="tab:cyan", linewidth=2.2,
+                                   linestyle="--", zorder=5)
+            ax.add_patch(gust)
+            artists.append(gust)
     if t > 0:  # the circle of the power the UAV transmits with now (no power before step 1)
         current = Circle(world.grid.centres_m[cells[-1]], power_radius_m(world, powers[-1]),
                          facecolor="tab:purple", alpha=0.25, edgecolor="tab:purple", zorder=4)
@@ -73,12 +91,14 @@ def draw_trajectory_frame(ax: Axes, world: World, trajectory: Trajectory, t: int
 def trajectory_animation(world: World, trajectory: Trajectory, *, interval_ms: float = 500.0,
                          ue_positions_m: ArrayLike | None = None,
                          neighbour_ue_counts: ArrayLike | None = None,
+                         gusts: Sequence[tuple[int, int, int]] = (),
                          figsize: tuple[float, float] = (5.0, 5.0),
                          dpi: int = 72) -> FuncAnimation:
     """A ``FuncAnimation`` with one frame per state of ``trajectory`` (T + 1 frames).
 
     ``ue_positions_m`` / ``neighbour_ue_counts`` may hold one entry per state (shape
-    ``(T+1, n_ues, 2)`` / ``(T+1, n_cells)``) to replay moving UEs.
+    ``(T+1, n_ues, 2)`` / ``(T+1, n_cells)``) to replay moving UEs; ``gusts`` as in
+    :func:`draw_trajectory_frame`.
     """
     _check_frame(trajectory, 0)
     if not (isinstance(interval_ms, (int, float)) and interval_ms > 0):
@@ -98,7 +118,7 @@ def trajectory_animation(world: World, trajectory: Trajectory, *, interval_ms: f
     def update(t: int) -> list:
         ax.clear()
         return draw_trajectory_frame(
-            ax, world, trajectory, t,
+            ax, world, trajectory, t, gusts=gusts,
             **{k: (None if v is None else v[t]) for k, v in per_state.items()})
 
     return FuncAnimation(fig, update, frames=n_frames, interval=interval_ms, repeat=False)
