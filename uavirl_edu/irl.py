@@ -141,7 +141,7 @@ def _solve_qp(qp: QPMatrices) -> NDArray[np.float64] | None:
     try:
         result = solvers.qp(matrix(qp.P), matrix(qp.q), matrix(qp.G), matrix(qp.h),
                             options=_QP_OPTIONS)
-    except (ArithmeticError, ValueError) as err:  # singular KKT system / rank deficiency
+    except (ArithmeticError, ValueError) as err:  # e.g. "domain error" on infeasible sets
         logger.debug("cvxopt failed on a %d-row QP: %s", qp.G.shape[0], err)
         return None
     w = np.array(result["x"]).ravel()
@@ -155,25 +155,27 @@ def solve_max_margin(mu_expert: ArrayLike, mu_learners: ArrayLike) -> MaxMarginS
 
     **Infeasibility.** When no w separates mu_E from the learners through the origin (mu_E
     lies in the cone of the learners' mus, which happens as the learners approach the expert),
-    cvxopt stops with status ``"unknown"``. Then, as the authors' code does, the oldest learner
+    cvxopt stops with status ``"unknown"`` or raises a "domain error"; it may do the same on a
+    barely separable set (margin ~1e-3). Then, as the authors' code does, the oldest learner
     row is dropped and the QP solved again, until it is feasible; each drop is logged as a
     warning on the ``uavirl_edu.irl`` logger and counted in ``n_dropped``. With no learner
-    row left the problem is always feasible (w = mu_E / ||mu_E||^2), so this never fails for
-    a nonzero mu_E. A solution is accepted only with status ``"optimal"`` and all constraints
-    met, never silently.
+    row left only the expert's constraint remains, whose answer is w = mu_E / ||mu_E||^2 in
+    closed form, so this never fails for a nonzero mu_E. A solver's answer is accepted only
+    with status ``"optimal"`` and every constraint met, never silently.
     """
     mu_e, mus = _as_mus(mu_expert, mu_learners)
     if not np.any(mu_e):
         raise ValueError("mu_expert is all zeros: expected a nonzero feature expectation "
                          "(w . mu_E >= 1 cannot hold)")
-    for n_dropped in range(mus.shape[0] + 1):
+    for n_dropped in range(mus.shape[0]):
         qp = svm_qp(mu_e, mus[n_dropped:])
         w = _solve_qp(qp)
         if w is not None:
             return MaxMarginSolution(w / np.linalg.norm(w), w, qp, n_dropped)
         logger.warning("max-margin QP infeasible with %d learner rows: dropping the oldest "
                        "learner row and solving again", mus.shape[0] - n_dropped)
-    raise AssertionError("unreachable: the expert-only QP is feasible for a nonzero mu_E")
+    w = mu_e / (mu_e @ mu_e)  # the expert's constraint alone: min ||w|| on w . mu_E = 1
+    return MaxMarginSolution(w / np.linalg.norm(w), w, svm_qp(mu_e, mus[:0]), mus.shape[0])
 
 
 def max_margin_weights(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[np.float64]:

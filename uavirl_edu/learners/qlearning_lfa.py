@@ -44,7 +44,7 @@ def epsilon_schedule(n_episodes: int, epsilon_min: float = 0.1) -> NDArray[np.fl
 
     epsilon starts at 1; after each episode ``e > n_episodes / 10`` it drops by
     ``1 / n_episodes`` while above ``epsilon_min``. (With the paper's 1e4 episodes it reaches
-    0.1001 in the last episode.)
+    0.1002 in the last episode.)
     """
     if not (isinstance(n_episodes, (int, np.integer)) and n_episodes >= 1):
         raise ValueError(f"n_episodes = {n_episodes!r} is invalid: expected an integer >= 1")

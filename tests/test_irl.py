@@ -1,0 +1,266 @@
+"""irl: eq. (15) feature expectations, the max-margin QP (eq. 17-19) against an independent
+brute-force solver, the infeasible case, the projection method, and Algorithm 1."""
+
+import itertools
+import logging
+
+import numpy as np
+import pytest
+from cvxopt import solvers
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from sklearn.exceptions import NotFittedError
+
+from uavirl_edu import Trajectory, UAVEnv, rollout
+from uavirl_edu.expert import OptimalExpert, demonstrate
+from uavirl_edu.irl import (ApprenticeshipLearning, feature_expectation, max_margin_weights,
+                            projection_points, projection_weights, solve_max_margin, svm_qp)
+from uavirl_edu.learners import QLearningLFA
+
+
+@pytest.fixture(scope="module")
+def env():
+    return UAVEnv()
+
+
+@pytest.fixture(scope="module")
+def demos(env):
+    return demonstrate(env, OptimalExpert().fit(env), 3, np.random.default_rng(0))
+
+
+def brute_force_qp(G, h):
+    """min ||w||^2 s.t. G w <= h by enumerating active sets: the optimum is the min-norm point
+    of {G_S w = h_S} for its active set S, so it is the smallest feasible such point."""
+    best = None
+    k = G.shape[1]
+    for size in range(1, min(k, G.shape[0]) + 1):
+        for rows in itertools.combinations(range(G.shape[0]), size):
+            g = G[list(rows)]
+            if np.linalg.matrix_rank(g) < size:
+                continue
+            w = g.T @ np.linalg.solve(g @ g.T, h[list(rows)])
+            if np.all(G @ w <= h + 1e-9) and (best is None or w @ w < best @ best):
+                best = w
+    return best
+
+
+# -- eq. (15) ---------------------------------------------------------------------------------
+def test_feature_expectation_by_hand():
+    obs = np.array([[9.0, 9.0], [1.0, 0.0], [0.0, 2.0]])  # phi(s_0) is not counted
+    traj = Trajectory(obs, np.array([0, 1]))
+    other = Trajectory(np.array([[0.0, 0.0], [4.0, 4.0]]), np.array([3]))
+    mu = feature_expectation([traj, other], gamma=0.5)
+    np.testing.assert_allclose(mu, ([1.0, 0.0 + 0.5 * 2.0] + np.array([4.0, 4.0])) / 2)
+
+
+def test_w_dot_mu_is_the_discounted_return(env, demos):
+    w = np.array([0.3, -0.2, 0.5, 0.4, -0.6])
+    env.set_weights(w)
+    obs, info = env.reset()
+    rewards, done = [], False
+    expert = OptimalExpert().fit(env)
+    while not done:
+        obs, r, terminated, truncated, info = env.step(expert.act(obs, info))
+        rewards.append(r)
+        done = terminated or truncated
+    env.set_weights(None)
+    assert feature_expectation(demos[:1], 0.9) @ w == pytest.approx(
+        sum(0.9 ** t * r for t, r in enumerate(rewards)))
+
+
+def test_feature_expectation_rejects_bad_input(demos):
+    with pytest.raises(ValueError, match="gamma = 0"):
+        feature_expectation(demos, 0)
+    with pytest.raises(ValueError, match=r"trajectories = \[\] is invalid"):
+        feature_expectation([])
+    with pytest.raises(ValueError, match="expected Trajectory objects"):
+        feature_expectation([np.zeros((2, 5))])
+    narrow = Trajectory(np.zeros((2, 3)), np.array([0]))
+    with pytest.raises(ValueError, match="different numbers of features"):
+        feature_expectation([demos[0], narrow])
+
+
+# -- eq. (17)-(19) ----------------------------------------------------------------------------
+def test_qp_matrices_are_the_papers():
+    mu_e, mus = [1.0, 2.0, 3.0], [[0.5, 0.0, 1.0], [2.0, 2.0, 0.0]]
+    qp = svm_qp(mu_e, mus)
+    np.testing.assert_array_equal(qp.P, 2 * np.eye(3))
+    np.testing.assert_array_equal(qp.q, np.zeros(3))
+    np.testing.assert_array_equal(qp.G, [[-1.0, -2.0, -3.0], [0.5, 0.0, 1.0], [2.0, 2.0, 0.0]])
+    np.testing.assert_array_equal(qp.h, [-1.0, -1.0, -1.0])
+
+
+def test_max_margin_known_answer():
+    # w1 >= 1 and w2 <= -1: the smallest such w is (1, -1)
+    sol = solve_max_margin([1.0, 0.0], [[0.0, 1.0]])
+    np.testing.assert_allclose(sol.raw_weights, [1.0, -1.0], atol=1e-6)
+    np.testing.assert_allclose(sol.weights, np.array([1.0, -1.0]) / np.sqrt(2), atol=1e-6)
+    assert sol.margin == pytest.approx(1 / np.sqrt(2), rel=1e-6)
+    assert sol.n_dropped == 0
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_max_margin_matches_brute_force(seed):
+    rng = np.random.default_rng(seed)
+    expected = None
+    while expected is None:  # draw until the set is separable
+        k, n = int(rng.integers(2, 6)), int(rng.integers(1, 6))
+        mu_e, mus = rng.uniform(0.5, 2.0, k), rng.uniform(0.0, 2.0, (n, k))
+        mus[:, 0] = rng.uniform(3.0, 4.0, n)  # feature 0 tends to separate them
+        qp = svm_qp(mu_e, mus)
+        expected = brute_force_qp(qp.G, qp.h)
+    sol = solve_max_margin(mu_e, mus)
+    assert sol.n_dropped == 0
+    # an interior-point solution: feasible, objective to cvxopt's reltol, w close to it
+    assert np.all(qp.G @ sol.raw_weights <= qp.h + 1e-6)
+    assert sol.raw_weights @ sol.raw_weights == pytest.approx(expected @ expected, rel=1e-5)
+    np.testing.assert_allclose(max_margin_weights(mu_e, mus),
+                               expected / np.linalg.norm(expected), atol=5e-3)
+
+
+def test_max_margin_is_quiet_and_leaves_cvxopt_options_alone(capsys):
+    before = dict(solvers.options)
+    max_margin_weights([1.0, 0.0], [[0.0, 1.0]])
+    assert dict(solvers.options) == before
+    assert capsys.readouterr().out == ""
+
+
+def test_infeasible_drops_the_oldest_learner_row(caplog):
+    # mu_1 = 2 mu_E cannot be separated from mu_E through the origin; mu_2 can
+    with caplog.at_level(logging.WARNING, logger="uavirl_edu.irl"):
+        sol = solve_max_margin([1.0, 1.0], [[2.0, 2.0], [0.0, 1.0]])
+    assert sol.n_dropped == 1
+    np.testing.assert_array_equal(sol.qp.G, [[-1.0, -1.0], [0.0, 1.0]])
+    # w1 + w2 >= 1, w2 <= -1: smallest w is (2, -1)
+    np.testing.assert_allclose(sol.weights, np.array([2.0, -1.0]) / np.sqrt(5), atol=1e-6)
+    assert [r.levelno for r in caplog.records] == [logging.WARNING]
+    assert "dropping the oldest learner row" in caplog.text
+
+
+def test_infeasible_newest_row_falls_back_to_the_expert_alone(caplog):
+    with caplog.at_level(logging.WARNING, logger="uavirl_edu.irl"):
+        sol = solve_max_margin([1.0, 3.0], [[0.0, 1.0], [2.0, 6.0]])
+    assert sol.n_dropped == 2 and len(caplog.records) == 2
+    np.testing.assert_allclose(sol.weights, np.array([1.0, 3.0]) / np.sqrt(10), atol=1e-6)
+    np.testing.assert_allclose(sol.raw_weights, np.array([1.0, 3.0]) / 10, atol=1e-6)
+
+
+def test_max_margin_rejects_bad_input():
+    with pytest.raises(ValueError, match="mu_expert is all zeros"):
+        max_margin_weights([0.0, 0.0], [[1.0, 1.0]])
+    with pytest.raises(ValueError, match="mu_expert = .* is invalid"):
+        max_margin_weights([[1.0]], [])
+    with pytest.raises(ValueError, match=r"mu_learners of shape \(1, 3\) is invalid"):
+        max_margin_weights([1.0, 0.0], [[1.0, 1.0, 1.0]])
+    with pytest.raises(ValueError, match="mu_learners .* finite"):
+        max_margin_weights([1.0, 0.0], [[np.nan, 1.0]])
+
+
+def test_no_learner_rows_gives_the_expert_direction():
+    np.testing.assert_allclose(max_margin_weights([3.0, 4.0], []), [0.6, 0.8], atol=1e-6)
+
+
+# -- the projection method --------------------------------------------------------------------
+def test_projection_known_answer():
+    points = projection_points([1.0, 1.0], [[0.0, 0.0], [2.0, 0.0], [0.0, 0.0]])
+    np.testing.assert_allclose(points, [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]])
+    np.testing.assert_allclose(projection_weights([1.0, 1.0], [[0.0, 0.0], [2.0, 0.0]]),
+                               [0.0, 1.0])
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 5), st.integers(1, 8))
+def test_projection_distance_never_increases(seed, k, n):
+    rng = np.random.default_rng(seed)
+    mu_e, mus = rng.uniform(0, 3, k), rng.uniform(0, 3, (n, k))
+    distances = np.linalg.norm(projection_points(mu_e, mus) - mu_e, axis=1)
+    assert np.all(np.diff(distances) <= 1e-12)
+
+
+def test_projection_rejects_degenerate_input():
+    with pytest.raises(ValueError, match="mu_learners is empty"):
+        projection_points([1.0, 1.0], [])
+    with pytest.raises(ValueError, match="already matches the expert"):
+        projection_weights([1.0, 1.0], [[1.0, 1.0]])
+
+
+# -- Algorithm 1 ------------------------------------------------------------------------------
+def test_perfect_rl_converges_in_a_few_iterations(env, demos):
+    al = ApprenticeshipLearning(OptimalExpert(), random_state=0, progress=False).fit(demos, env)
+    assert al.converged_ and al.n_iter_ <= 5
+    assert al.history_[-1].hyper_distance < 0.1
+    assert al.history_[-1].trajectory.terminal
+    final = rollout(env, al)  # policy_: the iteration closest to the expert
+    assert final.terminal and len(final) <= env.config.hop_limit
+
+
+def test_perfect_rl_projection_distance_never_increases(env, demos):
+    al = ApprenticeshipLearning(OptimalExpert(), method="projection", epsilon=1e-9,
+                                max_iter=6, random_state=0, progress=False).fit(demos, env)
+    points = projection_points(al.mu_expert_, al.mu_learners_)
+    t = np.linalg.norm(points - al.mu_expert_, axis=1)
+    assert np.all(np.diff(t) <= 1e-12) and t[-1] < 0.5 * t[0]
+    for rec, point in zip(al.history_, points):  # w_i = (mu_E - mu_bar_{i-1}) / t_{i-1}
+        np.testing.assert_allclose(rec.weights, (al.mu_expert_ - point) / np.linalg.norm(
+            al.mu_expert_ - point))
+
+
+def test_history_records_are_consistent(env, demos):
+    al = ApprenticeshipLearning(QLearningLFA(n_episodes=100), epsilon=1e-9, max_iter=3,
+                                random_state=1, progress=False).fit(demos, env)
+    assert al.n_iter_ == 3 and not al.converged_
+    assert al.mu_learners_.shape == (4, 5)
+    seeds = set()
+    for i, rec in enumerate(al.history_):
+        assert rec.iteration == i + 1
+        assert np.linalg.norm(rec.weights) == pytest.approx(1.0)
+        np.testing.assert_array_equal(rec.mu, al.mu_learners_[i + 1])
+        np.testing.assert_allclose(rec.mu, feature_expectation([rec.trajectory], al.gamma))
+        assert rec.hyper_distance == pytest.approx(abs(rec.weights @ (al.mu_expert_ - rec.mu)))
+        assert rec.distance == pytest.approx(np.linalg.norm(al.mu_expert_ - rec.mu))
+        assert rec.episode_returns.shape == (100,)
+        np.testing.assert_array_equal(rec.policy.weights_, rec.weights)
+        seeds.add(rec.policy.random_state)
+    assert len(seeds) == 3  # each clone gets its own derived seed
+    assert al.best_iteration_ == int(np.argmin([r.distance for r in al.history_]))
+    assert al.policy_ is al.history_[al.best_iteration_].policy
+    np.testing.assert_array_equal(al.hyper_distances_, [r.hyper_distance for r in al.history_])
+    np.testing.assert_array_equal(al.mu_expert_, feature_expectation(demos, al.gamma))
+    assert al.learner.get_params()["random_state"] is None  # the template is never fitted
+
+
+def test_same_seed_same_weights(env, demos):
+    def run(seed):
+        return ApprenticeshipLearning(QLearningLFA(n_episodes=150), max_iter=3,
+                                      random_state=seed, progress=False).fit(demos, env)
+
+    a, b, c = run(7), run(7), run(8)
+    assert a.n_iter_ == b.n_iter_
+    for ra, rb in zip(a.history_, b.history_):
+        np.testing.assert_array_equal(ra.weights, rb.weights)
+        np.testing.assert_array_equal(ra.policy.theta_, rb.policy.theta_)
+    assert not np.array_equal(a.history_[0].policy.theta_, c.history_[0].policy.theta_)
+
+
+def test_act_needs_fit(env):
+    obs, info = env.reset()
+    with pytest.raises(NotFittedError):
+        ApprenticeshipLearning(OptimalExpert()).act(obs, info)
+
+
+def test_fit_rejects_bad_parameters(env, demos):
+    cases = [
+        (dict(method="svm"), "method = 'svm' is invalid"),
+        (dict(epsilon=0), "epsilon = 0 is invalid"),
+        (dict(max_iter=0), "max_iter = 0 is invalid"),
+        (dict(learner="q-learning"), "learner = 'q-learning' is invalid"),
+    ]
+    for params, message in cases:
+        al = ApprenticeshipLearning(OptimalExpert(), progress=False).set_params(**params)
+        with pytest.raises(ValueError, match=message):
+            al.fit(demos, env)
+    with pytest.raises(ValueError, match="env = .* is invalid: expected a UAVEnv"):
+        ApprenticeshipLearning(OptimalExpert()).fit(demos, "env")
+    narrow = Trajectory(np.zeros((2, 3)), np.array([0]))
+    with pytest.raises(ValueError, match=r"demonstrations have \[3\] features"):
+        ApprenticeshipLearning(OptimalExpert()).fit([narrow], env)
