@@ -14,7 +14,7 @@ import numpy as np
 
 from .env import UAVEnv
 
-__all__ = ["BENCHMARKS", "bench_env_steps", "run_benchmarks"]
+__all__ = ["BENCHMARKS", "bench_env_steps", "bench_irl_qlfa", "run_benchmarks"]
 
 
 def bench_env_steps(fast: bool = False) -> dict[str, float]:
@@ -33,7 +33,26 @@ def bench_env_steps(fast: bool = False) -> dict[str, float]:
     return {"env_steps_per_s": n_steps / elapsed}
 
 
-BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [bench_env_steps]
+def bench_irl_qlfa(fast: bool = False) -> dict[str, float]:
+    """Wall time of apprenticeship learning with QLearningLFA at the paper's budget: 1e4
+    episodes per iteration, up to 10 iterations, epsilon_IRL = 0.1, default expert and world."""
+    from .expert import OptimalExpert, demonstrate
+    from .irl import ApprenticeshipLearning
+    from .learners import QLearningLFA
+
+    env = UAVEnv()
+    demos = demonstrate(env, OptimalExpert().fit(env), 1, np.random.default_rng(0))
+    learner = QLearningLFA(n_episodes=500 if fast else 10_000)
+    irl = ApprenticeshipLearning(learner, epsilon=0.1, max_iter=3 if fast else 10,
+                                 random_state=0, progress=False)
+    start = time.perf_counter()
+    irl.fit(demos, env)
+    elapsed = time.perf_counter() - start
+    return {"irl_qlfa_s": elapsed, "irl_qlfa_iterations": float(irl.n_iter_),
+            "irl_qlfa_min_hyper_distance": float(irl.hyper_distances_.min())}
+
+
+BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [bench_env_steps, bench_irl_qlfa]
 
 
 def run_benchmarks(fast: bool = False) -> dict[str, float]:
