@@ -6,6 +6,7 @@ import sys
 
 import pytest
 
+from uavirl_edu import bench
 from uavirl_edu.bench import bench_env_steps
 from uavirl_edu.cli import main
 
@@ -34,7 +35,9 @@ def test_demo_is_seeded(tmp_path, capsys):
     assert outputs[0] == outputs[1]
 
 
-def test_bench_fast_json(capsys):
+def test_bench_fast_json(capsys, monkeypatch):
+    # only the environment benchmark: the others belong to their own modules' tests
+    monkeypatch.setattr(bench, "BENCHMARKS", [bench_env_steps])
     assert main(["bench", "--fast", "--json"]) == 0
     results = json.loads(capsys.readouterr().out)
     assert results["env_steps_per_s"] > 0 and results["peak_memory_mib"] > 0
