@@ -18,7 +18,7 @@ CONFIGS = {
 ENVS = {name: UAVEnv(cfg) for name, cfg in CONFIGS.items()}
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, database=None)
 @given(name=st.sampled_from(sorted(ENVS)), start=st.integers(0, 24), seed=st.integers(0, 2**31),
        actions=st.lists(st.integers(0, 35), min_size=8, max_size=8))
 def test_features_in_unit_interval_on_random_rollouts(name, start, seed, actions):
