@@ -34,7 +34,7 @@ from ..expert import OptimalExpert, demonstrate
 from ..irl import ApprenticeshipLearning
 from ..policies import Policy
 from ..trajectories import Trajectory
-from ..world import MOVE_NAMES
+from ..world import MOVE_NAMES, World
 from .playback import draw_trajectory_frame, figure_png, trajectory_html
 
 __all__ = ["POLICIES", "METRICS", "TrainingBudget", "HumanPolicy", "SimulatorController",
@@ -130,7 +130,8 @@ class SimulatorController:
     the apprenticeship iterations), ``random_state`` (seeds everything, training included).
 
     Listeners in :attr:`on_change` are called after every state change (the view redraws);
-    listeners in :attr:`on_training` every ``train_every`` training episodes.
+    listeners in :attr:`on_training` when a training starts, as its returns are replayed
+    (see :meth:`_replay_training`) and when it ends.
     """
 
     def __init__(self, config: SimConfig | None = None, *, policy: str = "shortest path",
@@ -280,8 +281,8 @@ class SimulatorController:
         self._reconfigure(ue_mobility=bool(on))
 
     def set_policy(self, name: str) -> None:
-        """Fly ``name`` (one of :data:`POLICIES`) from a fresh episode; learned policies are
-        trained now if this (channel, preset) has no cached one."""
+        """Fly ``name`` (one of :data:`POLICIES`) from a fresh episode; the expert and the
+        learned policies are trained now if this world has no cached one."""
         if name not in POLICIES:
             raise ValueError(f"policy = {name!r} is invalid: expected one of {list(POLICIES)}")
         self.policy = self._policy_for(name)
@@ -408,7 +409,8 @@ class SimulatorController:
 
     # -- what the view shows ------------------------------------------------------------------
     @property
-    def world(self):
+    def world(self) -> World:
+        """The environment's world (a new one after each reset when the UEs move)."""
         return self.env.world
 
     @property
