@@ -4,6 +4,7 @@ from .app import POLICIES, SimulatorApp, SimulatorController, TrainingBudget
 from .model_compare import ModelComparison, ModelComparisonApp
 from .playback import draw_trajectory_frame, trajectory_animation, trajectory_html
 from .expert_explorer import ExpertExplorer, ExpertExplorerView
+from .irl_controls import IRLBudget, IRLRunner, IRLRunnerView
 from .recorder import DemonstrationRecorder, RecorderApp, suggested_power_mw
 from .world_explorer import (ChannelExplorer, ChannelExplorerView, WorldExplorer,
                              WorldExplorerView)
@@ -13,4 +14,5 @@ __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "ModelComparison", "ModelComparisonApp",
            "WorldExplorer", "WorldExplorerView", "ChannelExplorer", "ChannelExplorerView",
            "DemonstrationRecorder", "RecorderApp", "suggested_power_mw",
-           "ExpertExplorer", "ExpertExplorerView"]
+           "ExpertExplorer", "ExpertExplorerView",
+           "IRLBudget", "IRLRunner", "IRLRunnerView"]

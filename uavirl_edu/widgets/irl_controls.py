@@ -1,0 +1,218 @@
+"""Chapter 4 in the notebook: run apprenticeship learning (Algorithm 1) with chosen knobs.
+
+:class:`IRLRunner` is the plain controller: it holds the world, the expert's demonstration and
+the knobs (epsilon_IRL, the weight rule, the learner) and runs
+:class:`~uavirl_edu.irl.ApprenticeshipLearning`; :class:`IRLRunnerView` is a thin ipywidgets
+adapter (sliders and menus set the knobs, a button runs). The plot functions draw Fig. 5 (hyper
+distance per iteration) and Fig. 6 (accumulated reward per training episode) on any ``ax``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from numpy.typing import ArrayLike
+
+from .._fast import fast_mode
+from ..env import UAVEnv
+from ..expert import OptimalExpert, demonstrate
+from ..irl import METHODS, ApprenticeshipLearning
+from ..plots import draw_path, draw_world
+from ..trajectories import Trajectory
+from .playback import figure_png
+
+__all__ = ["LEARNERS", "IRLBudget", "IRLRunner", "IRLRunnerView", "plot_hyper_distance",
+           "plot_episode_returns"]
+
+LEARNERS = ("perfect RL", "Q-learning (LFA)", "DQN")
+"""The policy learners of line 9 of Algorithm 1: the exact planner, Algorithm 2, Algorithm 3."""
+
+
+def plot_hyper_distance(ax: Axes, irl: ApprenticeshipLearning, *, label: str | None = None,
+                        epsilon: bool = True, **style: Any) -> list:
+    """Fig. 5: D = |w_i . (mu_E - mu_i)| per iteration of a fitted run, with the epsilon_IRL
+    line (``epsilon=False`` leaves it out, e.g. for a second run on the same ax)."""
+    d = irl.hyper_distances_
+    artists = ax.plot(np.arange(1, d.size + 1), d, marker="o", label=label, **style)
+    if epsilon:
+        artists.append(ax.axhline(irl.epsilon, color="k", ls="--",
+                                  label=f"epsilon_IRL = {irl.epsilon:g}"))
+    ax.set_xlabel("IRL iteration i")
+    ax.set_ylabel("hyper distance D")
+    ax.set_xticks(np.arange(1, max(d.size, 1) + 1))
+    return artists
+
+
+def plot_episode_returns(ax: Axes, returns: ArrayLike, *, colour: str = "tab:blue") -> list:
+    """Fig. 6: the accumulated reward of every training episode, raw (faint) and as a moving
+    average over 1 % of the episodes."""
+    returns = np.asarray(returns, dtype=float)
+    window = max(1, returns.size // 100)
+    smooth = np.convolve(returns, np.ones(window) / window, mode="valid")
+    artists = ax.plot(returns, color=colour, alpha=0.25, lw=0.5)
+    artists += ax.plot(np.arange(smooth.size) + window - 1, smooth, color=colour, lw=1.5,
+                       label=f"moving average ({window} episodes)")
+    ax.set_xlabel("training episode")
+    ax.set_ylabel("accumulated reward")
+    return artists
+
+
+@dataclass(frozen=True)
+class IRLBudget:
+    """Training budget of each learner per iteration, and the most iterations (paper: 1e4
+    episodes, 10 iterations). :meth:`default` shrinks it in fast mode."""
+
+    qlearning_episodes: int = 10_000
+    dqn_episodes: int = 1_000
+    max_iter: int = 10
+
+    def __post_init__(self) -> None:
+        for name in ("qlearning_episodes", "dqn_episodes", "max_iter"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"IRLBudget.{name} = {value!r} is invalid: expected a "
+                                 "positive integer")
+
+    @classmethod
+    def default(cls, fast: bool | None = None) -> "IRLBudget":
+        """The paper's budget, or a small one when ``fast`` (default: :func:`fast_mode`)."""
+        if fast_mode() if fast is None else fast:
+            return cls(qlearning_episodes=300, dqn_episodes=30, max_iter=3)
+        return cls()
+
+
+class IRLRunner:
+    """Apprenticeship learning with the knobs of the chapter: ``epsilon`` (epsilon_IRL),
+    ``method`` (one of :data:`~uavirl_edu.irl.METHODS`) and ``learner`` (one of
+    :data:`LEARNERS`).
+
+    ``demonstrations`` default to the default expert's trajectory in ``env``. :meth:`run` fits
+    :class:`~uavirl_edu.irl.ApprenticeshipLearning` and keeps it in :attr:`result` (with the
+    knobs it ran with in :attr:`result_knobs`); listeners in :attr:`on_change` are called after
+    every run.
+    """
+
+    def __init__(self, env: UAVEnv | None = None,
+                 demonstrations: list[Trajectory] | None = None,
+                 budget: IRLBudget | None = None, random_state: int = 0) -> None:
+        self.env = env if env is not None else UAVEnv()
+        self.demonstrations = (demonstrations if demonstrations is not None else demonstrate(
+            self.env, OptimalExpert().fit(self.env), 1, np.random.default_rng(random_state)))
+        self.budget = budget if budget is not None else IRLBudget.default()
+        self.random_state = random_state
+        self.epsilon, self.method, self.learner = 0.1, METHODS[0], LEARNERS[0]
+        self.result: ApprenticeshipLearning | None = None
+        self.result_knobs: tuple[float, str, str] | None = None
+        self.on_change: list[Callable[[IRLRunner], None]] = []
+
+    def set_epsilon(self, epsilon: float) -> None:
+        """epsilon_IRL, the stopping threshold of the hyper distance."""
+        if not (isinstance(epsilon, (int, float)) and epsilon > 0):
+            raise ValueError(f"epsilon = {epsilon!r} is invalid: expected a number > 0")
+        self.epsilon = float(epsilon)
+
+    def set_method(self, method: str) -> None:
+        """How w is chosen each iteration: ``"max-margin"`` (the QP) or ``"projection"``."""
+        if method not in METHODS:
+            raise ValueError(f"method = {method!r} is invalid: expected one of {list(METHODS)}")
+        self.method = method
+
+    def set_learner(self, learner: str) -> None:
+        """The policy learner of line 9 of Algorithm 1, one of :data:`LEARNERS`."""
+        if learner not in LEARNERS:
+            raise ValueError(f"learner = {learner!r} is invalid: expected one of "
+                             f"{list(LEARNERS)}")
+        self.learner = learner
+
+    def make_learner(self) -> Any:
+        """A fresh, unfitted learner of the current kind with the budget's episodes."""
+        if self.learner == "perfect RL":
+            return OptimalExpert()
+        if self.learner == "DQN":
+            from ..learners.dqn import DQN  # imports torch: only when chosen
+
+            return DQN(n_episodes=self.budget.dqn_episodes)
+        from ..learners.qlearning_lfa import QLearningLFA
+
+        return QLearningLFA(n_episodes=self.budget.qlearning_episodes)
+
+    def run(self) -> ApprenticeshipLearning:
+        """Algorithm 1 with the current knobs; the fitted run is kept in :attr:`result`."""
+        irl = ApprenticeshipLearning(self.make_learner(), method=self.method,
+                                     epsilon=self.epsilon, max_iter=self.budget.max_iter,
+                                     random_state=self.random_state, progress=False)
+        self.result = irl.fit(self.demonstrations, self.env)
+        self.result_knobs = (self.epsilon, self.method, self.learner)
+        for listener in self.on_change:
+            listener(self)
+        return self.result
+
+    def summary(self) -> str:
+        """One line about the last run."""
+        if self.result is None:
+            return "not run yet: choose the knobs and press run"
+        irl, (epsilon, method, learner) = self.result, self.result_knobs
+        best = irl.history_[irl.best_iteration_]
+        outcome = (f"converged after {irl.n_iter_} iteration(s)" if irl.converged_ else
+                   f"no D < {epsilon:g} within {irl.n_iter_} iterations")
+        reached = "reaches" if best.trajectory.terminal else "does not reach"
+        return (f"{learner}, {method}: {outcome}; last D = {irl.history_[-1].hyper_distance:.4f};"
+                f" the returned policy (iteration {best.iteration}, ||mu_E - mu|| = "
+                f"{best.distance:.3f}) {reached} the destination")
+
+    def draw(self, fig: Figure) -> None:
+        """Fig. 5 of the last run beside the returned policy's path and the expert's."""
+        fig.clear()
+        ax_d, ax_map = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.2, 1]})
+        draw_world(ax_map, self.env.world, labels=False)
+        expert = self.demonstrations[0]
+        draw_path(ax_map, self.env.world, expert.cells, expert.power_indices, colour="tab:green",
+                  label="expert")
+        if self.result is None:
+            ax_d.text(0.5, 0.5, "press run", ha="center", transform=ax_d.transAxes)
+            return
+        plot_hyper_distance(ax_d, self.result, label="D")
+        ax_d.set_yscale("log")
+        ax_d.legend(fontsize=8)
+        ax_d.set_title(f"{self.result_knobs[2]}, {self.result_knobs[1]}", fontsize=9)
+        best = self.result.history_[self.result.best_iteration_].trajectory
+        draw_path(ax_map, self.env.world, best.cells, best.power_indices, colour="tab:purple",
+                  label="returned policy")
+        ax_map.legend(fontsize=8, loc="lower right")
+
+
+class IRLRunnerView:
+    """ipywidgets for :class:`IRLRunner`: ``display(IRLRunnerView().widget)``."""
+
+    def __init__(self, controller: IRLRunner | None = None) -> None:
+        import ipywidgets as W
+
+        c = self.controller = controller if controller is not None else IRLRunner()
+        self.figure = Figure(figsize=(10, 4.2))
+        self.epsilon = W.FloatLogSlider(value=c.epsilon, base=10, min=-3, max=0, step=0.1,
+                                        description="epsilon_IRL", readout_format=".3f")
+        self.method = W.Dropdown(options=METHODS, value=c.method, description="method")
+        self.learner = W.Dropdown(options=LEARNERS, value=c.learner, description="learner")
+        self.run_button = W.Button(description="run", icon="play", button_style="primary")
+        self.image = W.Image(format="png")
+        self.status = W.HTML(c.summary())
+
+        self.epsilon.observe(lambda ch: c.set_epsilon(ch["new"]), names="value")
+        self.method.observe(lambda ch: c.set_method(ch["new"]), names="value")
+        self.learner.observe(lambda ch: c.set_learner(ch["new"]), names="value")
+        self.run_button.on_click(lambda _: c.run())
+        c.on_change.append(lambda _: self.redraw())
+
+        controls = W.HBox([self.epsilon, self.method, self.learner, self.run_button])
+        self.widget = W.VBox([controls, self.status, self.image])
+        self.redraw()
+
+    def redraw(self) -> None:
+        self.controller.draw(self.figure)
+        self.image.value = figure_png(self.figure)
+        self.status.value = self.controller.summary()
