@@ -220,6 +220,9 @@ def test_history_records_are_consistent(env, demos):
         assert rec.distance == pytest.approx(np.linalg.norm(al.mu_expert_ - rec.mu))
         assert rec.episode_returns.shape == (100,)
         np.testing.assert_array_equal(rec.policy.weights_, rec.weights)
+        solution = solve_max_margin(al.mu_expert_, al.mu_learners_[: i + 1])
+        np.testing.assert_array_equal(solution.weights, rec.weights)
+        assert rec.n_dropped == solution.n_dropped
         seeds.add(rec.policy.random_state)
     assert len(seeds) == 3  # each clone gets its own derived seed
     assert al.best_iteration_ == int(np.argmin([r.distance for r in al.history_]))

@@ -218,9 +218,6 @@ def projection_weights(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[
     return w / norm
 
 
-_WEIGHT_RULES = {"max-margin": max_margin_weights, "projection": projection_weights}
-
-
 # -- Algorithm 1 ----------------------------------------------------------------------------
 @dataclass(frozen=True)
 class IRLIteration:
@@ -229,7 +226,8 @@ class IRLIteration:
     ``weights``: the unit-norm w_i; ``mu``: mu(pi_i) of the greedy rollout from the source;
     ``hyper_distance``: D = |w_i . (mu_E - mu_i)|; ``distance``: ||mu_E - mu_i||_2;
     ``episode_returns``: the learner's accumulated reward per training episode (Fig. 6);
-    ``policy``: the fitted learner; ``trajectory``: its greedy rollout.
+    ``policy``: the fitted learner; ``trajectory``: its greedy rollout; ``n_dropped``: the
+    oldest learner rows the max-margin QP had to drop to be feasible (0 for projection).
     """
 
     iteration: int
@@ -240,6 +238,7 @@ class IRLIteration:
     episode_returns: NDArray[np.float64]
     policy: Any
     trajectory: Trajectory
+    n_dropped: int
 
 
 class ApprenticeshipLearning(BaseEstimator):
@@ -317,7 +316,7 @@ class ApprenticeshipLearning(BaseEstimator):
                     projection_points(mu_e, mus)[-1], mu_e, rtol=0.0, atol=1e-12):
                 self.converged_ = True  # a mixture of the policies found matches mu_E
                 break
-            w = _WEIGHT_RULES[self.method](mu_e, mus)
+            w, n_dropped = self._choose_weights(mu_e, mus)
             policy = self._fit_learner(env, w, int(seeds[i]))
             traj = rollout(env, policy, seed=int(seeds[i]))
             mu_i = feature_expectation([traj], self.gamma)
@@ -325,7 +324,7 @@ class ApprenticeshipLearning(BaseEstimator):
             gap = mu_e - mu_i
             record = IRLIteration(i, w, mu_i, float(abs(w @ gap)), float(np.linalg.norm(gap)),
                                   np.asarray(getattr(policy, "episode_returns_", []),
-                                             dtype=float), policy, traj)
+                                             dtype=float), policy, traj, n_dropped)
             history.append(record)
             bar.set_postfix(D=f"{record.hyper_distance:.4f}")
             if record.hyper_distance < self.epsilon:
@@ -341,6 +340,14 @@ class ApprenticeshipLearning(BaseEstimator):
             best = history[self.best_iteration_]
             self.policy_, self.weights_, self.mu_ = best.policy, best.weights, best.mu
         return self
+
+    def _choose_weights(self, mu_e: NDArray[np.float64], mus: list[NDArray[np.float64]]
+                        ) -> tuple[NDArray[np.float64], int]:
+        """Lines 7-8 of Algorithm 1: the unit-norm w, and the QP rows dropped to find it."""
+        if self.method == "projection":
+            return projection_weights(mu_e, mus), 0
+        solution = solve_max_margin(mu_e, mus)
+        return solution.weights, solution.n_dropped
 
     def _fit_learner(self, env: UAVEnv, weights: NDArray[np.float64], seed: int) -> Any:
         """Line 9 of Algorithm 1: a fresh clone of the learner trained on the reward w . phi."""
