@@ -12,7 +12,7 @@ from uavirl_edu.evaluation import (METHODS, SCENARIOS, STEP_METRICS, ExperimentC
                                    make_scenarios, paper_cost_or_none, run_experiment,
                                    step_statistics, training_metrics)
 from uavirl_edu.expert import OptimalExpert
-from uavirl_edu.learners import QLearningLFA
+from uavirl_edu.learners.qlearning_lfa import QLearningLFA
 
 
 @pytest.fixture(scope="module")
@@ -163,7 +163,7 @@ def test_training_metrics_from_the_learner_s_episodes(env, scoring):
     ("n_runs", 0, "a positive integer"), ("dqn_episodes", 2.5, "a positive integer"),
     ("first_seed", -1, "an integer >= 0"), ("channels", ("fog",), "distinct names from"),
     ("gamma", 0.0, r"a number in \(0, 1\]"), ("irl_epsilon", 0, "a number > 0"),
-    ("bc_wind", 1.5, r"a probability in \[0, 1\]"),
+    ("bc_wind", 1.5, r"a probability in \[0, 1\]"), ("train_per_channel", 1, "True or False"),
 ])
 def test_experiment_config_rejects_bad_values(field, value, allowed):
     with pytest.raises(ValueError, match=rf"ExperimentConfig.{field} = .* is invalid: expected "
@@ -235,3 +235,17 @@ def test_result_accessors_reject_unknown_names(small_result):
         small_result.step_stats("probabilistic", "nominal", "bc", "snr")
     with pytest.raises(ValueError, match="learner = 'bc' is invalid"):
         small_result.irl_records("probabilistic", "bc")
+
+
+def test_training_once_per_run_flies_the_same_policies_as_training_per_channel():
+    config = ExperimentConfig(n_runs=1, qlfa_episodes=100, dqn_episodes=30, irl_max_iter=2,
+                              n_bc_demos=10)
+    shared = run_experiment(config.replace(train_per_channel=False), progress=False)
+    separate = run_experiment(config, progress=False)
+    for scenario in SCENARIOS:
+        for method in METHODS:
+            a = shared.episodes("los", scenario, method)[0]
+            b = separate.episodes("los", scenario, method)[0]
+            assert (a.cells, a.powers) == (b.cells, b.powers)
+    np.testing.assert_array_equal(shared.irl_records("los", "irl_dqn")[0].hyper_distances,
+                                  separate.irl_records("los", "irl_dqn")[0].hyper_distances)

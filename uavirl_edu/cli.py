@@ -61,6 +61,8 @@ def reproduce_command(args: argparse.Namespace) -> None:
     budget = {name: value for name, value in (("qlfa_episodes", args.qlfa_episodes),
                                               ("dqn_episodes", args.dqn_episodes))
               if value is not None}
+    if args.train_per_channel:
+        budget["train_per_channel"] = True
     result = reproduce(args.out, fast=args.fast or fast_mode(), n_runs=args.runs,
                        progress=not args.quiet, **budget)
     rows = claims(result)
@@ -90,7 +92,10 @@ def main(argv: list[str] | None = None) -> int:
     p_repro.add_argument("--qlfa-episodes", type=_positive, default=None,
                          help="Q-learning episodes per IRL iteration (default 1e4)")
     p_repro.add_argument("--dqn-episodes", type=_positive, default=None,
-                         help="DQN episodes per IRL iteration (default 1e3; the paper 1e4)")
+                         help="DQN episodes per IRL iteration (default 500; the paper 1e4)")
+    p_repro.add_argument("--train-per-channel", action="store_true",
+                         help="train the learners again in every channel (default: once per "
+                         "run, flown in both channels)")
     p_repro.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     if args.command == "demo":

@@ -36,9 +36,11 @@ from .trajectories import Trajectory, rollout
 
 __all__ = [
     "SCENARIOS", "METHODS", "METHOD_LABELS", "STEP_METRICS", "Scenario", "make_scenarios",
-    "Episode", "episode_from_trajectory", "evaluate_policy", "discounted_return",
-    "StepStats", "step_statistics", "ExperimentConfig", "IRLRecord", "BCRecord", "RunResult",
-    "ExperimentResult", "train_methods", "run_once", "run_experiment",
+    "Scoring", "discounted_return", "paper_cost_or_none", "Episode", "episode_from_trajectory",
+    "evaluate_policy", "StepStats", "step_statistics", "ExperimentConfig", "IRLRecord",
+    "BCRecord", "RunResult", "training_metrics", "ChannelSetup", "setup_channel",
+    "channel_feature_gap", "TrainedMethods", "train_methods", "run_once", "ExperimentResult",
+    "run_experiment",
 ]
 
 SCENARIOS = ("nominal", "wind")
@@ -245,8 +247,14 @@ class ExperimentConfig:
     """Budgets and seeds of the section-4 experiment (run ``k`` uses seed ``first_seed + k``).
 
     ``qlfa_episodes`` and ``dqn_episodes`` are the training episodes of every policy learner
-    inside the IRL loop (the paper's Table 2: 1e4 epochs); :meth:`reproduce` and :meth:`fast`
-    give the budgets ``python -m uavirl_edu reproduce`` uses.
+    inside the IRL loop (the paper's Table 2: 1e4 epochs); behavioural cloning learns from
+    ``n_bc_demos`` expert demonstrations flown with wind probability ``bc_wind``.
+
+    ``train_per_channel``: True trains the learners of every run once per channel; False
+    trains them once per run in the first channel and flies the same policies in every
+    channel. On the default map both give the same policies up to float noise: the channel
+    changes the normalised features by about 1e-8, below float32 resolution, so the
+    observations are bit-identical (see :func:`channel_feature_gap`).
     """
 
     n_runs: int = 25
@@ -260,6 +268,7 @@ class ExperimentConfig:
     dqn_episodes: int = 10_000
     n_bc_demos: int = 200
     bc_wind: float = 0.2
+    train_per_channel: bool = True
     base_config: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
@@ -283,6 +292,9 @@ class ExperimentConfig:
         if not self.irl_epsilon > 0.0:
             raise ValueError(f"ExperimentConfig.irl_epsilon = {self.irl_epsilon!r} is invalid: "
                              "expected a number > 0")
+        if not isinstance(self.train_per_channel, bool):
+            raise ValueError(f"ExperimentConfig.train_per_channel = {self.train_per_channel!r} "
+                             "is invalid: expected True or False")
         if not 0.0 <= self.bc_wind <= 1.0:
             raise ValueError(f"ExperimentConfig.bc_wind = {self.bc_wind!r} is invalid: expected "
                              "a probability in [0, 1]")
@@ -386,63 +398,6 @@ def _irl_record(env: UAVEnv, irl: Any) -> IRLRecord:
     )
 
 
-def train_methods(env: UAVEnv, expert: Any, demonstrations: Sequence[Trajectory],
-                  config: ExperimentConfig, seed: int
-                  ) -> tuple[dict[str, Policy], dict[str, IRLRecord], BCRecord, dict[str, float]]:
-    """Train every learning method of one run on ``seed``.
-
-    IRL + Q-learning and IRL + DQN: Algorithm 1 on ``demonstrations`` with the learner's
-    budget; behavioural cloning: a decision tree on ``config.n_bc_demos`` expert
-    demonstrations flown with wind probability ``config.bc_wind``; the shortest path and the
-    random policy draw their powers from ``seed``. Returns the policies, the IRL records,
-    the BC record and the seconds each method took.
-    """
-    from .bc import BehavioralCloning
-    from .expert import demonstrate
-    from .irl import ApprenticeshipLearning
-    from .learners import DQN, QLearningLFA
-
-    learners = {
-        "irl_qlearning": QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma),
-        "irl_dqn": DQN(n_episodes=config.dqn_episodes, gamma=config.gamma),
-    }
-    policies: dict[str, Policy] = {"expert": expert}
-    records: dict[str, IRLRecord] = {}
-    seconds: dict[str, float] = {}
-    for name, learner in learners.items():
-        start = time.perf_counter()
-        irl = ApprenticeshipLearning(learner, epsilon=config.irl_epsilon,
-                                     max_iter=config.irl_max_iter, gamma=config.gamma,
-                                     random_state=seed, progress=False)
-        irl.fit(demonstrations, env)
-        policies[name], records[name] = irl.policy_, _irl_record(env, irl)
-        seconds[name] = time.perf_counter() - start
-    start = time.perf_counter()
-    bc_demos = demonstrate(env, expert, config.n_bc_demos, np.random.default_rng(seed),
-                           wind=config.bc_wind)
-    bc = BehavioralCloning(random_state=seed).fit(bc_demos)
-    policies["bc"] = bc
-    seconds["bc"] = time.perf_counter() - start
-    bc_record = BCRecord(float(bc.accuracy_), int(bc.depth_), int(bc.n_leaves_))
-    policies["shortest_path"] = ShortestPathPolicy(env, random_state=seed)
-    policies["random"] = RandomPolicy(env, random_state=seed)
-    return policies, records, bc_record, seconds
-
-
-def run_once(env: UAVEnv, expert: Any, demonstrations: Sequence[Trajectory],
-             scoring: Scoring, config: ExperimentConfig, seed: int
-             ) -> tuple[RunResult, dict[str, float]]:
-    """Train every method on ``seed`` and fly each in both scenarios (one run)."""
-    policies, records, bc_record, seconds = train_methods(env, expert, demonstrations, config,
-                                                          seed)
-    scenarios = make_scenarios(env.config, config.wind_cell)
-    episodes = {name: {method: evaluate_policy(env, policies[method], scenario, scoring,
-                                               seed=seed)
-                       for method in METHODS}
-                for name, scenario in scenarios.items()}
-    return RunResult(seed, records, bc_record, episodes, policies), seconds
-
-
 @dataclass(frozen=True)
 class ChannelSetup:
     """What every run of one channel shares: the environment, the two exact experts (reward
@@ -467,6 +422,81 @@ def setup_channel(config: ExperimentConfig, channel: str) -> ChannelSetup:
     demos = tuple(demonstrate(env, expert, 1, np.random.default_rng(0)))
     return ChannelSetup(channel, env, expert, paper_expert, demos,
                         Scoring.of(expert, paper_expert))
+
+
+def channel_feature_gap(setups: dict[str, ChannelSetup]) -> float:
+    """The largest difference between the feature tables of the channels (0 for one)."""
+    tables = [setup.env.features.values for setup in setups.values()]
+    return float(max(np.abs(t - tables[0]).max() for t in tables))
+
+
+@dataclass(frozen=True)
+class TrainedMethods:
+    """The learning methods of one run: the fitted apprenticeship learners, the behavioural
+    cloning tree, and the seconds each took to train."""
+
+    irl: dict[str, Any]
+    bc: Any
+    seconds: dict[str, float]
+
+
+def train_methods(setup: ChannelSetup, config: ExperimentConfig, seed: int) -> TrainedMethods:
+    """Train every learning method of one run on ``seed`` in ``setup``'s channel.
+
+    IRL + Q-learning and IRL + DQN: Algorithm 1 on the expert's demonstrations with each
+    learner's budget; behavioural cloning: a decision tree on ``config.n_bc_demos`` expert
+    demonstrations flown with wind probability ``config.bc_wind``.
+    """
+    from .bc import BehavioralCloning
+    from .expert import demonstrate
+    from .irl import ApprenticeshipLearning
+    from .learners.dqn import DQN
+    from .learners.qlearning_lfa import QLearningLFA
+
+    learners = {
+        "irl_qlearning": QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma),
+        "irl_dqn": DQN(n_episodes=config.dqn_episodes, gamma=config.gamma),
+    }
+    irl: dict[str, Any] = {}
+    seconds: dict[str, float] = {}
+    for name, learner in learners.items():
+        start = time.perf_counter()
+        irl[name] = ApprenticeshipLearning(learner, epsilon=config.irl_epsilon,
+                                           max_iter=config.irl_max_iter, gamma=config.gamma,
+                                           random_state=seed, progress=False)
+        irl[name].fit(setup.demonstrations, setup.env)
+        seconds[name] = time.perf_counter() - start
+    start = time.perf_counter()
+    demos = demonstrate(setup.env, setup.expert, config.n_bc_demos,
+                        np.random.default_rng(seed), wind=config.bc_wind)
+    bc = BehavioralCloning(random_state=seed).fit(demos)
+    seconds["bc"] = time.perf_counter() - start
+    return TrainedMethods(irl, bc, seconds)
+
+
+def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentConfig,
+             seed: int) -> RunResult:
+    """Fly every method of one run in both scenarios of ``setup``'s channel.
+
+    The exact expert is the channel's; the shortest path and the random policy draw their
+    powers from ``seed``; the training-phase metrics of the IRL learners are measured with
+    the channel's radio tables.
+    """
+    env = setup.env
+    policies: dict[str, Policy] = {"expert": setup.expert}
+    policies.update({name: irl.policy_ for name, irl in trained.irl.items()})
+    policies["bc"] = trained.bc
+    policies["shortest_path"] = ShortestPathPolicy(env, random_state=seed)
+    policies["random"] = RandomPolicy(env, random_state=seed)
+    scenarios = make_scenarios(env.config, config.wind_cell)
+    episodes = {name: {method: evaluate_policy(env, policies[method], scenario,
+                                               setup.scoring, seed=seed)
+                       for method in METHODS}
+                for name, scenario in scenarios.items()}
+    records = {name: _irl_record(env, irl) for name, irl in trained.irl.items()}
+    bc = BCRecord(float(trained.bc.accuracy_), int(trained.bc.depth_),
+                  int(trained.bc.n_leaves_))
+    return RunResult(seed, records, bc, episodes, policies)
 
 
 @dataclass
@@ -537,26 +567,30 @@ class ExperimentResult:
 
 def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = True
                    ) -> ExperimentResult:
-    """Section 4 end to end: for every channel and run, train every method on the run's
-    seed and fly it in both scenarios. tqdm shows one step per (channel, run)."""
+    """Section 4 end to end: for every run, train every method on the run's seed and fly it
+    in both scenarios of every channel. tqdm shows one step per (run, channel).
+
+    With ``config.train_per_channel`` every channel trains its own learners; otherwise they
+    are trained once per run in the first channel and flown in every channel (see
+    :class:`ExperimentConfig`).
+    """
     from tqdm.auto import tqdm
 
     config = config if config is not None else ExperimentConfig()
-    setups: dict[str, ChannelSetup] = {}
-    runs: dict[str, list[RunResult]] = {}
+    setups = {channel: setup_channel(config, channel) for channel in config.channels}
+    runs: dict[str, list[RunResult]] = {channel: [] for channel in config.channels}
     seconds: dict[str, float] = {}
     bar = tqdm(total=len(config.channels) * config.n_runs, desc="section 4 runs",
                disable=not progress)
-    for channel in config.channels:
-        setup = setups[channel] = setup_channel(config, channel)
-        runs[channel] = []
-        for seed in config.seeds:
-            bar.set_postfix(channel=channel, seed=seed)
-            run, spent = run_once(setup.env, setup.expert, setup.demonstrations, setup.scoring,
-                                  config, seed)
-            runs[channel].append(run)
-            for name, value in spent.items():
-                seconds[f"{name}_s"] = seconds.get(f"{name}_s", 0.0) + value
+    for seed in config.seeds:
+        trained = None
+        for channel, setup in setups.items():
+            bar.set_postfix(seed=seed, channel=channel)
+            if trained is None or config.train_per_channel:
+                trained = train_methods(setup, config, seed)
+                for name, value in trained.seconds.items():
+                    seconds[f"{name}_s"] = seconds.get(f"{name}_s", 0.0) + value
+            runs[channel].append(run_once(setup, trained, config, seed))
             bar.update()
     bar.close()
     return ExperimentResult(config, setups, runs, seconds)

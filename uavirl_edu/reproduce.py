@@ -31,7 +31,8 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentConfig,
-                         ExperimentResult, make_scenarios, run_experiment, step_statistics)
+                         ExperimentResult, channel_feature_gap, make_scenarios, run_experiment,
+                         step_statistics)
 from .io import atomic_write
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "arrival_summary",
@@ -62,17 +63,21 @@ def reproduce_config(fast: bool = False, n_runs: int | None = None,
     """The experiment ``reproduce`` runs.
 
     Full: 25 runs (seeds 0..24) on both channels; Q-learning at the paper's 1e4 episodes per
-    IRL iteration; the DQN at 1e3 episodes per iteration (a tenth of the paper's budget, so
-    that 25 runs x 2 channels fit in about 15 minutes on a 2-core CPU: at the paper's budget
-    one IRL + DQN run alone takes several minutes here). ``fast``: 3 runs and tiny budgets,
-    for tests and notebooks (every step still runs). ``budget`` overrides any field of
+    IRL iteration and the DQN at 500 (a twentieth of the paper's: at 1e4 one IRL + DQN run
+    takes several minutes on a 2-core CPU, and 25 runs must fit in about 15 minutes). The
+    learners of a run are trained once, in the probabilistic channel, and flown in both
+    channels: on the default map the two channels' float32 observations are identical, so
+    training again in the LoS channel would repeat the same computation (pass
+    ``train_per_channel=True`` to do it anyway). ``fast``: 3 runs and tiny budgets, for tests
+    and notebooks (every step still runs). ``budget`` overrides any field of
     :class:`~uavirl_edu.evaluation.ExperimentConfig` (e.g. ``dqn_episodes=10_000``).
     """
     if fast:
         config = ExperimentConfig(n_runs=3, qlfa_episodes=300, dqn_episodes=100,
-                                  irl_max_iter=3, n_bc_demos=40)
+                                  irl_max_iter=3, n_bc_demos=40, train_per_channel=False)
     else:
-        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=1_000)
+        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=500,
+                                  train_per_channel=False)
     if n_runs is not None:
         budget["n_runs"] = n_runs
     return config.replace(**budget)
@@ -199,13 +204,8 @@ def _check_training_distance(channel_name: str) -> Callable[[ExperimentResult, s
                      "hops (mean over runs of the last 10 % of training episodes)",
                      "the training episodes explore with epsilon >= 0.1 and the two channels "
                      "give nearly identical normalised features on our map (they differ by "
-                     f"{_channel_feature_gap(result):.1e}), so both channels train alike")
+                     f"{channel_feature_gap(result.setups):.1e}), so both channels train alike")
     return check
-
-
-def _channel_feature_gap(result: ExperimentResult) -> float:
-    tables = [s.env.features.values for s in result.setups.values()]
-    return float(max(np.abs(t - tables[0]).max() for t in tables))
 
 
 _CLAIMS: tuple[tuple[str, str, str, Callable[[ExperimentResult, str], Check]], ...] = (
@@ -389,7 +389,12 @@ def results_markdown(result: ExperimentResult, command: str = "python -m uavirl_
         f"{cfg.irl_max_iter} iterations; Q-learning {cfg.qlfa_episodes} and DQN "
         f"{cfg.dqn_episodes} training episodes per IRL iteration (the paper: 1e4); BC on "
         f"{cfg.n_bc_demos} expert demonstrations with wind p = {cfg.bc_wind:g}. Means and "
-        "standard deviations (ddof = 0) are over runs.", "",
+        "standard deviations (ddof = 0) are over runs. " + (
+            "Every channel trains its own learners." if cfg.train_per_channel else
+            f"The learners of a run are trained once, in the {next(iter(result.runs))} "
+            "channel, and flown in every channel: the channels' normalised features differ by "
+            f"at most {channel_feature_gap(result.setups):.1e}, below float32 resolution, so "
+            "the observations, and the training, would be the same."), "",
         "## The paper's numeric claims", "",
     ]
     rows = [(i + 1, c.claim, c.paper, c.measured, c.measured_los,
