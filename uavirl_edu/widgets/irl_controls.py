@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 from numpy.typing import ArrayLike
 
 from .._fast import fast_mode
@@ -44,7 +45,7 @@ def plot_hyper_distance(ax: Axes, irl: ApprenticeshipLearning, *, label: str | N
                                   label=f"epsilon_IRL = {irl.epsilon:g}"))
     ax.set_xlabel("IRL iteration i")
     ax.set_ylabel("hyper distance D")
-    ax.set_xticks(np.arange(1, max(d.size, 1) + 1))
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     return artists
 
 
