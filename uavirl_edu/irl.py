@@ -312,7 +312,7 @@ class ApprenticeshipLearning(BaseEstimator):
         bar = tqdm(range(1, self.max_iter + 1), desc=f"IRL ({self.method})",
                    disable=not self.progress)
         for i in bar:
-            if self.method == "projection" and np.allclose(
+            if history and self.method == "projection" and np.allclose(
                     projection_points(mu_e, mus)[-1], mu_e, rtol=0.0, atol=1e-12):
                 self.converged_ = True  # a mixture of the policies found matches mu_E
                 break
@@ -323,8 +323,8 @@ class ApprenticeshipLearning(BaseEstimator):
             mus.append(mu_i)
             gap = mu_e - mu_i
             record = IRLIteration(i, w, mu_i, float(abs(w @ gap)), float(np.linalg.norm(gap)),
-                                  np.asarray(getattr(policy, "episode_returns_", []),
-                                             dtype=float), policy, traj, n_dropped)
+                                  np.asarray(policy.episode_returns_, dtype=float), policy,
+                                  traj, n_dropped)
             history.append(record)
             bar.set_postfix(D=f"{record.hyper_distance:.4f}")
             if record.hyper_distance < self.epsilon:
@@ -335,10 +335,9 @@ class ApprenticeshipLearning(BaseEstimator):
         self.mu_learners_ = np.array(mus)
         self.history_ = history
         self.n_iter_ = len(history)
-        self.best_iteration_ = int(np.argmin([r.distance for r in history])) if history else 0
-        if history:
-            best = history[self.best_iteration_]
-            self.policy_, self.weights_, self.mu_ = best.policy, best.weights, best.mu
+        self.best_iteration_ = int(np.argmin([r.distance for r in history]))
+        best = history[self.best_iteration_]
+        self.policy_, self.weights_, self.mu_ = best.policy, best.weights, best.mu
         return self
 
     def _choose_weights(self, mu_e: NDArray[np.float64], mus: list[NDArray[np.float64]]
