@@ -229,3 +229,17 @@ def test_load_rejects_bad_files(env, tmp_path):
             QLearningLFA.load(path)
     with pytest.raises(FileNotFoundError):
         QLearningLFA.load(tmp_path / "missing.npz")
+
+
+def test_recorded_episodes_add_up_to_the_returns(env):
+    model = QLearningLFA(n_episodes=120, random_state=2).fit(env, W)
+    cells, powers = model.episode_cells_, model.episode_powers_
+    assert cells.shape == powers.shape == (120, env.config.hop_limit + 1)
+    assert np.all(cells[:, 0] == env.config.source_cell) and np.all(powers[:, 0] == 0)
+    reward = env.features.values @ W  # [cell, hops, power]
+    for episode in range(120):
+        steps = np.flatnonzero(cells[episode] >= 0)[1:]
+        total = reward[cells[episode, steps], steps, powers[episode, steps]].sum()
+        assert total == pytest.approx(model.episode_returns_[episode])
+        last = cells[episode, steps[-1]]
+        assert last == env.config.destination_cell or steps[-1] == env.config.hop_limit
