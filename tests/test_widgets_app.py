@@ -10,8 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uavirl_edu import UAVEnv, rollout, ShortestPathPolicy, SimConfig, Trajectory
+from uavirl_edu import ShortestPathPolicy, SimConfig, Trajectory, UAVEnv, rollout
+from uavirl_edu.bc import BehavioralCloning
 from uavirl_edu.expert import OptimalExpert
+from uavirl_edu.irl import ApprenticeshipLearning
+from uavirl_edu.learners import DQN, QLearningLFA
 from uavirl_edu.widgets.app import (MAX_REPLAY_UPDATES, METRICS, POLICIES, HumanPolicy,
                                     SimulatorApp, SimulatorController, TrainingBudget)
 from uavirl_edu.widgets.playback import (draw_trajectory_frame, figure_png,
@@ -103,6 +106,18 @@ def test_the_expert_flies_its_optimal_plan(controller):
     plan = OptimalExpert().fit(UAVEnv()).plan(0)
     assert tuple(controller.trajectory.cells) == plan.cells
     assert tuple(controller.trajectory.acts) == plan.actions
+
+
+def test_learned_policies_come_from_the_paper_s_methods_with_the_budget(controller):
+    controller.set_policy("behavioural cloning")
+    assert isinstance(controller.policy, BehavioralCloning) and 0 < controller.policy.accuracy_
+    for name, learner, episodes in (("Q-learning", QLearningLFA, TINY.qlearning_episodes),
+                                    ("DQN", DQN, TINY.dqn_episodes)):
+        controller.set_policy(name)
+        irl = controller.policy
+        assert isinstance(irl, ApprenticeshipLearning) and isinstance(irl.policy_, learner)
+        assert irl.n_iter_ <= TINY.irl_iterations
+        assert irl.policy_.episode_returns_.size == episodes
 
 
 def test_learned_policies_are_cached_per_channel_and_preset(controller):

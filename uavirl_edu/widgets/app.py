@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 
 from .._fast import fast_mode
 from ..baselines import RandomPolicy, ShortestPathPolicy
+from ..bc import BehavioralCloning
 from ..config import CHANNELS, MODEL_PRESETS, PRESETS, SimConfig
 from ..env import UAVEnv, decode_action, encode_action
 from ..expert import OptimalExpert, demonstrate
@@ -363,20 +364,17 @@ class SimulatorController:
         if name == "expert":
             return expert
         rng = np.random.default_rng(self.random_state)
-        # the learners are imported when first trained: the DQN's module imports torch
         if name == "behavioural cloning":
-            from ..bc import BehavioralCloning
-
             demos = demonstrate(env, expert, self.budget.demonstrations, rng,
                                 wind=self.budget.demo_wind)
             return BehavioralCloning(random_state=self.random_state).fit(demos)
-        if name == "DQN":
-            from ..learners.dqn import DQN
+        # imported on first use: uavirl_edu.learners loads torch (about 2 s), which the app
+        # needs only once a learner is picked
+        from ..learners import DQN, QLearningLFA
 
+        if name == "DQN":
             learner = DQN(n_episodes=self.budget.dqn_episodes, random_state=self.random_state)
         else:
-            from ..learners.qlearning_lfa import QLearningLFA
-
             learner = QLearningLFA(n_episodes=self.budget.qlearning_episodes,
                                    random_state=self.random_state)
         irl = ApprenticeshipLearning(learner, max_iter=self.budget.irl_iterations,
