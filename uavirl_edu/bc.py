@@ -59,6 +59,8 @@ class BehavioralCloning(BaseEstimator):
     accuracy_ : its accuracy on the held-out split (the paper reports 89.08 %).
     depth_, n_leaves_ : read from the fitted tree (the paper: depth 5, 7 leaves).
     n_samples_ : the number of (state, action) pairs, before the split.
+    test_mask_ : bool (n_samples_,), True for the pairs held out (in
+        :func:`demonstration_dataset` order).
     episode_returns_ : empty array (BC runs no training episodes).
     """
 
@@ -84,15 +86,16 @@ class BehavioralCloning(BaseEstimator):
         self._check_params()
         x, y = demonstration_dataset(trajectories)
         seed = _split_seed(self.random_state)
-        x_train, x_test, y_train, y_test = train_test_split(
-            x, y, test_size=self.test_size, random_state=seed)
-        if len(y_test) == 0 or len(y_train) == 0:
+        train, test = train_test_split(np.arange(len(y)), test_size=self.test_size,
+                                       random_state=seed)
+        if len(test) == 0 or len(train) == 0:
             raise ValueError(f"test_size = {self.test_size!r} leaves an empty split of "
                              f"{len(y)} samples: expected both splits non-empty")
         tree = DecisionTreeClassifier(criterion="gini", max_depth=self.max_depth,
-                                      random_state=seed).fit(x_train, y_train)
+                                      random_state=seed).fit(x[train], y[train])
         self.tree_ = tree
-        self.accuracy_ = float(tree.score(x_test, y_test))
+        self.accuracy_ = float(tree.score(x[test], y[test]))
+        self.test_mask_ = np.isin(np.arange(len(y)), test)
         self.depth_ = int(tree.get_depth())
         self.n_leaves_ = int(tree.get_n_leaves())
         self.n_samples_ = int(len(y))
@@ -116,9 +119,12 @@ def accuracy_by_depth(trajectories: Sequence[Trajectory], depths: Sequence[int |
                       ) -> NDArray[np.float64]:
     """Held-out accuracy of a :class:`BehavioralCloning` tree for each ``max_depth``.
 
-    Every depth uses the same split (the seed is drawn once from ``random_state``), so the
-    curve shows the depth's effect alone.
+    Every depth uses the same split, so the curve shows the depth's effect alone: an integer
+    ``random_state`` is passed to every tree as it is (the accuracies equal those of
+    ``BehavioralCloning(max_depth=d, random_state=random_state)``); from a Generator or None one
+    integer seed is drawn first.
     """
-    seed = _split_seed(random_state)
+    seed = (int(random_state) if isinstance(random_state, (int, np.integer))
+            else _split_seed(random_state))
     return np.array([BehavioralCloning(max_depth=d, test_size=test_size, random_state=seed)
                      .fit(trajectories).accuracy_ for d in depths])

@@ -1,6 +1,7 @@
 """ipywidgets controls (no Qt, no Tk): thin adapters over plain controller functions."""
 
 from .app import POLICIES, SimulatorApp, SimulatorController, TrainingBudget
+from .bc_controls import BCDepthExplorer, BCDepthView
 from .model_compare import ModelComparison, ModelComparisonApp
 from .playback import draw_trajectory_frame, trajectory_animation, trajectory_html
 from .expert_explorer import ExpertExplorer, ExpertExplorerView
@@ -15,4 +16,5 @@ __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "WorldExplorer", "WorldExplorerView", "ChannelExplorer", "ChannelExplorerView",
            "DemonstrationRecorder", "RecorderApp", "suggested_power_mw",
            "ExpertExplorer", "ExpertExplorerView",
-           "IRLBudget", "IRLRunner", "IRLRunnerView"]
+           "IRLBudget", "IRLRunner", "IRLRunnerView",
+           "BCDepthExplorer", "BCDepthView"]
