@@ -36,10 +36,9 @@ from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, Experi
 from .io import atomic_write
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "arrival_summary",
-           "claims", "results_dict",
-           "results_markdown", "plot_step_metric", "plot_hyper_distance",
-           "plot_reward_convergence", "plot_training_metric", "plot_paths", "make_figures",
-           "write_results", "reproduce"]
+           "claims", "claims_markdown", "results_dict", "results_markdown", "plot_step_metric",
+           "plot_hyper_distance", "plot_reward_convergence", "plot_training_metric",
+           "plot_paths", "plot_optimality_gaps", "make_figures", "write_results", "reproduce"]
 
 LEARNERS = ("irl_qlearning", "irl_dqn")
 METRIC_LABELS = {
@@ -190,21 +189,27 @@ def _check_arrival(scenario: str, method: str, step: int | None
 
 
 def _check_training_distance(channel_name: str) -> Callable[[ExperimentResult, str], Check]:
-    """Fig. 8c / 8f: where the training episodes end, for both learners."""
+    """Fig. 8c / 8f: where the late training episodes end, for both learners."""
     def check(result: ExperimentResult, channel: str) -> Check:
-        ends = {}
+        cfg = result.config
+        ends, parts = {}, []
         for learner in LEARNERS:
             curves = [r.training["distance_to_destination"]
                       for r in result.irl_records(channel, learner)]
             tail = max(1, curves[0].size // 10)
-            ends[learner] = float(np.mean([c[-tail:].mean() for c in curves]))
+            ends[learner] = end = float(np.mean([c[-tail:].mean() for c in curves]))
+            episodes = cfg.qlfa_episodes if learner == "irl_qlearning" else cfg.dqn_episodes
+            parts.append(f"{METHOD_LABELS[learner]} " + (
+                "reaches the destination late in training" if end < 0.5 else
+                f"still ends {end:.1f} hops away after {episodes} episodes (epsilon >= 0.1)"))
         dqn_zero, q_zero = ends["irl_dqn"] < 0.5, ends["irl_qlearning"] < 0.5
         agree = dqn_zero and (q_zero if channel_name == "los" else not q_zero)
+        same = ("" if cfg.train_per_channel else
+                "; both channels fly the same training (their features agree to "
+                f"{channel_feature_gap(result.setups):.0e})")
         return Check(agree, f"Q-learning {ends['irl_qlearning']:.2f}, DQN {ends['irl_dqn']:.2f} "
                      "hops (mean over runs of the last 10 % of training episodes)",
-                     "the training episodes explore with epsilon >= 0.1 and the two channels "
-                     "give nearly identical normalised features on our map (they differ by "
-                     f"{channel_feature_gap(result.setups):.1e}), so both channels train alike")
+                     "; ".join(parts) + same)
     return check
 
 
@@ -377,8 +382,16 @@ def _md_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]
             + ["| " + " | ".join(row) + " |" for row in cells])
 
 
-def results_markdown(result: ExperimentResult, command: str = "python -m uavirl_edu reproduce"
-                     ) -> str:
+def claims_markdown(rows: Sequence[Claim]) -> str:
+    """The claims as a Markdown table (the first table of ``results.md``)."""
+    return "\n".join(_md_table(
+        ("#", "claim", "paper", "ours (probabilistic)", "ours (LoS)", "verdict", "reason"),
+        [(i + 1, c.claim, c.paper, c.measured, c.measured_los, "agree" if c.agree else "differ",
+          c.reason) for i, c in enumerate(rows)]))
+
+
+def results_markdown(result: ExperimentResult,
+                     command: str = "uavirl_edu.reproduce.write_results") -> str:
     """``results.md``: the claims table, then per channel and scenario one row per method."""
     cfg = result.config
     lines = [
@@ -397,10 +410,7 @@ def results_markdown(result: ExperimentResult, command: str = "python -m uavirl_
             "the observations, and the training, would be the same."), "",
         "## The paper's numeric claims", "",
     ]
-    rows = [(i + 1, c.claim, c.paper, c.measured, c.measured_los,
-             "agree" if c.agree else "differ", c.reason) for i, c in enumerate(claims(result))]
-    lines += _md_table(("#", "claim", "paper", "ours (probabilistic)", "ours (LoS)", "verdict",
-                        "reason"), rows)
+    lines.append(claims_markdown(claims(result)))
     for channel in result.runs:
         for scenario in SCENARIOS:
             start = make_scenarios(cfg.base_config, cfg.wind_cell)[scenario].start_cell
@@ -507,17 +517,17 @@ def plot_reward_convergence(ax: Axes, result: ExperimentResult, channel: str, le
 
 def plot_training_metric(ax: Axes, result: ExperimentResult, channel: str, metric: str) -> list:
     """Fig. 8: a metric of every training episode of the returned IRL policy, mean over runs
-    (in 100 blocks of episodes) with a one-std band, for both learners."""
+    (in 100 blocks of episodes) with a one-std band, for both learners, against the share of
+    the training done (the two learners' budgets differ)."""
     artists = []
     for learner in LEARNERS:
         curves = _training_curves(result, channel, learner)[metric]
         mean, std = curves["mean"] * _METRIC_SCALE[metric], curves["std"] * _METRIC_SCALE[metric]
-        n_episodes = result.irl_records(channel, learner)[0].training[metric].size
-        x = (np.arange(mean.size) + 0.5) * n_episodes / mean.size
+        x = (np.arange(mean.size) + 0.5) * 100.0 / mean.size  # learners' budgets differ
         artists += ax.plot(x, mean, color=_COLOURS[learner], label=METHOD_LABELS[learner])
         artists.append(ax.fill_between(x, mean - std, mean + std, color=_COLOURS[learner],
                                        alpha=0.2))
-    ax.set_xlabel("training episode")
+    ax.set_xlabel("training episodes done (%)")
     ax.set_ylabel(METRIC_LABELS[metric].replace("(", "per step (") if metric != 
                   "distance_to_destination" else "final " + METRIC_LABELS[metric])
     ax.set_title(f"training: {_SHORT[metric]}, {CHANNEL_LABELS[channel]}", fontsize=9)
@@ -590,8 +600,8 @@ def make_figures(result: ExperimentResult) -> dict[str, Figure]:
     n = result.config.n_runs
     figs: dict[str, Figure] = {}
 
-    fig, axes = _figure(1, len(channels), "Fig. 5: hyper distance between the expert's and "
-                        f"the learner's feature expectations per IRL iteration ({n} runs)")
+    fig, axes = _figure(1, len(channels), f"Fig. 5: hyper distance D per IRL iteration ({n} "
+                        "runs; thin lines: single runs)")
     for ax, channel in zip(axes[0], channels):
         plot_hyper_distance(ax, result, channel)
     _legend_below(fig, axes[0, 0])
@@ -650,12 +660,13 @@ def make_figures(result: ExperimentResult) -> dict[str, Figure]:
                         f"minus each method's, under the expert's weights (mean and std over "
                         f"{n} runs)")
     for ax, channel in zip(axes[0], channels):
-        _plot_gaps(ax, result, channel)
+        plot_optimality_gaps(ax, result, channel)
     figs["optimality_gaps"] = fig
     return figs
 
 
-def _plot_gaps(ax: Axes, result: ExperimentResult, channel: str) -> list:
+def plot_optimality_gaps(ax: Axes, result: ExperimentResult, channel: str) -> list:
+    """Mean and std over runs of every method's optimality gap, both scenarios side by side."""
     artists = []
     x = np.arange(len(METHODS))
     for k, scenario in enumerate(SCENARIOS):
@@ -678,7 +689,7 @@ def _save_figure(fig: Figure, path: Path) -> Path:
 
 
 def write_results(result: ExperimentResult, out_dir: str | Path,
-                  command: str = "python -m uavirl_edu reproduce") -> list[Path]:
+                  command: str = "uavirl_edu.reproduce.write_results") -> list[Path]:
     """Write every figure, ``results.json`` and ``results.md`` into ``out_dir``."""
     out = Path(out_dir)
     written = [_save_figure(fig, out / f"{stem}.png")
