@@ -11,6 +11,7 @@ from .baselines import RandomPolicy, ShortestPathPolicy
 from .config import (CHANNELS, MODEL_PRESETS, PRESETS, RADIO_MODELS, EnvironmentPreset,
                      SimConfig)
 from .env import MDPTables, UAVEnv, decode_action, encode_action
+from .evaluation import ExperimentConfig, ExperimentResult, run_experiment
 from .expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Plan, demonstrate, paper_cost
 from .features import FEATURE_NAMES, FeatureTable, feature_table
 from .irl import ApprenticeshipLearning, feature_expectation, max_margin_weights, projection_weights
@@ -27,6 +28,7 @@ __all__ = [
     "ApprenticeshipLearning", "feature_expectation", "max_margin_weights", "projection_weights",
     "DEFAULT_EXPERT_WEIGHTS", "OptimalExpert", "Plan", "demonstrate", "paper_cost",
     "save_trajectories", "load_trajectories",
+    "ExperimentConfig", "ExperimentResult", "run_experiment",
 ]
 __version__ = "0.1.0"
 

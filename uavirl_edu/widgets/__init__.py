@@ -2,6 +2,7 @@
 
 from .app import POLICIES, SimulatorApp, SimulatorController, TrainingBudget
 from .bc_controls import BCDepthExplorer, BCDepthView
+from .evaluation_controls import EvaluationControls, EvaluationControlsApp
 from .model_compare import ModelComparison, ModelComparisonApp
 from .playback import draw_trajectory_frame, trajectory_animation, trajectory_html
 from .expert_explorer import ExpertExplorer, ExpertExplorerView
@@ -17,4 +18,5 @@ __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "DemonstrationRecorder", "RecorderApp", "suggested_power_mw",
            "ExpertExplorer", "ExpertExplorerView",
            "IRLBudget", "IRLRunner", "IRLRunnerView",
-           "BCDepthExplorer", "BCDepthView"]
+           "BCDepthExplorer", "BCDepthView",
+           "EvaluationControls", "EvaluationControlsApp"]
