@@ -26,7 +26,7 @@ __all__ = ["demonstration_dataset", "BehavioralCloning", "accuracy_by_depth"]
 
 def demonstration_dataset(trajectories: Sequence[Trajectory]
                           ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    """The ``(phi(s_t), a_t)`` pairs of every step of every trajectory: ``X`` (n, 5), ``y`` (n,)."""
+    """Every step t of every trajectory as a pair ``(phi(s_t), a_t)``: ``X`` (n, 5), ``y`` (n,)."""
     trajs = list(trajectories)
     if not trajs or not all(isinstance(t, Trajectory) for t in trajs):
         raise ValueError(f"trajectories = {trajectories!r} is invalid: expected a non-empty "

@@ -14,7 +14,8 @@ import numpy as np
 
 from .env import UAVEnv
 
-__all__ = ["BENCHMARKS", "bench_env_steps", "bench_irl_qlfa", "run_benchmarks"]
+__all__ = ["BENCHMARKS", "bench_env_steps", "bench_irl_qlfa", "bench_irl_dqn",
+           "run_benchmarks"]
 
 
 def bench_env_steps(fast: bool = False) -> dict[str, float]:
@@ -52,7 +53,29 @@ def bench_irl_qlfa(fast: bool = False) -> dict[str, float]:
             "irl_qlfa_min_hyper_distance": float(irl.hyper_distances_.min())}
 
 
-BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [bench_env_steps, bench_irl_qlfa]
+def bench_irl_dqn(fast: bool = False) -> dict[str, float]:
+    """Wall time of apprenticeship learning with the DQN at the paper's budget: 1e4 episodes
+    per iteration, up to 10 iterations, epsilon_IRL = 0.1, default expert and world; whether
+    the returned policy reaches the destination (1.0) or not (0.0)."""
+    from .expert import OptimalExpert, demonstrate
+    from .irl import ApprenticeshipLearning
+    from .learners import DQN
+    from .trajectories import rollout
+
+    env = UAVEnv()
+    demos = demonstrate(env, OptimalExpert().fit(env), 1, np.random.default_rng(0))
+    irl = ApprenticeshipLearning(DQN(n_episodes=300 if fast else 10_000), epsilon=0.1,
+                                 max_iter=2 if fast else 10, random_state=0, progress=False)
+    start = time.perf_counter()
+    irl.fit(demos, env)
+    elapsed = time.perf_counter() - start
+    return {"irl_dqn_s": elapsed, "irl_dqn_iterations": float(irl.n_iter_),
+            "irl_dqn_min_hyper_distance": float(irl.hyper_distances_.min()),
+            "irl_dqn_reaches_destination": float(rollout(env, irl.policy_).terminal)}
+
+
+BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [bench_env_steps, bench_irl_qlfa,
+                                                          bench_irl_dqn]
 
 
 def run_benchmarks(fast: bool = False) -> dict[str, float]:

@@ -94,21 +94,23 @@ class QNetwork(nn.Sequential):
         ``loss.backward()`` of autograd (tested) at half its cost: with 24 samples and 30
         units, torch's per-call overhead, not arithmetic, is what a step costs.
         """
+        layers = self.linear_layers
         inputs, pre = [obs], []  # h_{l-1} and z_l = h_{l-1} W_l^T + b_l of every layer
-        for layer in self.linear_layers:
+        for i, layer in enumerate(layers):
             pre.append(torch.addmm(layer.bias, inputs[-1], layer.weight.T))
-            inputs.append(pre[-1].clamp_min(0.0))  # ReLU (unused after the output layer)
-        rows = torch.arange(actions.shape[0])
+            if i < len(layers) - 1:
+                inputs.append(pre[-1].clamp_min(0.0))  # ReLU
+        n = actions.shape[0]
+        rows = torch.arange(n)
         error = pre[-1][rows, actions] - targets  # Q(s, a) - Q+(s, a)
         grad_z = torch.zeros_like(pre[-1])
-        grad_z[rows, actions] = error * (2.0 / actions.shape[0])  # dMSE / dQ
-        for i in reversed(range(len(self.linear_layers))):
-            layer = self.linear_layers[i]
-            torch.mm(grad_z.T, inputs[i], out=layer.weight.grad)
-            torch.sum(grad_z, 0, out=layer.bias.grad)
+        grad_z[rows, actions] = error * (2.0 / n)  # dMSE / dQ: only the actions taken
+        for i in reversed(range(len(layers))):
+            torch.mm(grad_z.T, inputs[i], out=layers[i].weight.grad)
+            torch.sum(grad_z, 0, out=layers[i].bias.grad)
             if i:
-                grad_z = (grad_z @ layer.weight).mul_(pre[i - 1] > 0)  # back through ReLU
-        return float(error.square().mean())
+                grad_z = (grad_z @ layers[i].weight).mul_(pre[i - 1] > 0)  # through the ReLU
+        return float(error @ error) / n
 
 
 def numpy_q_values(params: list[NDArray[np.float32]], obs: NDArray[np.float32]) -> NDArray:
