@@ -266,6 +266,14 @@ def test_paper_objective_infeasible_states_fall_back_towards_the_destination(env
     assert np.isinf(plan.value) and plan.reaches_destination and len(plan) == 6
 
 
+def test_paper_cost_is_the_dp_value_of_the_plan(small_envs):
+    env = small_envs["4x4"]
+    params = {"alpha": 5e3, "beta": 0.2, "delta": 0.3}
+    plan = OptimalExpert(objective="paper", **params).fit(env).plan(5)
+    assert paper_cost(env, plan.cells, plan.power_indices, **params) == \
+        pytest.approx(plan.value, rel=1e-12)
+
+
 def test_paper_cost_checks_its_input(env):
     with pytest.raises(ValueError, match="expected T\\+1 cells and T power indices"):
         paper_cost(env, [0, 1, 2], [0], **PAPER)

@@ -15,7 +15,7 @@ import numpy as np
 from .env import UAVEnv
 
 __all__ = ["BENCHMARKS", "bench_env_steps", "bench_irl_qlfa", "bench_irl_dqn",
-           "run_benchmarks"]
+           "bench_expert", "run_benchmarks"]
 
 
 def bench_env_steps(fast: bool = False) -> dict[str, float]:
@@ -74,8 +74,28 @@ def bench_irl_dqn(fast: bool = False) -> dict[str, float]:
             "irl_dqn_reaches_destination": float(rollout(env, irl.policy_).terminal)}
 
 
+def bench_expert(fast: bool = False) -> dict[str, float]:
+    """The exact expert: milliseconds per fit (reward and problem (13) objectives) and windy
+    demonstrations per second (p = 0.3), on the default world."""
+    from .expert import OptimalExpert, demonstrate
+
+    env = UAVEnv()
+    n_fits, n_demos = (5, 20) if fast else (50, 500)
+    timings = {}
+    for objective in ("reward", "paper"):
+        start = time.perf_counter()
+        for _ in range(n_fits):
+            expert = OptimalExpert(objective=objective).fit(env)
+        timings[f"expert_fit_{objective}_ms"] = 1e3 * (time.perf_counter() - start) / n_fits
+    expert = OptimalExpert().fit(env)
+    start = time.perf_counter()
+    demonstrate(env, expert, n_demos, np.random.default_rng(0), wind=0.3)
+    timings["expert_windy_demos_per_s"] = n_demos / (time.perf_counter() - start)
+    return timings
+
+
 BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [bench_env_steps, bench_irl_qlfa,
-                                                          bench_irl_dqn]
+                                                          bench_irl_dqn, bench_expert]
 
 
 def run_benchmarks(fast: bool = False) -> dict[str, float]:

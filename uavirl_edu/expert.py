@@ -87,8 +87,9 @@ def paper_cost(env: UAVEnv, cells: ArrayLike, power_indices: ArrayLike, *, alpha
     connections``.
 
     ``cells`` are the T+1 locations from the start, ``power_indices`` the T powers used in
-    ``cells[1:]`` (no power is chosen in the start cell, so it causes no interference). With
-    one serving BS per location (13e) the UAV makes T+1 BS connections.
+    ``cells[1:]`` (no power is chosen in the start cell, so it causes no interference). By
+    (13e) each location the UAV flies into gets one serving BS, so a path of T moves makes T
+    BS connections (the start is not flown into).
     """
     cells = np.asarray(cells, dtype=np.int64)
     powers = np.asarray(power_indices, dtype=np.int64)
@@ -97,7 +98,7 @@ def paper_cost(env: UAVEnv, cells: ArrayLike, power_indices: ArrayLike, *, alpha
                          f"{powers.size} power indices")
     interference = env.world.tables.interference_mw[cells[1:], powers].sum()
     n_moves = cells.size - 1
-    return float(alpha * interference + beta * n_moves + delta * (n_moves + 1))
+    return float(alpha * interference + (beta + delta) * n_moves)
 
 
 def simple_paths(env: UAVEnv, start: int | None = None,
@@ -141,9 +142,9 @@ class OptimalExpert(BaseEstimator):
         per microwatt: over the default world one step causes 0.16 to 4.7 uW, so interference
         and path length are of the same order and neither swamps the other.
     beta : weight per move (path length) in (13), default 1.
-    delta : weight per BS connection in (13), default 0. With one serving BS per location
-        (13e) the connections number T+1 for a path of T moves, so delta acts as extra beta
-        plus a constant; it is kept for fidelity to (13).
+    delta : weight per BS connection in (13), default 0. By (13e) each location flown into
+        gets one serving BS, so a path of T moves makes T connections and delta acts as extra
+        beta; it is kept for fidelity to (13).
     gamma : discount of the return for ``objective="reward"``, default 0.99 (Table 2), the
         same as the feature expectations of eq. (15).
 
