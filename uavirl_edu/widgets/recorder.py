@@ -3,10 +3,9 @@
 The authors' code asked a person for each move and power at a console ``input()`` prompt and
 printed a "suggested power" for the next cell. Here:
 
-- :class:`DemonstrationRecorder` is the plain controller (no widgets): :meth:`~DemonstrationRecorder.step`,
-  :meth:`~DemonstrationRecorder.undo`, :meth:`~DemonstrationRecorder.suggested_power_index`,
-  :meth:`~DemonstrationRecorder.play_script`, :meth:`~DemonstrationRecorder.to_trajectory` and
-  :meth:`~DemonstrationRecorder.save_demonstration`. Tests and scripts drive it directly.
+- :class:`DemonstrationRecorder` is the plain controller (no widgets): ``step``, ``undo``,
+  ``suggested_power_index``, ``play_script``, ``to_trajectory`` and ``save_demonstration``.
+  Tests and scripts drive it directly.
 - :class:`RecorderApp` is the ipywidgets view: six direction buttons, a power selector that
   shows the suggestion, the live map in an ``Output`` widget, the per-step metrics, undo and
   "save demonstration". Every callback is a one-line adapter over a controller method.
@@ -152,7 +151,8 @@ class DemonstrationRecorder:
         self._replay(self._acts[:-1])
         return True
 
-    def play_script(self, actions: Iterable[int | tuple[int | str, int]]) -> "DemonstrationRecorder":
+    def play_script(self,
+                    actions: Iterable[int | tuple[int | str, int]]) -> "DemonstrationRecorder":
         """Fly a scripted list of joint action ids or ``(move, power_index)`` pairs from the
         current state (e.g. ``recorder.play_script(expert.plan().actions)``)."""
         for item in actions:
