@@ -368,7 +368,8 @@ class DQN(BaseEstimator):
         except FileNotFoundError:
             raise
         except Exception as exc:  # truncated zip, bad pickle opcode, forbidden global, ...
-            raise ValueError(f"{path}: not a readable DQN file ({exc})") from exc
+            raise ValueError(f"{path}: not a readable DQN file, truncated or damaged "
+                             f"({exc})") from exc
         if not (isinstance(payload, dict) and payload.get("format") == _FILE_FORMAT):
             raise ValueError(f"{path}: not a DQN file (expected format {_FILE_FORMAT!r})")
         if payload.get("version") != _FILE_VERSION:
