@@ -169,12 +169,9 @@ def _check_int(name: str, value: object, minimum: int) -> None:
         raise ValueError(f"{name} = {value!r} is invalid: expected an integer >= {minimum}")
 
 
-def _check_unit(name: str, value: object, *, open_low: bool) -> None:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and (
-        (0.0 < value <= 1.0) if open_low else (0.0 <= value <= 1.0))
-    if not ok:
-        interval = "(0, 1]" if open_low else "[0, 1]"
-        raise ValueError(f"{name} = {value!r} is invalid: expected a number in {interval}")
+def _check_unit(name: str, value: object) -> None:
+    if isinstance(value, bool) or not (isinstance(value, (int, float)) and 0.0 <= value <= 1.0):
+        raise ValueError(f"{name} = {value!r} is invalid: expected a number in [0, 1]")
 
 
 class DQN(BaseEstimator):
@@ -226,7 +223,7 @@ class DQN(BaseEstimator):
     # -- validation --------------------------------------------------------------------------
     def _validate_params(self) -> None:
         _check_int("n_episodes", self.n_episodes, 1)
-        _check_unit("gamma", self.gamma, open_low=False)
+        _check_unit("gamma", self.gamma)
         if not (isinstance(self.learning_rate, (int, float)) and self.learning_rate > 0
                 and np.isfinite(self.learning_rate)):
             raise ValueError(f"learning_rate = {self.learning_rate!r} is invalid: expected a "
@@ -238,7 +235,7 @@ class DQN(BaseEstimator):
                 isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in sizes)):
             raise ValueError(f"hidden_sizes = {sizes!r} is invalid: expected a non-empty "
                              "tuple of positive integers")
-        _check_unit("epsilon_min", self.epsilon_min, open_low=False)
+        _check_unit("epsilon_min", self.epsilon_min)
         if self.target_update is not None:
             _check_int("target_update", self.target_update, 0)
 
