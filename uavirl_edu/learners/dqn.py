@@ -6,13 +6,15 @@ drawn from a replay memory with the mean squared error of eq. (28) against the t
 eq. (25), ``Q+(s, a) = R + gamma * max_a' Q(s', a')`` (``Q+ = R`` when the episode ends), by
 Adam. Exploration follows the epsilon-greedy schedule of Algorithm 2.
 
-Speed. The learner simulates on :class:`~uavirl_edu.env.MDPTables` directly (the same
-semantics as ``UAVEnv.step``) and keeps every per-step cost small: the exploration draws are
-made for all episodes at once, the replay memory is a preallocated ring of numpy arrays, and
-the greedy action and the bootstrap values ``max_a' Q(s', a')`` are computed by a numpy
-forward pass over the very memory of the torch parameters (a torch call on one sample costs
-tens of microseconds of dispatch overhead, numpy a few). Only the gradient step goes through
-torch's autograd and Adam.
+Speed. With 24 samples and 30 units a step's arithmetic is trivial and its cost is per-call
+overhead (one single-sample torch forward costs tens of microseconds, numpy a few), so every
+call is counted: the episodes run on :class:`~uavirl_edu.learners.flat_mdp.FlatMDP` arrays
+(the semantics of ``UAVEnv.step``), the exploration draws are made for all episodes at once,
+the replay memory is a preallocated numpy ring, the greedy action and the bootstrap values
+``max_a' Q(s', a')`` come from a numpy forward pass over the very memory of the torch
+parameters, the gradient of eq. (28) is backpropagated by hand in torch (half the calls of
+autograd, equal to it; tested) and ``torch.optim.Adam`` updates all weights, held in one flat
+tensor, in one fused call.
 
 Determinism. Every draw comes from the learner's ``random_state``: the initial weights from a
 seeded ``torch.Generator``, exploration and minibatches from a ``numpy.random.Generator``.
