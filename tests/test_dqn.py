@@ -291,3 +291,10 @@ def test_version_checked(fitted, tmp_path):
 def test_save_unfitted_raises(tmp_path):
     with pytest.raises(RuntimeError, match="not fitted"):
         DQN().save(tmp_path / "x.pt")
+
+
+def test_generator_seed_is_saved_as_none(tiny_env, tmp_path):
+    model = DQN(n_episodes=5, random_state=np.random.default_rng(0)).fit(tiny_env)
+    loaded = DQN.load(model.save(tmp_path / "g.pt"))
+    assert loaded.random_state is None
+    assert torch.equal(loaded.q_network_.theta, model.q_network_.theta)

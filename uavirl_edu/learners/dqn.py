@@ -345,8 +345,9 @@ class DQN(BaseEstimator):
         """Write the parameters and the trained network with ``torch.save`` (atomically)."""
         self._check_fitted()
         params = self.get_params()
-        if not isinstance(params["random_state"], (int, type(None))):
-            params["random_state"] = None  # a Generator is not a plain value
+        seed = params["random_state"]
+        params["random_state"] = int(seed) if isinstance(seed, (int, np.integer)) else None
+        # (a Generator is not a plain value: it is stored as None)
         state = {name: t.detach().clone() for name, t in self.q_network_.state_dict().items()}
         payload = {
             "format": _FILE_FORMAT, "version": _FILE_VERSION, "params": params,
