@@ -31,8 +31,10 @@ from numpy.typing import ArrayLike, NDArray
 from .baselines import RandomPolicy, ShortestPathPolicy
 from .config import CHANNELS, SimConfig
 from .env import UAVEnv
+from .expert import OptimalExpert, demonstrate, paper_cost
 from .policies import Policy
 from .trajectories import Trajectory, rollout
+from .world import HexGrid
 
 __all__ = [
     "SCENARIOS", "METHODS", "METHOD_LABELS", "STEP_METRICS", "Scenario", "make_scenarios",
@@ -80,8 +82,6 @@ def make_scenarios(config: SimConfig, wind_cell: int = 5) -> dict[str, Scenario]
     ``wind_cell`` must be a neighbour of the source cell other than the destination (the gust
     moves the UAV by one cell).
     """
-    from .world import HexGrid
-
     grid = HexGrid(config.n_rows, config.n_cols, config.cell_radius_m)
     neighbours = sorted(int(c) for c in grid.neighbour_table[config.source_cell] if c >= 0
                         and c != config.destination_cell)
@@ -110,12 +110,12 @@ class Scoring:
 
     weights: NDArray[np.float64]
     gamma: float
-    alpha: float = 1e3
-    beta: float = 1.0
-    delta: float = 0.0
+    alpha: float
+    beta: float
+    delta: float
 
     @classmethod
-    def of(cls, expert: Any, paper_expert: Any) -> "Scoring":
+    def of(cls, expert: OptimalExpert, paper_expert: OptimalExpert) -> "Scoring":
         """The scoring of a fitted reward expert and a fitted problem-(13) expert."""
         return cls(np.asarray(expert.weights_, dtype=float), float(expert.gamma),
                    float(paper_expert.alpha), float(paper_expert.beta),
@@ -146,8 +146,6 @@ def paper_cost_or_none(env: UAVEnv, cells: Sequence[int], powers: Sequence[int],
     it must end at the destination, visit no cell twice and meet the throughput threshold
     (13c) in every cell it transmits from. ``powers[t]`` is the power used in ``cells[t]``
     (``powers[0]``, the start, is not a transmission)."""
-    from .expert import paper_cost
-
     meets = env.world.tables.meets_threshold
     feasible = (cells[-1] == env.config.destination_cell and len(set(cells)) == len(cells)
                 and all(meets[c, p] for c, p in zip(cells[1:], powers[1:])))
@@ -405,16 +403,14 @@ class ChannelSetup:
 
     channel: str
     env: UAVEnv
-    expert: Any
-    paper_expert: Any
+    expert: OptimalExpert
+    paper_expert: OptimalExpert
     demonstrations: tuple[Trajectory, ...]
     scoring: Scoring
 
 
 def setup_channel(config: ExperimentConfig, channel: str) -> ChannelSetup:
     """Build the environment of ``channel`` and fit both experts on it (once per channel)."""
-    from .expert import OptimalExpert, demonstrate
-
     env = UAVEnv(config.base_config.replace(channel=channel))
     expert = OptimalExpert(gamma=config.gamma).fit(env)
     paper_expert = OptimalExpert(objective="paper").fit(env)
@@ -447,8 +443,7 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seed: int) -> T
     learner's budget; behavioural cloning: a decision tree on ``config.n_bc_demos`` expert
     demonstrations flown with wind probability ``config.bc_wind``.
     """
-    from .bc import BehavioralCloning
-    from .expert import demonstrate
+    from .bc import BehavioralCloning  # imported here: the learners pull in torch and cvxopt
     from .irl import ApprenticeshipLearning
     from .learners.dqn import DQN
     from .learners.qlearning_lfa import QLearningLFA
@@ -568,7 +563,7 @@ class ExperimentResult:
 def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = True
                    ) -> ExperimentResult:
     """Section 4 end to end: for every run, train every method on the run's seed and fly it
-    in both scenarios of every channel. tqdm shows one step per (run, channel).
+    in both scenarios of every channel. tqdm shows one step per run.
 
     With ``config.train_per_channel`` every channel trains its own learners; otherwise they
     are trained once per run in the first channel and flown in every channel (see
@@ -580,17 +575,12 @@ def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = T
     setups = {channel: setup_channel(config, channel) for channel in config.channels}
     runs: dict[str, list[RunResult]] = {channel: [] for channel in config.channels}
     seconds: dict[str, float] = {}
-    bar = tqdm(total=len(config.channels) * config.n_runs, desc="section 4 runs",
-               disable=not progress)
-    for seed in config.seeds:
+    for seed in tqdm(config.seeds, desc="section 4 runs", unit="run", disable=not progress):
         trained = None
         for channel, setup in setups.items():
-            bar.set_postfix(seed=seed, channel=channel)
             if trained is None or config.train_per_channel:
                 trained = train_methods(setup, config, seed)
                 for name, value in trained.seconds.items():
                     seconds[f"{name}_s"] = seconds.get(f"{name}_s", 0.0) + value
             runs[channel].append(run_once(setup, trained, config, seed))
-            bar.update()
-    bar.close()
     return ExperimentResult(config, setups, runs, seconds)

@@ -184,6 +184,10 @@ def _check_arrival(scenario: str, method: str, step: int | None
                 and np.allclose(values[start, 0], values[source, 0])):
             reason += (f"; at hop 0 cell {start} has the same features as cell {source}, so a "
                        "feature-based policy starts as if it were in the source cell")
+        if scenario == "wind" and method == "bc" and result.config.bc_wind > 0:
+            reason += (f"; BC's demonstrations were flown with wind p = "
+                       f"{result.config.bc_wind:g}, so it has seen the expert recover from "
+                       "cells around the source")
         return Check(mode == step, measured, reason)
     return check
 
