@@ -12,7 +12,7 @@ from uavirl_edu.evaluation import (METHODS, SCENARIOS, STEP_METRICS, ExperimentC
                                    make_scenarios, paper_cost_or_none, run_experiment,
                                    step_statistics, training_metrics)
 from uavirl_edu.expert import OptimalExpert
-from uavirl_edu.learners.qlearning_lfa import QLearningLFA
+from uavirl_edu.learners import QLearningLFA
 
 
 @pytest.fixture(scope="module")

@@ -445,8 +445,7 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seed: int) -> T
     """
     from .bc import BehavioralCloning  # imported here: the learners pull in torch and cvxopt
     from .irl import ApprenticeshipLearning
-    from .learners.dqn import DQN
-    from .learners.qlearning_lfa import QLearningLFA
+    from .learners import DQN, QLearningLFA
 
     learners = {
         "irl_qlearning": QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma),

@@ -660,9 +660,8 @@ def make_figures(result: ExperimentResult) -> dict[str, Figure]:
     _legend_below(fig, axes[0, 0])
     figs["fig12_wind_metrics"] = fig
 
-    fig, axes = _figure(1, len(channels), "Optimality gap: the exact expert's discounted return "
-                        f"minus each method's, under the expert's weights (mean and std over "
-                        f"{n} runs)")
+    fig, axes = _figure(1, len(channels), "Optimality gap: expert's return minus the method's, "
+                        f"on the expert's reward ({n} runs)")
     for ax, channel in zip(axes[0], channels):
         plot_optimality_gaps(ax, result, channel)
     figs["optimality_gaps"] = fig
