@@ -15,7 +15,7 @@ import numpy as np
 from .env import UAVEnv
 
 __all__ = ["BENCHMARKS", "bench_env_steps", "bench_irl_qlfa", "bench_irl_dqn",
-           "bench_expert", "run_benchmarks"]
+           "bench_expert", "bench_reproduce_run", "run_benchmarks"]
 
 
 def bench_env_steps(fast: bool = False) -> dict[str, float]:
@@ -94,8 +94,21 @@ def bench_expert(fast: bool = False) -> dict[str, float]:
     return timings
 
 
+def bench_reproduce_run(fast: bool = False) -> dict[str, float]:
+    """Seconds of one run of ``python -m uavirl_edu reproduce`` at its budget (both channels,
+    every method trained and flown in both scenarios); 25 runs make the full command."""
+    from .evaluation import run_experiment
+    from .reproduce import reproduce_config
+
+    config = reproduce_config(fast=fast, n_runs=1)
+    start = time.perf_counter()
+    run_experiment(config, progress=False)
+    return {"reproduce_run_s": time.perf_counter() - start}
+
+
 BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [bench_env_steps, bench_irl_qlfa,
-                                                          bench_irl_dqn, bench_expert]
+                                                          bench_irl_dqn, bench_expert,
+                                                          bench_reproduce_run]
 
 
 def run_benchmarks(fast: bool = False) -> dict[str, float]:
