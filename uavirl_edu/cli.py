@@ -88,7 +88,8 @@ def main(argv: list[str] | None = None) -> int:
                          help="3 runs and tiny training budgets (also when UAVIRL_FAST=1)")
     p_repro.add_argument("--runs", type=_positive, default=None,
                          help="number of runs, seeds 0..N-1 (default 25; 3 with --fast)")
-    p_repro.add_argument("--out", type=Path, default=Path("figures"), help="output folder")
+    p_repro.add_argument("--out", type=Path, default=Path("figures"),
+                         help="output folder (default: figures)")
     p_repro.add_argument("--qlfa-episodes", type=_positive, default=None,
                          help="Q-learning episodes per IRL iteration (default 1e4)")
     p_repro.add_argument("--dqn-episodes", type=_positive, default=None,

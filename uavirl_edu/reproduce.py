@@ -219,9 +219,9 @@ def _check_training_distance(channel_name: str) -> Callable[[ExperimentResult, s
 
 _CLAIMS: tuple[tuple[str, str, str, Callable[[ExperimentResult, str], Check]], ...] = (
     ("irl_qlearning_stops", "IRL with the Q-learning learner stops within 10 iterations, "
-     "D < epsilon_IRL = 0.1", "stops by iteration 10", _check_irl_stop("irl_qlearning")),
+     "D < epsilon_IRL = 0.1", "stops at iteration 10", _check_irl_stop("irl_qlearning")),
     ("irl_dqn_stops", "IRL with the DQN learner stops within 10 iterations, D < 0.1",
-     "stops by iteration 10", _check_irl_stop("irl_dqn")),
+     "stops at iteration 10", _check_irl_stop("irl_dqn")),
     ("irl_final_distance", "hyper distance D when IRL stops (agree within +-0.01)",
      "D = 0.057", _check_final_distance),
     ("bc_accuracy", "BC accuracy on held-out expert states (agree within +-2 points)",
