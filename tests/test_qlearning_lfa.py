@@ -8,12 +8,14 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
+from sklearn.linear_model import SGDRegressor
 
 from uavirl_edu import SimConfig, UAVEnv, rollout
 from uavirl_edu.irl import feature_expectation
 from uavirl_edu.learners import QLearningLFA
 from uavirl_edu.learners.flat_mdp import FlatMDP
-from uavirl_edu.learners.qlearning_lfa import epsilon_schedule
+from uavirl_edu.learners.qlearning_lfa import (_BLOCK_STEPS, ALGORITHM_2, TRUNCATIONS,
+                                              epsilon_schedule, exploration_draws)
 
 W = np.array([-0.5, -0.2, 1.0, 0.3, 0.0])  # shortest path at full power is optimal
 
@@ -80,35 +82,134 @@ def test_flat_mdp_steps_like_the_environment(env):
     env.set_weights(None)
 
 
-def reference_fit(env, w, n_episodes, alpha, gamma, seed):
-    """Algorithm 2 written plainly on env.step, with the same random draws."""
+def reference_draws(seed, n_actions):
+    """The exploration stream of QLearningLFA, drawn independently: per block, the uniforms
+    and then the random actions."""
     rng = np.random.default_rng(seed)
-    hop_limit, n_actions = env.config.hop_limit, env.action_space.n
-    explore, random_action = rng.random((n_episodes, hop_limit)), rng.integers(
-        n_actions, size=(n_episodes, hop_limit))
-    theta = np.zeros((n_actions, 6))
+    while True:
+        uniforms, actions = rng.random(_BLOCK_STEPS), rng.integers(n_actions, size=_BLOCK_STEPS)
+        yield from zip(uniforms, actions)
+
+
+def reference_fit(env, w, n_episodes, learning_rate, gamma, seed, l2=0.0, epsilon_min=0.1,
+                  truncation="bootstrap"):
+    """Algorithm 2 written plainly on env.step (episodes cut at the hop limit), with the same
+    random draws."""
+    draws = reference_draws(seed, env.action_space.n)
+    theta = np.zeros((env.action_space.n, 6))
     env.set_weights(w)
-    for episode, epsilon in enumerate(epsilon_schedule(n_episodes)):
+    for epsilon in epsilon_schedule(n_episodes, epsilon_min):
         obs, _ = env.reset()
-        for step in range(hop_limit):
+        done = False
+        while not done:
+            u, random_action = next(draws)
             x = np.r_[1.0, obs.astype(float)]
-            a = (int(random_action[episode, step]) if explore[episode, step] < epsilon
-                 else int(np.argmax(theta @ x)))
+            a = int(random_action) if u < epsilon else int(np.argmax(theta @ x))
             obs, r, terminated, truncated, _ = env.step(a)
             x_next = np.r_[1.0, obs.astype(float)]
-            target = r if terminated else r + gamma * np.max(theta @ x_next)
-            theta[a] += alpha * (target - theta[a] @ x) * x
-            if terminated or truncated:
-                break
+            final = terminated or (truncated and truncation == "terminal")
+            target = r if final else r + gamma * np.max(theta @ x_next)
+            error = target - theta[a] @ x
+            theta[a, 1:] *= 1.0 - learning_rate * l2
+            theta[a] += learning_rate * error * x
+            done = terminated or truncated
     env.set_weights(None)
     return theta
 
 
-def test_update_rule_matches_a_plain_implementation(env):
-    model = QLearningLFA(n_episodes=300, alpha=0.05, gamma=0.9, random_state=3).fit(env, W)
-    theta = reference_fit(env, W, 300, 0.05, 0.9, 3)
+@pytest.mark.parametrize("params", [
+    dict(ALGORITHM_2, learning_rate=0.05, gamma=0.9),
+    dict(gamma=0.9),  # the defaults: L2 penalty, epsilon floor 0.65, terminal at the limit
+    dict(learning_rate=0.05, l2=0.5, epsilon_min=0.3, truncation="terminal")])
+def test_update_rule_matches_a_plain_implementation(env, params):
+    model = QLearningLFA(n_episodes=300, random_state=3, **params).fit(env, W)
+    p = model.get_params()
+    theta = reference_fit(env, W, 300, p["learning_rate"], p["gamma"], 3, p["l2"],
+                          p["epsilon_min"], p["truncation"])
     np.testing.assert_allclose(model.theta_, theta, rtol=1e-5, atol=1e-6)  # float32 obs
     assert model.theta_.shape == (36, 6) and model.episode_returns_.shape == (300,)
+
+
+def test_truncation_target_matters(env):
+    runs = [QLearningLFA(n_episodes=100, truncation=t, random_state=0).fit(env, W).theta_
+            for t in TRUNCATIONS]
+    assert not np.allclose(*runs)
+
+
+def authors_fit(env, w, n_episodes, seed):
+    """The authors' learner_lfa_ql_unlimited_dist on the tables: 36 SGDRegressor models,
+    each warm-started with one partial_fit on the source's features and target 0, episodes
+    run until the destination, the hop feature kept at its last row past the hop limit."""
+    t = env.tables
+    phi = t.features.values  # [cell, hops, power, feature]
+    models = []
+    for _ in range(env.action_space.n):
+        model = SGDRegressor(learning_rate="constant")
+        model.partial_fit(phi[t.source_cell, 0, 0][None], [0.0])
+        models.append(model)
+
+    def predict(features):
+        return np.array([m.predict(features[None])[0] for m in models])
+
+    draws = reference_draws(seed, env.action_space.n)
+    for epsilon in epsilon_schedule(n_episodes, 0.65):
+        cell, hops, power = t.source_cell, 0, 0
+        while cell != t.destination_cell:
+            u, random_action = next(draws)
+            here = phi[cell, min(hops, t.hop_limit), power]
+            a = int(random_action) if u < epsilon else int(np.argmax(predict(here)))
+            cell, hops, power = t.next_cell[cell, a], hops + 1, t.power_of_action[a]
+            there = phi[cell, min(hops, t.hop_limit), power]
+            target = there @ w
+            if cell != t.destination_cell:
+                target += 0.99 * np.max(predict(there))
+            models[a].partial_fit(here[None], [target])
+    return np.array([np.r_[m.intercept_, m.coef_] for m in models])
+
+
+def test_matches_the_authors_sklearn_models(tiny):
+    assert QLearningLFA().learning_rate == SGDRegressor().eta0  # scikit-learn's defaults
+    assert QLearningLFA().l2 == SGDRegressor().alpha
+    model = QLearningLFA(n_episodes=40, max_episode_steps=None, random_state=1).fit(tiny, W)
+    np.testing.assert_allclose(model.theta_, authors_fit(tiny, W, 40, 1), rtol=1e-9,
+                               atol=1e-12)
+    assert (model.episode_cells_[:, 1:] >= 0).sum(axis=1).max() > tiny.config.hop_limit
+
+
+def test_without_a_step_limit_every_episode_ends_at_the_destination(tiny):
+    model = QLearningLFA(n_episodes=200, max_episode_steps=None, random_state=0).fit(tiny, W)
+    cells, powers = model.episode_cells_, model.episode_powers_
+    lengths = (cells >= 0).sum(axis=1) - 1
+    assert cells.shape == (200, lengths.max() + 1) and lengths.max() > tiny.config.hop_limit
+    assert np.all(cells[np.arange(200), lengths] == tiny.config.destination_cell)
+    assert np.all(cells[:, 1:][cells[:, :-1] == tiny.config.destination_cell] == -1)
+    reward = tiny.features.values @ W  # past the hop limit: the last hop row
+    for e in range(200):
+        steps = np.arange(1, lengths[e] + 1)
+        hops = np.minimum(steps, tiny.config.hop_limit)
+        total = reward[cells[e, steps], hops, powers[e, steps]].sum()
+        assert total == pytest.approx(model.episode_returns_[e])
+
+
+def test_exploration_draws_are_one_stream_in_blocks():
+    n = _BLOCK_STEPS + 7  # across a block boundary
+    ours = list(itertools.islice(exploration_draws(np.random.default_rng(4), 36), n))
+    assert ours == [(float(u), int(a)) for u, a in itertools.islice(reference_draws(4, 36), n)]
+    assert all(0.0 <= u < 1.0 and 0 <= a < 36 for u, a in ours)
+
+
+def test_divergence_is_reported(tiny):
+    with pytest.raises(ValueError, match=r"QLearningLFA diverged in episode \d+: theta is no "
+                                         "longer finite with learning_rate = 5.0"):
+        QLearningLFA(n_episodes=500, learning_rate=5.0, random_state=0).fit(tiny, W)
+
+
+def test_an_integer_step_limit(tiny):
+    model = QLearningLFA(n_episodes=100, max_episode_steps=2, random_state=0).fit(tiny, W)
+    lengths = (model.episode_cells_ >= 0).sum(axis=1) - 1
+    assert model.episode_cells_.shape == (100, 3) and set(lengths) <= {1, 2}
+    short = lengths == 1
+    assert np.all(model.episode_cells_[short, 1] == tiny.config.destination_cell)
 
 
 @pytest.fixture(scope="module")
@@ -131,10 +232,20 @@ def tiny_best(tiny):
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_finds_the_optimal_policy_of_a_tiny_grid(tiny, tiny_best, seed):
-    model = QLearningLFA(n_episodes=2000, alpha=0.05, random_state=seed).fit(tiny, W)
+    model = QLearningLFA(n_episodes=2000, random_state=seed,
+                         **dict(ALGORITHM_2, learning_rate=0.05)).fit(tiny, W)
     traj = rollout(tiny, model)
     assert traj.terminal and len(traj) == tiny.world.hop_distance_to_destination[0]
     assert feature_expectation([traj]) @ W == pytest.approx(tiny_best)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_defaults_fly_a_shortest_path_of_a_tiny_grid(tiny, tiny_best, seed):
+    """With the defaults the power can be one level off the best (seed 1: 170 mW)."""
+    model = QLearningLFA(n_episodes=2000, learning_rate=0.05, random_state=seed).fit(tiny, W)
+    traj = rollout(tiny, model)
+    assert traj.terminal and len(traj) == tiny.world.hop_distance_to_destination[0]
+    assert tiny_best - 0.1 < feature_expectation([traj]) @ W <= tiny_best + 1e-12
 
 
 def test_same_seed_same_weights(env):
@@ -163,9 +274,21 @@ def test_fit_rejects_bad_input(env):
     with pytest.raises(ValueError, match=r"weights = \[1, 2\] is invalid"):
         QLearningLFA(n_episodes=5).fit(env, [1, 2])
     for params, message in [(dict(gamma=1.5), "gamma = 1.5 is invalid"),
-                            (dict(alpha=0), "alpha = 0 is invalid"),
+                            (dict(learning_rate=0), "learning_rate = 0 is invalid"),
+                            (dict(learning_rate=np.inf), "learning_rate = inf is invalid"),
+                            (dict(l2=-1.0), r"l2 = -1.0 is invalid: expected a number >= 0"),
+                            (dict(l2=200.0), r"learning_rate \* l2 < 1 \(learning_rate = 0.01"),
                             (dict(n_episodes=2.5), "n_episodes = 2.5 is invalid"),
-                            (dict(epsilon_min=-1), "epsilon_min = -1 is invalid")]:
+                            (dict(epsilon_min=-1), "epsilon_min = -1 is invalid"),
+                            (dict(max_episode_steps=0), "max_episode_steps = 0 is invalid"),
+                            (dict(max_episode_steps="forever"),
+                             "max_episode_steps = 'forever' is invalid: expected 'hop_limit', "
+                             "None or an integer >= 1"),
+                            (dict(max_episode_steps=True), "max_episode_steps = True is invalid"),
+                            (dict(max_episode_steps=None, epsilon_min=0.0),
+                             "max_episode_steps = None is invalid with epsilon_min = 0"),
+                            (dict(truncation="cut"), r"truncation = 'cut' is invalid: expected "
+                             r"one of \['bootstrap', 'terminal'\]")]:
         with pytest.raises(ValueError, match=message):
             QLearningLFA(**params).fit(env, W)
 
@@ -184,7 +307,8 @@ def test_greedy_act_and_q_values(env):
 
 
 def test_save_load_round_trip(env, tmp_path):
-    model = QLearningLFA(n_episodes=80, alpha=0.01, random_state=4).fit(env, W)
+    model = QLearningLFA(n_episodes=80, learning_rate=0.02, max_episode_steps=6,
+                         random_state=4).fit(env, W)
     path = tmp_path / "q.npz"
     model.save(path)
     assert [p.name for p in tmp_path.iterdir()] == ["q.npz"]  # no temp file left behind
@@ -222,7 +346,7 @@ def test_load_rejects_bad_files(env, tmp_path):
     for path, message in [(truncated, "truncated.npz' is not a valid QLearningLFA file"),
                           (garbage, "garbage.npz' is not a valid QLearningLFA file"),
                           (other, "other.npz' is not a valid QLearningLFA file"),
-                          (wrong_version, "format version 99, expected 1"),
+                          (wrong_version, "format version 99, expected 2"),
                           (wrong_kind, "holds 'uavirl_edu.DQN'"),
                           (bad_shape, r"theta has shape \(36, 3\)")]:
         with pytest.raises(ValueError, match=message):

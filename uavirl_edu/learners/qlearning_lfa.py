@@ -6,7 +6,12 @@ action taken one SGD step (eq. 26) towards the TD target of eq. (24):
 
     Q+(s, a) = R(s')                                 if s' is the destination,
     Q+(s, a) = R(s') + gamma * max_a' Q(s', a')      otherwise,
-    theta_a <- theta_a + alpha * (Q+(s, a) - theta_a . x(s)) * x(s),   x(s) = [1, phi(s)].
+    theta_a <- shrink(theta_a) + eta * (Q+(s, a) - theta_a . x(s)) * x(s),   x(s) = [1, phi(s)],
+
+where ``shrink`` multiplies the feature weights (not the bias) by ``1 - eta * l2``. With
+``l2 > 0`` this is exactly one ``partial_fit`` of scikit-learn's
+``SGDRegressor(learning_rate="constant", eta0=eta, alpha=l2)``, the model the authors' code
+keeps for every action (the test suite checks it against scikit-learn).
 
 The authors' version keeps 36 scikit-learn regressors and spends most of its time in their
 per-call overhead (about 58 steps/s); here the model is one (36, 6) array and the episodes run
@@ -19,6 +24,7 @@ from __future__ import annotations
 import json
 import os
 import zipfile
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -31,12 +37,28 @@ from ..features import N_FEATURES
 from ..io import atomic_write
 from .flat_mdp import FlatMDP, resolve_weights
 
-__all__ = ["epsilon_schedule", "QLearningLFA"]
+__all__ = ["ALGORITHM_2", "TRUNCATIONS", "epsilon_schedule", "exploration_draws", "QLearningLFA"]
 
 _FORMAT = "uavirl_edu.QLearningLFA"
-_VERSION = 1
-_BLOCK_EPISODES = 1024
-"""Episodes whose random numbers are drawn from the Generator in one call."""
+_VERSION = 2
+_BLOCK_STEPS = 8192
+"""Steps whose random numbers are drawn from the Generator in one call."""
+TRUNCATIONS = ("bootstrap", "terminal")
+"""TD targets of a step that cuts an episode short of the destination."""
+ALGORITHM_2: dict[str, Any] = {"learning_rate": 0.001, "l2": 0.0, "epsilon_min": 0.1,
+                               "max_episode_steps": "hop_limit", "truncation": "bootstrap"}
+"""The paper's Algorithm 2 and Table 2 literally: ``QLearningLFA(**ALGORITHM_2)``."""
+
+
+def exploration_draws(rng: np.random.Generator, n_actions: int
+                      ) -> Iterator[tuple[float, int]]:
+    """Endless ``(u, random action)`` pairs, one per training step: the step explores when
+    ``u < epsilon``. Drawn from ``rng`` in blocks of ``_BLOCK_STEPS`` (first the uniforms,
+    then the actions), so the stream does not depend on how long the episodes are."""
+    while True:
+        uniforms = rng.random(_BLOCK_STEPS).tolist()
+        actions = rng.integers(n_actions, size=_BLOCK_STEPS).tolist()
+        yield from zip(uniforms, actions)
 
 
 def epsilon_schedule(n_episodes: int, epsilon_min: float = 0.1) -> NDArray[np.float64]:
@@ -63,83 +85,151 @@ class QLearningLFA(BaseEstimator):
     ----------
     n_episodes : NUM_EPS, the training episodes (paper: 1e4).
     gamma : discount of the TD target (paper: 0.99).
-    alpha : SGD step size alpha_S of eq. (26) (paper: 0.001).
-    epsilon_min : floor of the epsilon-greedy exploration rate (paper: 0.1); see
-        :func:`epsilon_schedule`.
+    learning_rate : the SGD step size eta (alpha_S of eq. 26).
+    l2 : L2 penalty: each update first shrinks the updated model's feature weights (not its
+        bias) by ``1 - learning_rate * l2``, as scikit-learn's ``SGDRegressor`` does.
+    epsilon_min : floor of the epsilon-greedy exploration rate; see :func:`epsilon_schedule`.
+    max_episode_steps : where a training episode is cut short of the destination:
+        ``"hop_limit"`` (DIST_LIM of Algorithm 2), an integer, or None (never: the episode
+        runs until the destination). Past the hop limit the hop feature keeps the feature
+        table's last row (phi_hops = 1), since states never count more hops than the limit.
+        The greedy policy is always evaluated with the hop limit (``rollout``).
+    truncation : the TD target of the step that cuts an episode: ``"bootstrap"``
+        (Q+ = R(s') + gamma max Q(s'), eq. 24 as written, only the destination is terminal)
+        or ``"terminal"`` (Q+ = R(s')).
     random_state : seed of the exploration (None, an int or a Generator).
+
+    The defaults are those of the authors' code, where eq. (24) is not: every model is
+    ``SGDRegressor(learning_rate="constant")`` (their ``inverserlSGD.py``), i.e. a constant
+    step eta0 = 0.01 and an L2 penalty alpha = 1e-4 (Table 2's "alpha 0.001" reads as either;
+    the paper's value stays available as ``learning_rate=0.001``), and the learner their IRL
+    loop calls (``learner_lfa_ql_unlimited_dist``) lowers epsilon only to 0.65. Their warm
+    start (one ``partial_fit`` per model on the source's features with target 0) leaves the
+    zero weights at zero, so theta starts at zero. That learner also trains without the hop
+    limit; here episodes stop at the hop limit and the step that reaches it is terminal,
+    because the hop count is part of the state: no reward follows the limit.
+
+    Chosen by measurement (apprenticeship learning, max-margin, default world and expert,
+    1e4 episodes per iteration, at most 10 iterations, seeds 0-4): the paper's literal
+    Algorithm 2 (:data:`ALGORITHM_2`) gets D < 0.1 for 0 seeds and never reaches the
+    destination; these defaults get D < 0.1 for 4 seeds, 3 returned policies reach the
+    destination, 2 of them with D < 0.1. Training without the hop limit makes the linear Q
+    diverge (theta overflows) whenever w rewards hovering, already for the first w of the
+    loop; bootstrapping at the hop limit (the paper's eq. 24) gave 0 of 5 with every step
+    size, penalty and floor tried. No setting tried meets the issue's target (4 of 5 seeds
+    converging with a policy that reaches the destination): the linear Q on these five
+    features is far from the optimum of the w it is given (chapter 5 of the notebooks).
 
     Attributes
     ----------
     theta_ : (n_actions, 1 + n_features) linear models, one row per joint action.
     episode_returns_ : accumulated (undiscounted) reward of each training episode (Fig. 6).
-    episode_cells_, episode_powers_ : (n_episodes, hop_limit + 1) int arrays, the cell and
+    episode_cells_, episode_powers_ : (n_episodes, max_steps + 1) int arrays, the cell and
         power index of every state of every training episode from the start, -1 after its
-        end (for the training-phase metrics of Fig. 8).
+        end (for the training-phase metrics of Fig. 8); max_steps is the step limit (the hop
+        limit by default) or, with ``max_episode_steps=None``, the longest episode.
     weights_ : the reward weights trained on.
     """
 
-    def __init__(self, n_episodes: int = 10_000, gamma: float = 0.99, alpha: float = 0.001,
-                 epsilon_min: float = 0.1,
+    def __init__(self, n_episodes: int = 10_000, gamma: float = 0.99,
+                 learning_rate: float = 0.01, l2: float = 1e-4, epsilon_min: float = 0.65,
+                 max_episode_steps: int | str | None = "hop_limit",
+                 truncation: str = "terminal",
                  random_state: int | np.random.Generator | None = None) -> None:
         self.n_episodes = n_episodes
         self.gamma = gamma
-        self.alpha = alpha
+        self.learning_rate = learning_rate
+        self.l2 = l2
         self.epsilon_min = epsilon_min
+        self.max_episode_steps = max_episode_steps
+        self.truncation = truncation
         self.random_state = random_state
 
     def _check_params(self) -> None:
         if not (isinstance(self.gamma, (int, float)) and 0.0 <= self.gamma <= 1.0):
             raise ValueError(f"gamma = {self.gamma!r} is invalid: expected a number in [0, 1]")
-        if not (isinstance(self.alpha, (int, float)) and np.isfinite(self.alpha)
-                and self.alpha > 0):
-            raise ValueError(f"alpha = {self.alpha!r} is invalid: expected a finite number > 0")
+        if not (isinstance(self.learning_rate, (int, float)) and np.isfinite(self.learning_rate)
+                and self.learning_rate > 0):
+            raise ValueError(f"learning_rate = {self.learning_rate!r} is invalid: expected a "
+                             "finite number > 0")
+        if not (isinstance(self.l2, (int, float)) and 0.0 <= self.l2
+                and self.learning_rate * self.l2 < 1.0):
+            raise ValueError(f"l2 = {self.l2!r} is invalid: expected a number >= 0 with "
+                             f"learning_rate * l2 < 1 (learning_rate = {self.learning_rate!r})")
         epsilon_schedule(self.n_episodes, self.epsilon_min)  # validates both
+        steps = self.max_episode_steps
+        if not (steps is None or (isinstance(steps, str) and steps == "hop_limit")
+                or (isinstance(steps, (int, np.integer)) and not isinstance(steps, bool)
+                    and steps >= 1)):
+            raise ValueError(f"max_episode_steps = {steps!r} is invalid: expected 'hop_limit', "
+                             "None or an integer >= 1")
+        if steps is None and self.epsilon_min == 0:
+            raise ValueError("max_episode_steps = None is invalid with epsilon_min = 0: a "
+                             "greedy loop would never reach the destination (expected "
+                             "epsilon_min > 0 or a step limit)")
+        if self.truncation not in TRUNCATIONS:
+            raise ValueError(f"truncation = {self.truncation!r} is invalid: expected one of "
+                             f"{list(TRUNCATIONS)}")
 
+    @np.errstate(over="ignore", invalid="ignore")  # a diverging theta is reported below
     def fit(self, env: UAVEnv, weights: ArrayLike | None = None) -> "QLearningLFA":
-        """Algorithm 2 on ``env`` with the reward ``weights . phi`` (None: ``env.weights``)."""
+        """Algorithm 2 on ``env`` with the reward ``weights . phi`` (None: ``env.weights``).
+
+        Raises ValueError when theta diverges (stops being finite)."""
         self._check_params()
         w = resolve_weights(env, weights)
         mdp = FlatMDP.from_env(env, w)
         x_table = np.hstack([np.ones((mdp.phi.shape[0], 1)), mdp.phi])  # [1, phi(s)] per state
-        # plain Python containers: indexing them is much cheaper than indexing numpy scalars
+        # plain Python containers: indexing them is much cheaper than indexing numpy scalars;
+        # ndarray.dot is cheaper than the @ operator on these tiny arrays
         next_state, reward = mdp.next_state.tolist(), mdp.reward.tolist()
-        at_destination, done = mdp.at_destination.tolist(), mdp.done.tolist()
+        at_destination = mdp.at_destination.tolist()
         hop_limit = env.tables.hop_limit
-        gamma, alpha, n_actions = float(self.gamma), float(self.alpha), mdp.n_actions
-        theta = np.zeros((n_actions, x_table.shape[1]))
+        limit = hop_limit if isinstance(self.max_episode_steps, str) else self.max_episode_steps
+        cut_is_terminal = self.truncation == "terminal"
+        gamma, rate, n_actions = float(self.gamma), float(self.learning_rate), mdp.n_actions
+        shrink = 1.0 - rate * float(self.l2)
+        theta = np.zeros((n_actions, x_table.shape[1]))  # = the authors' warm start
         epsilons = epsilon_schedule(self.n_episodes, self.epsilon_min).tolist()
         returns = np.zeros(self.n_episodes)
-        visited = np.full((self.n_episodes, hop_limit + 1), -1, dtype=np.int64)
-        rng = np.random.default_rng(self.random_state)
-        for block in range(0, self.n_episodes, _BLOCK_EPISODES):
-            size = min(_BLOCK_EPISODES, self.n_episodes - block)
-            explore_draws = rng.random((size, hop_limit)).tolist()
-            random_actions = rng.integers(n_actions, size=(size, hop_limit)).tolist()
-            for k in range(size):
-                episode = block + k
-                epsilon, s, total = epsilons[episode], mdp.start, 0.0
-                path = [s]
-                for step in range(hop_limit):  # while distance < DIST_LIM and not done
-                    x = x_table[s]
-                    if explore_draws[k][step] < epsilon:
-                        a = random_actions[k][step]
-                    else:
-                        a = int(np.argmax(theta @ x))
-                    s_next = next_state[s][a]
-                    r = reward[s_next]
-                    if at_destination[s_next]:
-                        target = r  # eq. (24) at the destination
-                    else:
-                        target = r + gamma * float(np.max(theta @ x_table[s_next]))
-                    theta[a] += alpha * (target - float(theta[a] @ x)) * x  # eq. (26)
-                    total += r
-                    path.append(s_next)
-                    if done[s_next]:
-                        break
-                    s = s_next
-                returns[episode] = total
-                visited[episode, :len(path)] = path
+        paths: list[list[int]] = []
+        draws = exploration_draws(np.random.default_rng(self.random_state), n_actions)
+        for episode in range(self.n_episodes):
+            epsilon, s, total, steps = epsilons[episode], mdp.start, 0.0, 0
+            path = [s]
+            while True:  # while distance < DIST_LIM and not done
+                u, random_action = next(draws)
+                x = x_table[s]
+                a = random_action if u < epsilon else int(theta.dot(x).argmax())
+                s_next = next_state[s][a]
+                r = reward[s_next]
+                steps += 1
+                cut = steps == limit and not at_destination[s_next]
+                if at_destination[s_next] or (cut and cut_is_terminal):
+                    target = r  # eq. (24) at the destination (and at a terminal cut)
+                else:
+                    target = r + gamma * float(theta.dot(x_table[s_next]).max())
+                error = target - float(x.dot(theta[a]))
+                if shrink != 1.0:
+                    theta[a, 1:] *= shrink
+                theta[a] += (rate * error) * x  # eq. (26)
+                total += r
+                path.append(s_next)
+                if at_destination[s_next] or cut:
+                    break
+                s = s_next
+            returns[episode] = total
+            paths.append(path)
+            if not np.isfinite(theta).all():  # scikit-learn's SGDRegressor raises here too
+                raise ValueError(f"QLearningLFA diverged in episode {episode}: theta is no "
+                                 f"longer finite with learning_rate = {self.learning_rate!r} "
+                                 f"and max_episode_steps = {self.max_episode_steps!r} "
+                                 "(expected a smaller learning_rate or a step limit)")
         self.theta_, self.episode_returns_, self.weights_ = theta, returns, w
+        width = max(map(len, paths)) if limit is None else limit + 1
+        visited = np.full((self.n_episodes, width), -1, dtype=np.int64)
+        for episode, path in enumerate(paths):
+            visited[episode, :len(path)] = path
         cells, _, powers = np.unravel_index(np.maximum(visited, 0),
                                             env.tables.features.values.shape[:3])
         self.episode_cells_ = np.where(visited >= 0, cells, -1)
