@@ -95,6 +95,17 @@ def test_target_update_one_equals_no_target_network(tiny_env):
     assert not torch.equal(off.q_network_.theta, slow.q_network_.theta)
 
 
+def test_truncation_decides_the_target_at_the_hop_limit():
+    """With one hop per episode every target is R when the hop limit ends the episode
+    ("terminal", as with gamma = 0), but bootstraps short of the destination ("bootstrap")."""
+    env = UAVEnv(TINY.replace(hop_limit=1), weights=W_TINY)
+    myopic = DQN(n_episodes=60, gamma=0.0, random_state=2).fit(env)
+    terminal = DQN(n_episodes=60, truncation="terminal", random_state=2).fit(env)
+    bootstrap = DQN(n_episodes=60, truncation="bootstrap", random_state=2).fit(env)
+    assert torch.equal(terminal.q_network_.theta, myopic.q_network_.theta)
+    assert not torch.equal(bootstrap.q_network_.theta, myopic.q_network_.theta)
+
+
 def test_fit_restores_torch_threads(tiny_env):
     before = torch.get_num_threads()
     DQN(n_episodes=5, random_state=0).fit(tiny_env)
@@ -217,6 +228,7 @@ def test_weights_default_to_env_weights(tiny_env):
     ("hidden_sizes", [30, 30], r"hidden_sizes = \[30, 30\] is invalid"),
     ("epsilon_min", 2.0, "epsilon_min = 2.0 is invalid"),
     ("target_update", -3, "target_update = -3 is invalid"),
+    ("truncation", "cut", "truncation = 'cut' is invalid"),
 ])
 def test_bad_params_raise(tiny_env, param, value, message):
     with pytest.raises(ValueError, match=message):

@@ -40,7 +40,7 @@ from torch import nn
 from ..env import UAVEnv
 from ..io import atomic_write
 from .flat_mdp import FlatMDP, resolve_weights
-from .qlearning_lfa import epsilon_schedule
+from .qlearning_lfa import TRUNCATIONS, epsilon_schedule
 
 __all__ = ["DQN", "ReplayBuffer", "QNetwork", "numpy_q_values"]
 
@@ -126,9 +126,9 @@ def numpy_q_values(params: list[NDArray[np.float32]], obs: NDArray[np.float32]) 
 class ReplayBuffer:
     """The replay memory of Algorithm 3: the last ``capacity`` transitions in a numpy ring.
 
-    Each transition (phi(s), a, R, phi(s'), done) is one float32 row, so a minibatch is one
-    gather; the oldest row is overwritten first ("a buffer length is considered for the replay
-    memory to keep the data fresh").
+    Each transition (phi(s), a, R, phi(s'), done) is one float32 row (``done``: the target
+    does not bootstrap from s'), so a minibatch is one gather; the oldest row is overwritten
+    first ("a buffer length is considered for the replay memory to keep the data fresh").
     """
 
     def __init__(self, capacity: int, n_features: int) -> None:
@@ -191,12 +191,14 @@ class DQN(BaseEstimator):
     target_update : None or 0 bootstraps from the network being trained, as the paper does;
         an integer k > 0 bootstraps from a target network copied from it every k gradient
         steps (the usual fix of Mnih et al. 2015).
+    truncation : the target of the step that reaches the hop limit short of the destination:
+        ``"terminal"`` (default, ``Q+ = R``) or ``"bootstrap"`` (Algorithm 3 as written, where
+        only the destination is terminal). The hop count is part of the state (phi_2 of
+        eq. 10), so nothing follows the limit: ``"terminal"`` solves the finite-horizon
+        problem of the exact planner, while ``"bootstrap"`` bootstraps from states that no
+        transition leaves, whose values are never trained. ``target_update=None`` with
+        ``truncation="bootstrap"`` is the paper's Algorithm 3 exactly.
     random_state : seed (int), ``numpy.random.Generator`` or None.
-
-    Episodes end at the destination or at the hop limit. The hop count is part of the state
-    (phi_2 of eq. 10), so nothing follows the hop limit and the target there is ``Q+ = R``
-    as at the destination: the learner solves the same finite-horizon problem as the exact
-    planner. (The paper bootstraps at the hop limit too; those values are never trained.)
 
     Attributes
     ----------
@@ -210,7 +212,7 @@ class DQN(BaseEstimator):
     def __init__(self, n_episodes: int = 10_000, gamma: float = 0.99,
                  learning_rate: float = 1e-3, batch_size: int = 24, buffer_size: int = 10_000,
                  hidden_sizes: tuple[int, ...] = (30, 30), epsilon_min: float = 0.1,
-                 target_update: int | None = None,
+                 target_update: int | None = None, truncation: str = "terminal",
                  random_state: int | np.random.Generator | None = None) -> None:
         self.n_episodes = n_episodes
         self.gamma = gamma
@@ -220,6 +222,7 @@ class DQN(BaseEstimator):
         self.hidden_sizes = hidden_sizes
         self.epsilon_min = epsilon_min
         self.target_update = target_update
+        self.truncation = truncation
         self.random_state = random_state
 
     # -- validation --------------------------------------------------------------------------
@@ -240,6 +243,9 @@ class DQN(BaseEstimator):
         _check_unit("epsilon_min", self.epsilon_min)
         if self.target_update is not None:
             _check_int("target_update", self.target_update, 0)
+        if self.truncation not in TRUNCATIONS:
+            raise ValueError(f"truncation = {self.truncation!r} is invalid: expected one of "
+                             f"{list(TRUNCATIONS)}")
 
     # -- Algorithm 3 -------------------------------------------------------------------------
     def fit(self, env: UAVEnv, weights: ArrayLike | None = None) -> "DQN":
@@ -258,6 +264,8 @@ class DQN(BaseEstimator):
         phi = mdp.phi.astype(np.float32)  # phi(s) of every state s
         # plain Python containers: indexing them is much cheaper than indexing numpy scalars
         next_state, reward, done = mdp.next_state.tolist(), mdp.reward.tolist(), mdp.done.tolist()
+        # where Q+ = R: the end of every episode, or (bootstrap) the destination only
+        no_bootstrap = (mdp.done if self.truncation == "terminal" else mdp.at_destination).tolist()
         n_actions, hop_limit = mdp.n_actions, env.tables.hop_limit
 
         q_net = QNetwork(phi.shape[1], self.hidden_sizes, n_actions, generator)
@@ -286,7 +294,7 @@ class DQN(BaseEstimator):
                 else:
                     a = int(numpy_q_values(q_params, phi[s]).argmax())
                 s_next = next_state[s][a]
-                replay.add(phi[s], a, reward[s_next], phi[s_next], done[s_next])
+                replay.add(phi[s], a, reward[s_next], phi[s_next], no_bootstrap[s_next])
                 total += reward[s_next]
                 path.append(s_next)
                 if episode >= warmup:  # train on a random minibatch every step
