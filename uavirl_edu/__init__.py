@@ -8,6 +8,7 @@ import gymnasium as _gym
 
 from ._fast import fast_mode
 from .baselines import RandomPolicy, ShortestPathPolicy
+from .bc import BehavioralCloning
 from .config import (CHANNELS, MODEL_PRESETS, PRESETS, RADIO_MODELS, EnvironmentPreset,
                      SimConfig)
 from .env import MDPTables, UAVEnv, decode_action, encode_action
@@ -29,6 +30,7 @@ __all__ = [
     "DEFAULT_EXPERT_WEIGHTS", "OptimalExpert", "Plan", "demonstrate", "paper_cost",
     "save_trajectories", "load_trajectories",
     "ExperimentConfig", "ExperimentResult", "run_experiment",
+    "BehavioralCloning",
 ]
 __version__ = "0.1.0"
 
