@@ -99,7 +99,7 @@ class QLearningLFA(BaseEstimator):
         or ``"terminal"`` (Q+ = R(s')).
     random_state : seed of the exploration (None, an int or a Generator).
 
-    The defaults are those of the authors' code, where eq. (24) is not: every model is
+    The defaults follow the authors' code except at the hop limit. Every model there is
     ``SGDRegressor(learning_rate="constant")`` (their ``inverserlSGD.py``), i.e. a constant
     step eta0 = 0.01 and an L2 penalty alpha = 1e-4 (Table 2's "alpha 0.001" reads as either;
     the paper's value stays available as ``learning_rate=0.001``), and the learner their IRL
@@ -110,15 +110,21 @@ class QLearningLFA(BaseEstimator):
     because the hop count is part of the state: no reward follows the limit.
 
     Chosen by measurement (apprenticeship learning, max-margin, default world and expert,
-    1e4 episodes per iteration, at most 10 iterations, seeds 0-4): the paper's literal
-    Algorithm 2 (:data:`ALGORITHM_2`) gets D < 0.1 for 0 seeds and never reaches the
-    destination; these defaults get D < 0.1 for 4 seeds, 3 returned policies reach the
-    destination, 2 of them with D < 0.1. Training without the hop limit makes the linear Q
-    diverge (theta overflows) whenever w rewards hovering, already for the first w of the
-    loop; bootstrapping at the hop limit (the paper's eq. 24) gave 0 of 5 with every step
-    size, penalty and floor tried. No setting tried meets the issue's target (4 of 5 seeds
-    converging with a policy that reaches the destination): the linear Q on these five
-    features is far from the optimum of the w it is given (chapter 5 of the notebooks).
+    1e4 episodes per iteration, at most 10 iterations, seeds 0-4, then 5-9 as a check): the
+    paper's literal Algorithm 2 (:data:`ALGORITHM_2`) gets D < 0.1 for 0 (then 1) of 5 seeds
+    and no returned policy reaches the destination; these defaults get D < 0.1 for 4 (then 3),
+    a returned policy that reaches the destination for 3 (then 0), both for 2 (then 0).
+    Training without the hop limit makes theta diverge whenever w rewards hovering, already
+    for the loop's first w; bootstrapping at the hop limit gave D < 0.1 for 0 of 5 with every
+    step size, penalty and floor tried. No setting tried meets the issue's target (both for 4
+    of 5 seeds); the closest, these defaults with feature expectations discounted by 0.999 as
+    in the authors' code (``ApprenticeshipLearning(gamma=0.999)``), did on seeds 0-4 but for 1
+    of seeds 5-9. The price of the 0.65 floor: alone, on the expert's own reward, these
+    defaults reach the destination for 0 of 5 seeds, ``ALGORITHM_2`` with
+    ``learning_rate=0.01`` for 5 of 5. On the rewards that the loop visits with an exact
+    planner, the greedy policy's median regret is 0.16 to 0.56 for every setting tried, above
+    epsilon_IRL = 0.1: a linear Q on these five features cannot tell where the UAV is
+    (notebook 05).
 
     Attributes
     ----------
