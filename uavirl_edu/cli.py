@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     p_repro.add_argument("--qlfa-episodes", type=_positive, default=None,
                          help="Q-learning episodes per IRL iteration (default 1e4)")
     p_repro.add_argument("--dqn-episodes", type=_positive, default=None,
-                         help="DQN episodes per IRL iteration (default 500; the paper 1e4)")
+                         help="DQN episodes per IRL iteration (default 1e3; the paper 1e4)")
     p_repro.add_argument("--train-per-channel", action="store_true",
                          help="train the learners again in every channel (default: once per "
                          "run, flown in both channels)")

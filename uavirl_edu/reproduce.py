@@ -62,8 +62,9 @@ def reproduce_config(fast: bool = False, n_runs: int | None = None,
     """The experiment ``reproduce`` runs.
 
     Full: 25 runs (seeds 0..24) on both channels; Q-learning at the paper's 1e4 episodes per
-    IRL iteration and the DQN at 500 (a twentieth of the paper's: at 1e4 one IRL + DQN run
-    takes several minutes on a 2-core CPU, and 25 runs must fit in about 15 minutes). The
+    IRL iteration and the DQN at 1e3 (a tenth of the paper's: at 1e4 one IRL + DQN run takes
+    minutes on a 2-core CPU, and 25 runs must fit in about 15 minutes; measured: 6.3 minutes
+    for the whole command on a shared 2-core machine). The
     learners of a run are trained once, in the probabilistic channel, and flown in both
     channels: on the default map the two channels' float32 observations are identical, so
     training again in the LoS channel would repeat the same computation (pass
@@ -75,7 +76,7 @@ def reproduce_config(fast: bool = False, n_runs: int | None = None,
         config = ExperimentConfig(n_runs=3, qlfa_episodes=300, dqn_episodes=100,
                                   irl_max_iter=3, n_bc_demos=40, train_per_channel=False)
     else:
-        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=500,
+        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=1_000,
                                   train_per_channel=False)
     if n_runs is not None:
         budget["n_runs"] = n_runs
@@ -203,9 +204,11 @@ def _check_training_distance(channel_name: str) -> Callable[[ExperimentResult, s
             tail = max(1, curves[0].size // 10)
             ends[learner] = end = float(np.mean([c[-tail:].mean() for c in curves]))
             episodes = cfg.qlfa_episodes if learner == "irl_qlearning" else cfg.dqn_episodes
+            floor = result.runs[channel][0].policies[learner].epsilon_min
             parts.append(f"{METHOD_LABELS[learner]} " + (
                 "reaches the destination late in training" if end < 0.5 else
-                f"still ends {end:.1f} hops away after {episodes} episodes (epsilon >= 0.1)"))
+                f"still ends {end:.1f} hops away after {episodes} episodes (it explores with "
+                f"epsilon >= {floor:g} to the end)"))
         dqn_zero, q_zero = ends["irl_dqn"] < 0.5, ends["irl_qlearning"] < 0.5
         agree = dqn_zero and (q_zero if channel_name == "los" else not q_zero)
         same = ("" if cfg.train_per_channel else
