@@ -21,7 +21,7 @@ import math
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -328,10 +328,9 @@ def _training_curves(result: ExperimentResult, channel: str, learner: str
 def results_dict(result: ExperimentResult) -> dict[str, Any]:
     """Every number of the experiment as plain JSON types (deterministic for fixed seeds)."""
     cfg = result.config
-    config = {k: v for k, v in asdict(cfg).items() if k != "base_config"}
-    config["base_config"] = {k: v for k, v in asdict(cfg.base_config).items()
-                             if k in {f.name for f in cfg.base_config.__dataclass_fields__.values()
-                                      if f.init}}
+    config = {f.name: getattr(cfg, f.name) for f in fields(cfg) if f.name != "base_config"}
+    config["base_config"] = {f.name: getattr(cfg.base_config, f.name)
+                             for f in fields(cfg.base_config) if f.init}
     channels: dict[str, Any] = {}
     for channel, runs in result.runs.items():
         setup = result.setups[channel]
