@@ -63,7 +63,7 @@ def reproduce_config(fast: bool = False, n_runs: int | None = None,
 
     Full: 25 runs (seeds 0..24) on both channels; Q-learning at the paper's 1e4 episodes per
     IRL iteration and the DQN at 1e3 (a tenth of the paper's: at 1e4 one IRL + DQN run takes
-    minutes on a 2-core CPU, and 25 runs must fit in about 15 minutes; measured: 6.3 minutes
+    minutes on a 2-core CPU, and 25 runs must fit in about 15 minutes; measured: 6 to 8 minutes
     for the whole command on a shared 2-core machine). The
     learners of a run are trained once, in the probabilistic channel, and flown in both
     channels: on the default map the two channels' float32 observations are identical, so
