@@ -310,3 +310,22 @@ def test_generator_seed_is_saved_as_none(tiny_env, tmp_path):
     loaded = DQN.load(model.save(tmp_path / "g.pt"))
     assert loaded.random_state is None
     assert torch.equal(loaded.q_network_.theta, model.q_network_.theta)
+
+
+def test_callback_reports_every_n_episodes_without_changing_the_training(tiny_env, fitted):
+    calls = []
+    model = DQN(n_episodes=600, random_state=0).fit(
+        tiny_env, callback=lambda n, returns: calls.append((n, returns)), callback_every=250)
+    assert [n for n, _ in calls] == [250, 500, 600]  # every 250 episodes and the last
+    for n, returns in calls:
+        np.testing.assert_array_equal(returns, model.episode_returns_[:n])
+    for a, b in zip(fitted.q_network_.state_dict().values(),  # `fitted` had no callback
+                    model.q_network_.state_dict().values()):
+        assert torch.equal(a, b)
+    assert np.array_equal(fitted.episode_losses_, model.episode_losses_, equal_nan=True)
+
+
+@pytest.mark.parametrize("every", [0, 1.0, False])
+def test_bad_callback_every_raises(tiny_env, every):
+    with pytest.raises(ValueError, match=r"callback_every = .* is invalid: expected an integer"):
+        DQN(n_episodes=5).fit(tiny_env, callback=print, callback_every=every)

@@ -267,3 +267,31 @@ def test_fit_rejects_bad_parameters(env, demos):
     narrow = Trajectory(np.zeros((2, 3)), np.array([0]))
     with pytest.raises(ValueError, match=r"demonstrations have \[3\] features"):
         ApprenticeshipLearning(OptimalExpert()).fit([narrow], env)
+
+
+def test_callback_is_forwarded_to_the_learner_of_every_iteration(env, demos):
+    calls = []
+    irl = ApprenticeshipLearning(QLearningLFA(n_episodes=50), max_iter=2, epsilon=1e-9,
+                                 random_state=0, progress=False)
+    irl.fit(demos, env, callback=lambda i, n, returns: calls.append((i, n, returns)),
+            callback_every=20)
+    assert [(i, n) for i, n, _ in calls] == [(1, 20), (1, 40), (1, 50), (2, 20), (2, 40),
+                                             (2, 50)]
+    for i, n, returns in calls:
+        np.testing.assert_array_equal(returns, irl.history_[i - 1].episode_returns[:n])
+    plain = ApprenticeshipLearning(QLearningLFA(n_episodes=50), max_iter=2, epsilon=1e-9,
+                                   random_state=0, progress=False).fit(demos, env)
+    np.testing.assert_array_equal(plain.hyper_distances_, irl.hyper_distances_)
+
+
+def test_learners_without_a_callback_are_fitted_without_one(env, demos):
+    calls = []
+    irl = ApprenticeshipLearning(OptimalExpert(), max_iter=2, random_state=0, progress=False)
+    irl.fit(demos, env, callback=lambda *args: calls.append(args))
+    assert calls == [] and irl.n_iter_ >= 1
+
+
+def test_bad_callback_every_raises_before_training(env, demos):
+    irl = ApprenticeshipLearning(OptimalExpert(), max_iter=1, progress=False)
+    with pytest.raises(ValueError, match=r"callback_every = 0 is invalid"):
+        irl.fit(demos, env, callback=print, callback_every=0)

@@ -367,3 +367,30 @@ def test_recorded_episodes_add_up_to_the_returns(env):
         assert total == pytest.approx(model.episode_returns_[episode])
         last = cells[episode, steps[-1]]
         assert last == env.config.destination_cell or steps[-1] == env.config.hop_limit
+
+
+def test_callback_reports_every_n_episodes_without_changing_the_training(env):
+    calls = []
+    model = QLearningLFA(n_episodes=250, random_state=3).fit(
+        env, W, callback=lambda n, returns: calls.append((n, returns)), callback_every=100)
+    assert [n for n, _ in calls] == [100, 200, 250]  # every 100 episodes and the last
+    for n, returns in calls:
+        np.testing.assert_array_equal(returns, model.episode_returns_[:n])
+    plain = QLearningLFA(n_episodes=250, random_state=3).fit(env, W)
+    np.testing.assert_array_equal(model.theta_, plain.theta_)
+    np.testing.assert_array_equal(model.episode_returns_, plain.episode_returns_)
+    calls.clear()
+    QLearningLFA(n_episodes=200, random_state=3).fit(env, W, callback=lambda *a: calls.append(a),
+                                                     callback_every=100)
+    assert [n for n, _ in calls] == [100, 200]  # the last is not reported twice
+
+
+@pytest.mark.parametrize("every", [0, -5, 2.5, True, "10"])
+def test_bad_callback_every_raises(env, every):
+    with pytest.raises(ValueError, match=r"callback_every = .* is invalid: expected an integer"):
+        QLearningLFA(n_episodes=5).fit(env, W, callback=print, callback_every=every)
+
+
+def test_callback_must_be_callable(env):
+    with pytest.raises(ValueError, match=r"callback = 3 is invalid: expected None or a function"):
+        QLearningLFA(n_episodes=5).fit(env, W, callback=3)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import re
 import subprocess
 import sys
@@ -15,7 +16,7 @@ from uavirl_edu.bc import BehavioralCloning
 from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.irl import ApprenticeshipLearning
 from uavirl_edu.learners import DQN, QLearningLFA
-from uavirl_edu.widgets.app import (MAX_REPLAY_UPDATES, METRICS, POLICIES, HumanPolicy,
+from uavirl_edu.widgets.app import (MAX_TRAINING_UPDATES, METRICS, POLICIES, HumanPolicy,
                                     SimulatorApp, SimulatorController, TrainingBudget)
 from uavirl_edu.widgets.playback import (draw_trajectory_frame, figure_png,
                                          trajectory_animation, trajectory_html)
@@ -174,12 +175,12 @@ def test_speed_and_paced_play(controller):
     assert controller.play(paced=True) == 6
 
 
-def test_live_training_view_replays_every_n_episodes_and_can_be_switched_off(controller):
+def test_live_training_view_updates_every_n_episodes_and_can_be_switched_off(controller):
     calls = []
     controller.on_training.append(lambda c: calls.append(c.training_returns.size))
     controller.set_live_training(True, every=20)
     controller.set_policy("Q-learning")  # 60 episodes, one IRL iteration
-    assert calls == [0, 20, 40, 60, 60]  # started, every 20 episodes, end, trained
+    assert calls == [0, 20, 40, 60, 60]  # started, the learner's 3 reports, trained
     assert controller.training_policy == "Q-learning"
     assert controller.training_status.startswith("Q-learning: trained in")
     assert controller.training_segments == [0]
@@ -187,20 +188,56 @@ def test_live_training_view_replays_every_n_episodes_and_can_be_switched_off(con
                           controller.policy.history_[0].episode_returns)
     calls.clear()
     controller.set_live_training(False)
-    controller.set_channel("los")  # trains Q-learning again, for the LoS channel
-    assert calls == [0, 60, 60]
+    controller.set_channel("los")  # trains Q-learning again, for the LoS channel, unwatched
+    assert calls == [0, 60]  # started, trained (the learner got no callback)
+    assert np.array_equal(controller.training_returns,
+                          controller.policy.history_[0].episode_returns)
     calls.clear()
     controller.set_live_training(True, every=1)
     controller.set_preset("urban")
-    assert 2 < len(calls) <= MAX_REPLAY_UPDATES + 2  # the replay is capped
+    every = -(-60 // MAX_TRAINING_UPDATES)  # the reports are capped: every 3 episodes
+    assert calls == [0, *range(every, 61, every), 60]
+
+
+def test_the_learner_reports_while_it_trains(controller, monkeypatch):
+    fitting = []  # non-empty while QLearningLFA.fit runs
+    fit = QLearningLFA.fit
+
+    @functools.wraps(fit)  # keeps fit's signature, so it still gets the callback
+    def watched_fit(self, *args, **kwargs):
+        fitting.append(True)
+        try:
+            return fit(self, *args, **kwargs)
+        finally:
+            fitting.clear()
+
+    monkeypatch.setattr(QLearningLFA, "fit", watched_fit)
+    seen = []
+    controller.on_training.append(lambda c: seen.append((bool(fitting),
+                                                         c.training_returns.copy())))
+    controller.set_live_training(True, every=25)
+    controller.set_policy("Q-learning")
+    assert [(live, r.size) for live, r in seen] == [(False, 0), (True, 25), (True, 50),
+                                                    (True, 60), (False, 60)]
+    final = controller.policy.history_[0].episode_returns
+    for _, returns in seen[1:]:
+        np.testing.assert_array_equal(returns, final[:returns.size])
 
 
 def test_apprenticeship_iterations_are_separate_segments():
     budget = TrainingBudget(qlearning_episodes=30, irl_iterations=3)
-    c = SimulatorController(budget=budget, policy="Q-learning")
+    c = SimulatorController(budget=budget, train_every=20)
+    updates = []
+    c.on_training.append(lambda c: updates.append((list(c.training_segments),
+                                                   c.training_returns.size)))
+    c.set_policy("Q-learning")
     n_iter = c.policy.n_iter_
     assert c.training_segments == [30 * i for i in range(n_iter)]
     assert c.training_returns.size == 30 * n_iter
+    # ceil(30 / 20) = 2 reports per iteration, each iteration a new segment
+    reports = [([30 * j for j in range(i + 1)], 30 * i + n)
+               for i in range(n_iter) for n in (20, 30)]
+    assert updates[1:-1] == reports
 
 
 def test_model_preset_switches_between_the_paper_and_the_reference_code(controller):

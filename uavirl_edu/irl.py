@@ -18,8 +18,9 @@ exact planner ``OptimalExpert`` as "perfect RL").
 
 from __future__ import annotations
 
+import inspect
 import logging
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -30,11 +31,12 @@ from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 from tqdm.auto import tqdm
 
+from ._callback import callback_points
 from .baselines import RandomPolicy
 from .env import UAVEnv
 from .trajectories import Trajectory, rollout
 
-__all__ = ["METHODS", "feature_expectation", "QPMatrices", "svm_qp", "MaxMarginSolution",
+__all__ = ["METHODS", "IRLCallback", "feature_expectation", "QPMatrices", "svm_qp", "MaxMarginSolution",
            "solve_max_margin", "max_margin_weights", "projection_points", "projection_weights",
            "IRLIteration", "ApprenticeshipLearning"]
 
@@ -47,6 +49,8 @@ _QP_OPTIONS = {"show_progress": False}
 """cvxopt options passed to each call (never written into the global ``solvers.options``)."""
 _FEASIBILITY_TOL = 1e-6
 """Largest violation of G w <= h (relative to |h| = 1) accepted from the solver."""
+IRLCallback = Callable[[int, int, NDArray[np.float64]], None]
+"""``callback(iteration, episodes_done, returns_so_far)`` of :meth:`ApprenticeshipLearning.fit`."""
 
 
 # -- eq. (15): feature expectations ---------------------------------------------------------
@@ -298,9 +302,16 @@ class ApprenticeshipLearning(BaseEstimator):
             raise ValueError(f"demonstrations have {sorted(widths)} features: expected "
                              f"{n_features}, those of env")
 
-    def fit(self, demonstrations: Sequence[Trajectory], env: UAVEnv) -> "ApprenticeshipLearning":
-        """Run Algorithm 1 on the expert's ``demonstrations`` in ``env``; returns self."""
+    def fit(self, demonstrations: Sequence[Trajectory], env: UAVEnv, *,
+            callback: IRLCallback | None = None,
+            callback_every: int = 100) -> "ApprenticeshipLearning":
+        """Run Algorithm 1 on the expert's ``demonstrations`` in ``env``; returns self.
+
+        ``callback(iteration, episodes_done, returns_so_far)``, if given, is passed on to the
+        learner of every iteration (1, 2, ...) whose ``fit`` takes a ``callback`` (QLearningLFA,
+        DQN; not the exact planner), called every ``callback_every`` training episodes."""
         self._validate(demonstrations, env)
+        callback_points(0, callback, callback_every)  # validates both
         mu_e = feature_expectation(demonstrations, self.gamma)
         seeds = np.random.default_rng(self.random_state).integers(2**31 - 1,
                                                                   size=self.max_iter + 1)
@@ -317,7 +328,7 @@ class ApprenticeshipLearning(BaseEstimator):
                 self.converged_ = True  # a mixture of the policies found matches mu_E
                 break
             w, n_dropped = self._choose_weights(mu_e, mus)
-            policy = self._fit_learner(env, w, int(seeds[i]))
+            policy = self._fit_learner(env, w, int(seeds[i]), i, callback, callback_every)
             traj = rollout(env, policy, seed=int(seeds[i]))
             mu_i = feature_expectation([traj], self.gamma)
             mus.append(mu_i)
@@ -348,12 +359,17 @@ class ApprenticeshipLearning(BaseEstimator):
         solution = solve_max_margin(mu_e, mus)
         return solution.weights, solution.n_dropped
 
-    def _fit_learner(self, env: UAVEnv, weights: NDArray[np.float64], seed: int) -> Any:
-        """Line 9 of Algorithm 1: a fresh clone of the learner trained on the reward w . phi."""
+    def _fit_learner(self, env: UAVEnv, weights: NDArray[np.float64], seed: int,
+                     iteration: int, callback: IRLCallback | None, callback_every: int) -> Any:
+        """Line 9 of Algorithm 1: a fresh clone of the learner trained on the reward w . phi
+        (reporting to ``callback`` as iteration ``iteration`` if the learner can)."""
         learner = clone(self.learner)
         if "random_state" in learner.get_params():
             learner.set_params(random_state=seed)
-        return learner.fit(env, weights=weights)
+        if callback is None or "callback" not in inspect.signature(learner.fit).parameters:
+            return learner.fit(env, weights=weights)
+        return learner.fit(env, weights=weights, callback_every=callback_every,
+                           callback=lambda done, returns: callback(iteration, done, returns))
 
     @property
     def hyper_distances_(self) -> NDArray[np.float64]:

@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator
 from torch import nn
 
+from .._callback import TrainingCallback, callback_points
 from ..env import UAVEnv
 from ..io import atomic_write
 from .flat_mdp import FlatMDP, resolve_weights
@@ -248,18 +249,25 @@ class DQN(BaseEstimator):
                              f"{list(TRUNCATIONS)}")
 
     # -- Algorithm 3 -------------------------------------------------------------------------
-    def fit(self, env: UAVEnv, weights: ArrayLike | None = None) -> "DQN":
-        """Learn a greedy policy for the reward ``w . phi(s')`` (None: ``env.weights``)."""
+    def fit(self, env: UAVEnv, weights: ArrayLike | None = None, *,
+            callback: TrainingCallback | None = None, callback_every: int = 100) -> "DQN":
+        """Learn a greedy policy for the reward ``w . phi(s')`` (None: ``env.weights``).
+
+        ``callback(episodes_done, returns_so_far)``, if given, is called after every
+        ``callback_every`` episodes and after the last (the live training view); it does not
+        change the training."""
         self._validate_params()
+        reports = callback_points(self.n_episodes, callback, callback_every)
         w = resolve_weights(env, weights)
         rng = np.random.default_rng(self.random_state)
         generator = torch.Generator().manual_seed(int(rng.integers(2**63)))
         with _torch_threads(1):
-            self._train(env, w, rng, generator)
+            self._train(env, w, rng, generator, callback, reports)
         return self
 
     def _train(self, env: UAVEnv, w: NDArray[np.float64], rng: np.random.Generator,
-               generator: torch.Generator) -> None:
+               generator: torch.Generator, callback: TrainingCallback | None,
+               reports: frozenset[int]) -> None:
         mdp = FlatMDP.from_env(env, w)
         phi = mdp.phi.astype(np.float32)  # phi(s) of every state s
         # plain Python containers: indexing them is much cheaper than indexing numpy scalars
@@ -309,6 +317,8 @@ class DQN(BaseEstimator):
             visited[episode, :len(path)] = path
             if episode >= warmup:
                 losses[episode] = loss / (len(path) - 1)
+            if episode + 1 in reports:
+                callback(episode + 1, returns[:episode + 1].copy())
 
         q_net.eval()
         self.q_network_ = q_net

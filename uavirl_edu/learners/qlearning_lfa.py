@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
+from .._callback import TrainingCallback, callback_points
 from ..env import UAVEnv
 from ..features import N_FEATURES
 from ..io import atomic_write
@@ -178,11 +179,16 @@ class QLearningLFA(BaseEstimator):
                              f"{list(TRUNCATIONS)}")
 
     @np.errstate(over="ignore", invalid="ignore")  # a diverging theta is reported below
-    def fit(self, env: UAVEnv, weights: ArrayLike | None = None) -> "QLearningLFA":
+    def fit(self, env: UAVEnv, weights: ArrayLike | None = None, *,
+            callback: TrainingCallback | None = None,
+            callback_every: int = 100) -> "QLearningLFA":
         """Algorithm 2 on ``env`` with the reward ``weights . phi`` (None: ``env.weights``).
 
-        Raises ValueError when theta diverges (stops being finite)."""
+        ``callback(episodes_done, returns_so_far)``, if given, is called after every
+        ``callback_every`` episodes and after the last (the live training view); it does not
+        change the training. Raises ValueError when theta diverges (stops being finite)."""
         self._check_params()
+        reports = callback_points(self.n_episodes, callback, callback_every)
         w = resolve_weights(env, weights)
         mdp = FlatMDP.from_env(env, w)
         x_table = np.hstack([np.ones((mdp.phi.shape[0], 1)), mdp.phi])  # [1, phi(s)] per state
@@ -231,6 +237,8 @@ class QLearningLFA(BaseEstimator):
                                  f"longer finite with learning_rate = {self.learning_rate!r} "
                                  f"and max_episode_steps = {self.max_episode_steps!r} "
                                  "(expected a smaller learning_rate or a step limit)")
+            if episode + 1 in reports:
+                callback(episode + 1, returns[:episode + 1].copy())
         self.theta_, self.episode_returns_, self.weights_ = theta, returns, w
         width = max(map(len, paths)) if limit is None else limit + 1
         visited = np.full((self.n_episodes, width), -1, dtype=np.int64)

@@ -11,7 +11,8 @@ arrows, and that can be switched off for speed. Ours is split in two:
   on the Agg canvas (no Qt, no Tk, no ipympl; the kernel's backend is left alone).
 
 Learned policies (behavioural cloning, Q-learning, DQN) are trained lazily with small budgets
-the first time they are selected, and cached per world (model, channel, preset).
+the first time they are selected, and cached per world (model, channel, preset). With the live
+training view on, the learners report their returns every N episodes while they train.
 """
 
 from __future__ import annotations
@@ -53,8 +54,9 @@ METRICS: dict[str, tuple[str, float]] = {
     "hops": ("hops used", 1.0),
 }
 """Per-step metrics of the live panel: info key -> (label, scale to the displayed unit)."""
-MAX_REPLAY_UPDATES = 25
-"""Most redraws of the training view per training run (each costs a figure render)."""
+MAX_TRAINING_UPDATES = 25
+"""Most updates of the live training view per apprenticeship iteration (each costs a figure
+render): the learner reports every ``max(train_every, ceil(n_episodes / 25))`` episodes."""
 
 
 @dataclass(frozen=True)
@@ -131,8 +133,8 @@ class SimulatorController:
     the apprenticeship iterations), ``random_state`` (seeds everything, training included).
 
     Listeners in :attr:`on_change` are called after every state change (the view redraws);
-    listeners in :attr:`on_training` when a training starts, as its returns are replayed
-    (see :meth:`_replay_training`) and when it ends.
+    listeners in :attr:`on_training` when a training starts, every time the learner reports
+    its returns (live training view on, see :meth:`_train_apprentice`) and when it ends.
     """
 
     def __init__(self, config: SimConfig | None = None, *, policy: str = "shortest path",
@@ -377,33 +379,43 @@ class SimulatorController:
         else:
             learner = QLearningLFA(n_episodes=self.budget.qlearning_episodes,
                                    random_state=self.random_state)
-        irl = ApprenticeshipLearning(learner, max_iter=self.budget.irl_iterations,
-                                     random_state=self.random_state, progress=self.progress)
-        irl.fit(demonstrate(env, expert, 1, rng), env)
-        self._replay_training([record.episode_returns for record in irl.history_])
-        return irl
+        return self._train_apprentice(learner, env, demonstrate(env, expert, 1, rng))
 
     def is_cached(self, name: str) -> bool:
         """True when ``name`` is trained for the current world (model, channel, preset)."""
         return (name, self._training_config()) in self._cache
 
-    def _replay_training(self, segments: Sequence[NDArray[np.float64]]) -> None:
-        """The training view: the per-episode returns of each apprenticeship iteration.
+    def _train_apprentice(self, learner: Any, env: UAVEnv,
+                          demonstrations: list[Trajectory]) -> ApprenticeshipLearning:
+        """Apprenticeship learning with ``learner``, feeding the training view.
 
-        The learners train in one call and record their returns, so the view replays them:
-        with :attr:`live_training` on, every :attr:`train_every` episodes (at most
-        :data:`MAX_REPLAY_UPDATES` updates), else once at the end. :attr:`training_segments`
-        holds the episode at which each iteration starts (each iteration has its own reward
-        weights, so the curves are not joined).
+        :attr:`training_returns` are the per-episode returns of every iteration so far, and
+        :attr:`training_segments` the episode at which each iteration starts (each iteration
+        has its own reward weights, so the curves are not joined). With :attr:`live_training`
+        on, the learner updates them (and the view) every :attr:`train_every` episodes (at
+        most :data:`MAX_TRAINING_UPDATES` times per iteration) while it trains; off, it
+        trains without a callback (faster). Either way they are set from ``history_`` at the
+        end.
         """
-        returns = np.concatenate([np.asarray(r, dtype=float) for r in segments]) \
-            if segments else np.zeros(0)
-        self.training_segments = np.cumsum([0] + [len(r) for r in segments])[:-1].tolist()
-        every = max(self.train_every, -(-returns.size // MAX_REPLAY_UPDATES))
-        shown = range(every, returns.size, every) if self.live_training else range(0)
-        for n in [*shown, returns.size]:
-            self.training_returns = returns[:n]
+        runs: list[NDArray[np.float64]] = []  # the returns of each iteration so far
+
+        def show(iteration: int, episodes_done: int, returns: NDArray[np.float64]) -> None:
+            del runs[iteration - 1:]
+            runs.append(returns)
+            self._set_training_returns(runs)
             self._notify(self.on_training)
+
+        irl = ApprenticeshipLearning(learner, max_iter=self.budget.irl_iterations,
+                                     random_state=self.random_state, progress=self.progress)
+        every = max(self.train_every, -(-learner.n_episodes // MAX_TRAINING_UPDATES))
+        irl.fit(demonstrations, env, callback=show if self.live_training else None,
+                callback_every=every)
+        self._set_training_returns([record.episode_returns for record in irl.history_])
+        return irl
+
+    def _set_training_returns(self, runs: list[NDArray[np.float64]]) -> None:
+        self.training_returns = np.concatenate(runs)
+        self.training_segments = np.cumsum([0] + [len(r) for r in runs])[:-1].tolist()
 
     # -- what the view shows ------------------------------------------------------------------
     @property
