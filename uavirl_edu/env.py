@@ -11,7 +11,7 @@ from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
 from .config import SimConfig
-from .features import N_FEATURES, FeatureTable, feature_table
+from .features import FeatureTable, check_weights, feature_table
 from .world import MOVE_NAMES, World
 
 __all__ = ["N_MOVES", "encode_action", "decode_action", "MDPTables", "UAVEnv"]
@@ -133,12 +133,8 @@ class UAVEnv(gym.Env):
             self.weights = None
             self._reward_table = np.zeros(self.features.values.shape[:3])
             return
-        w = np.asarray(weights, dtype=float)
-        if w.shape != (N_FEATURES,) or not np.all(np.isfinite(w)):
-            raise ValueError(f"weights = {weights!r} is invalid: expected {N_FEATURES} finite "
-                             "numbers, one per feature")
-        self.weights = w
-        self._reward_table = self.features.values @ w
+        self.weights = check_weights(weights)
+        self._reward_table = self.features.values @ self.weights
 
     # -- Gymnasium API -----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None,

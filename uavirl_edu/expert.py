@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator
 
 from .env import UAVEnv
-from .features import N_FEATURES
+from .features import check_weights
 from .trajectories import Trajectory
 
 __all__ = ["DEFAULT_EXPERT_WEIGHTS", "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
@@ -208,12 +208,7 @@ class OptimalExpert(BaseEstimator):
                                  "(13) uses alpha, beta and delta)")
             return None
         chosen = weights if weights is not None else self.weights
-        chosen = DEFAULT_EXPERT_WEIGHTS if chosen is None else chosen
-        w = np.asarray(chosen, dtype=float)
-        if w.shape != (N_FEATURES,) or not np.all(np.isfinite(w)):
-            raise ValueError(f"weights = {chosen!r} is invalid: expected {N_FEATURES} finite "
-                             "numbers, one per feature")
-        return w
+        return check_weights(DEFAULT_EXPERT_WEIGHTS if chosen is None else chosen)
 
     def fit(self, env: UAVEnv, weights: ArrayLike | None = None) -> "OptimalExpert":
         """Solve the MDP of ``env`` (its tables at call time) exactly by backward induction."""

@@ -10,17 +10,26 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from . import reference_code
 from .world import World
 
-__all__ = ["FEATURE_NAMES", "N_FEATURES", "FeatureTable", "feature_table"]
+__all__ = ["FEATURE_NAMES", "N_FEATURES", "FeatureTable", "feature_table", "check_weights"]
 
 FEATURE_NAMES = ("distance", "hops", "success", "throughput", "interference")
 """phi_1..phi_5 of eq. (10): distance to destination, hop count, success, throughput,
 interference."""
 N_FEATURES = len(FEATURE_NAMES)
+
+
+def check_weights(weights: ArrayLike) -> NDArray[np.float64]:
+    """Reward weights w of eq. (11) as a float array; ValueError unless 5 finite numbers."""
+    w = np.asarray(weights, dtype=float)
+    if w.shape != (N_FEATURES,) or not np.all(np.isfinite(w)):
+        raise ValueError(f"weights = {weights!r} is invalid: expected {N_FEATURES} finite "
+                         "numbers, one per feature")
+    return w
 
 
 def _min_max(values: NDArray[np.float64]) -> NDArray[np.float64]:

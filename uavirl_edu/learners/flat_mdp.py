@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..env import UAVEnv
-from ..features import N_FEATURES
+from ..features import N_FEATURES, check_weights
 
 __all__ = ["FlatMDP", "resolve_weights"]
 
@@ -27,11 +27,7 @@ def resolve_weights(env: UAVEnv, weights: ArrayLike | None) -> NDArray[np.float6
         raise ValueError("weights = None is invalid when env.weights is None too: expected "
                          f"{N_FEATURES} reward weights (fit(env, weights=w) or "
                          "env.set_weights(w))")
-    w = np.asarray(chosen, dtype=float)
-    if w.shape != (N_FEATURES,) or not np.all(np.isfinite(w)):
-        raise ValueError(f"weights = {chosen!r} is invalid: expected {N_FEATURES} finite "
-                         "numbers, one per feature")
-    return w
+    return check_weights(chosen)
 
 
 @dataclass(frozen=True)
