@@ -17,6 +17,7 @@ from .expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Plan, demonstrate, pa
 from .features import FEATURE_NAMES, FeatureTable, feature_table
 from .irl import ApprenticeshipLearning, feature_expectation, max_margin_weights, projection_weights
 from .policies import Policy
+from .regret import Regret
 from .trajectories import Trajectory, load_trajectories, rollout, save_trajectories
 from .world import MOVE_NAMES, MOVES, UAV, BaseStation, HexGrid, UserEquipment, World
 
@@ -31,6 +32,7 @@ __all__ = [
     "save_trajectories", "load_trajectories",
     "ExperimentConfig", "ExperimentResult", "run_experiment",
     "BehavioralCloning",
+    "Regret",
 ]
 __version__ = "0.1.0"
 

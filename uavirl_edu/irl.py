@@ -18,7 +18,6 @@ exact planner ``OptimalExpert`` as "perfect RL").
 
 from __future__ import annotations
 
-import inspect
 import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -34,6 +33,7 @@ from tqdm.auto import tqdm
 from ._callback import callback_points
 from .baselines import RandomPolicy
 from .env import UAVEnv
+from .regret import Regret, regret
 from .trajectories import Trajectory, rollout
 
 __all__ = ["METHODS", "IRLCallback", "feature_expectation", "QPMatrices", "svm_qp", "MaxMarginSolution",
@@ -229,9 +229,11 @@ class IRLIteration:
 
     ``weights``: the unit-norm w_i; ``mu``: mu(pi_i) of the greedy rollout from the source;
     ``hyper_distance``: D = |w_i . (mu_E - mu_i)|; ``distance``: ||mu_E - mu_i||_2;
-    ``episode_returns``: the learner's accumulated reward per training episode (Fig. 6);
+    ``episode_returns``: the learner's accumulated reward per training episode (Fig. 7);
     ``policy``: the fitted learner; ``trajectory``: its greedy rollout; ``n_dropped``: the
-    oldest learner rows the max-margin QP had to drop to be feasible (0 for projection).
+    oldest learner rows the max-margin QP had to drop to be feasible (0 for projection);
+    ``regret``: the learner's regret on its own reward w_i against the exact optimum
+    (:func:`~uavirl_edu.regret.regret`), how well the inner RL step did.
     """
 
     iteration: int
@@ -243,6 +245,7 @@ class IRLIteration:
     policy: Any
     trajectory: Trajectory
     n_dropped: int
+    regret: Regret
 
 
 class ApprenticeshipLearning(BaseEstimator):
@@ -251,8 +254,10 @@ class ApprenticeshipLearning(BaseEstimator):
     Parameters
     ----------
     learner : a learner following the learner contract (``fit(env, weights) -> self``,
-        greedy ``act(obs, info)``, ``episode_returns_``). It is cloned every iteration, with
-        ``random_state`` set to a seed derived from ``random_state`` when it has that parameter.
+        greedy ``act(obs, info)``, ``episode_returns_``; ``fit_runs(env, weights,
+        random_states)`` trains many runs at once where the learner has it). It is cloned
+        every iteration, with ``random_state`` set to a seed derived from ``random_state``
+        when it has that parameter.
     method : ``"max-margin"`` (eq. 17 with cvxopt) or ``"projection"``.
     epsilon : epsilon_IRL, the loop stops once D < epsilon (paper: 0.1).
     max_iter : the most learner iterations (paper: 10).
@@ -286,9 +291,11 @@ class ApprenticeshipLearning(BaseEstimator):
         if self.method not in METHODS:
             raise ValueError(f"method = {self.method!r} is invalid: expected one of "
                              f"{list(METHODS)}")
-        if not (isinstance(self.epsilon, (int, float)) and self.epsilon > 0):
+        if isinstance(self.epsilon, bool) or not (isinstance(self.epsilon, (int, float))
+                                                  and self.epsilon > 0):
             raise ValueError(f"epsilon = {self.epsilon!r} is invalid: expected a number > 0")
-        if not (isinstance(self.max_iter, (int, np.integer)) and self.max_iter >= 1):
+        if isinstance(self.max_iter, bool) or not (isinstance(self.max_iter, (int, np.integer))
+                                                   and self.max_iter >= 1):
             raise ValueError(f"max_iter = {self.max_iter!r} is invalid: expected an integer "
                              ">= 1")
         if not all(hasattr(self.learner, name) for name in ("fit", "act", "get_params")):
@@ -309,47 +316,84 @@ class ApprenticeshipLearning(BaseEstimator):
 
         ``callback(iteration, episodes_done, returns_so_far)``, if given, is passed on to the
         learner of every iteration (1, 2, ...) whose ``fit`` takes a ``callback`` (QLearningLFA,
-        DQN; not the exact planner), called every ``callback_every`` training episodes."""
+        DQN; not the exact planner), called every ``callback_every`` training episodes.
+        This is :meth:`fit_runs` with one run."""
+        run_callback = None if callback is None else (
+            lambda iteration, done, returns: callback(iteration, done, returns[0]))
+        (fitted,) = self.fit_runs(demonstrations, env, [self.random_state],
+                                  callback=run_callback, callback_every=callback_every)
+        self.__dict__.update({k: v for k, v in fitted.__dict__.items() if k.endswith("_")})
+        return self
+
+    def fit_runs(self, demonstrations: Sequence[Trajectory], env: UAVEnv,
+                 random_states: Sequence[int | np.random.Generator | None], *,
+                 callback: IRLCallback | None = None,
+                 callback_every: int = 100) -> list["ApprenticeshipLearning"]:
+        """Algorithm 1 for one run per entry of ``random_states``, all at once: each run has
+        its own QP, its own w and its own stopping; in every iteration the runs still going
+        train as one batch (``learner.fit_runs``). Returns one fitted clone per run; run r
+        equals ``clone(self).set_params(random_state=random_states[r]).fit(...)``.
+
+        ``callback(iteration, episodes_done, returns)`` gets the returns of the runs still
+        going as an (n_going, episodes_done) array."""
         self._validate(demonstrations, env)
         callback_points(0, callback, callback_every)  # validates both
+        if len(random_states) == 0:
+            raise ValueError("random_states = [] is invalid: expected one seed per run")
         mu_e = feature_expectation(demonstrations, self.gamma)
-        seeds = np.random.default_rng(self.random_state).integers(2**31 - 1,
-                                                                  size=self.max_iter + 1)
-        random_policy = RandomPolicy(env, random_state=int(seeds[0]))
-        mus = [feature_expectation([rollout(env, random_policy, seed=int(seeds[0]))],
-                                   self.gamma)]
-        history: list[IRLIteration] = []
-        self.converged_ = False
-        bar = tqdm(range(1, self.max_iter + 1), desc=f"IRL ({self.method})",
-                   disable=not self.progress)
+        n_runs = len(random_states)
+        seeds = [np.random.default_rng(seed).integers(2**31 - 1, size=self.max_iter + 1)
+                 for seed in random_states]
+        mus: list[list[NDArray[np.float64]]] = []
+        for run in range(n_runs):  # line 2: mu_0 of a random policy
+            random_policy = RandomPolicy(env, random_state=int(seeds[run][0]))
+            mus.append([feature_expectation([rollout(env, random_policy,
+                                                     seed=int(seeds[run][0]))], self.gamma)])
+        history: list[list[IRLIteration]] = [[] for _ in range(n_runs)]
+        converged = [False] * n_runs
+        going = list(range(n_runs))
+        bar = tqdm(range(1, self.max_iter + 1), desc=f"IRL ({self.method}, {n_runs} runs)",
+                   unit="iteration", disable=not self.progress)
         for i in bar:
-            if history and self.method == "projection" and np.allclose(
-                    projection_points(mu_e, mus)[-1], mu_e, rtol=0.0, atol=1e-12):
-                self.converged_ = True  # a mixture of the policies found matches mu_E
+            if self.method == "projection":
+                for run in [r for r in going if history[r] and np.allclose(
+                        projection_points(mu_e, mus[r])[-1], mu_e, rtol=0.0, atol=1e-12)]:
+                    converged[run] = True  # a mixture of the policies found matches mu_E
+                    going.remove(run)
+            if not going:
                 break
-            w, n_dropped = self._choose_weights(mu_e, mus)
-            policy = self._fit_learner(env, w, int(seeds[i]), i, callback, callback_every)
-            traj = rollout(env, policy, seed=int(seeds[i]))
-            mu_i = feature_expectation([traj], self.gamma)
-            mus.append(mu_i)
-            gap = mu_e - mu_i
-            record = IRLIteration(i, w, mu_i, float(abs(w @ gap)), float(np.linalg.norm(gap)),
-                                  np.asarray(policy.episode_returns_, dtype=float), policy,
-                                  traj, n_dropped)
-            history.append(record)
-            bar.set_postfix(D=f"{record.hyper_distance:.4f}")
-            if record.hyper_distance < self.epsilon:
-                self.converged_ = True
-                break
+            chosen = [self._choose_weights(mu_e, mus[run]) for run in going]
+            weights = np.array([w for w, _ in chosen])
+            policies = self._fit_learners(env, weights, [int(seeds[r][i]) for r in going], i,
+                                          callback, callback_every)
+            for run, (w, n_dropped), policy in zip(list(going), chosen, policies):
+                traj = rollout(env, policy, seed=int(seeds[run][i]))
+                mu_i = feature_expectation([traj], self.gamma)
+                mus[run].append(mu_i)
+                gap = mu_e - mu_i
+                record = IRLIteration(i, w, mu_i, float(abs(w @ gap)),
+                                      float(np.linalg.norm(gap)),
+                                      np.asarray(policy.episode_returns_, dtype=float), policy,
+                                      traj, n_dropped, regret(policy, env, w, self.gamma))
+                history[run].append(record)
+                if record.hyper_distance < self.epsilon:
+                    converged[run] = True
+                    going.remove(run)
+            bar.set_postfix(going=len(going), D=f"{min(h[-1].hyper_distance for h in history):.4f}")
         bar.close()
-        self.mu_expert_ = mu_e
-        self.mu_learners_ = np.array(mus)
-        self.history_ = history
-        self.n_iter_ = len(history)
-        self.best_iteration_ = int(np.argmin([r.distance for r in history]))
-        best = history[self.best_iteration_]
-        self.policy_, self.weights_, self.mu_ = best.policy, best.weights, best.mu
-        return self
+        fitted = []
+        for run in range(n_runs):
+            model = clone(self).set_params(random_state=random_states[run])
+            model.mu_expert_ = mu_e
+            model.mu_learners_ = np.array(mus[run])
+            model.history_ = history[run]
+            model.n_iter_ = len(history[run])
+            model.converged_ = converged[run]
+            model.best_iteration_ = int(np.argmin([r.distance for r in history[run]]))
+            best = history[run][model.best_iteration_]
+            model.policy_, model.weights_, model.mu_ = best.policy, best.weights, best.mu
+            fitted.append(model)
+        return fitted
 
     def _choose_weights(self, mu_e: NDArray[np.float64], mus: list[NDArray[np.float64]]
                         ) -> tuple[NDArray[np.float64], int]:
@@ -359,17 +403,26 @@ class ApprenticeshipLearning(BaseEstimator):
         solution = solve_max_margin(mu_e, mus)
         return solution.weights, solution.n_dropped
 
-    def _fit_learner(self, env: UAVEnv, weights: NDArray[np.float64], seed: int,
-                     iteration: int, callback: IRLCallback | None, callback_every: int) -> Any:
-        """Line 9 of Algorithm 1: a fresh clone of the learner trained on the reward w . phi
-        (reporting to ``callback`` as iteration ``iteration`` if the learner can)."""
+    def _fit_learners(self, env: UAVEnv, weights: NDArray[np.float64], seeds: list[int],
+                      iteration: int, callback: IRLCallback | None,
+                      callback_every: int) -> list[Any]:
+        """Line 9 of Algorithm 1 for every run still going: fresh clones of the learner
+        trained on the rewards w_r . phi (reporting to ``callback`` as iteration
+        ``iteration`` if the learner can)."""
         learner = clone(self.learner)
-        if "random_state" in learner.get_params():
-            learner.set_params(random_state=seed)
-        if callback is None or "callback" not in inspect.signature(learner.fit).parameters:
-            return learner.fit(env, weights=weights)
-        return learner.fit(env, weights=weights, callback_every=callback_every,
-                           callback=lambda done, returns: callback(iteration, done, returns))
+        has_seed = "random_state" in learner.get_params()
+        report = None if callback is None else (
+            lambda done, returns: callback(iteration, done, returns))
+        if hasattr(learner, "fit_runs"):
+            return learner.fit_runs(env, weights, seeds if has_seed else [None] * len(seeds),
+                                    callback=report, callback_every=callback_every)
+        fitted = []
+        for w, seed in zip(weights, seeds):  # a learner without runs (the exact planner)
+            one = clone(learner)
+            if has_seed:
+                one.set_params(random_state=seed)
+            fitted.append(one.fit(env, weights=w))
+        return fitted
 
     @property
     def hyper_distances_(self) -> NDArray[np.float64]:

@@ -1,40 +1,44 @@
-"""Deep Q-network learner of section 3.3 (Algorithm 3), in PyTorch on the CPU.
+"""Deep Q-network learner of section 3.4 (Algorithm 3), in PyTorch on the CPU, for many runs.
 
-The network of Fig. 9 maps the five features phi(s) of eq. (10) to the 36 joint action values
+The network of Fig. 4 maps the five features phi(s) of eq. (11) to the 36 joint action values
 Q(s, .): 5 -> 30 -> 30 -> 36, ReLU hidden layers, a linear output. It is trained on minibatches
-drawn from a replay memory with the mean squared error of eq. (28) against the target of
-eq. (25), ``Q+(s, a) = R + gamma * max_a' Q(s', a')`` (``Q+ = R`` when the episode ends), by
-Adam. Exploration follows the epsilon-greedy schedule of Algorithm 2.
+drawn from a replay memory against the TD target of eq. (26),
+``Q+(s, a) = R + gamma * max_a' Q(s', a')`` (``Q+ = R`` when the episode ends), with the loss
+of eq. (29) (or the Huber loss) and Adam.
 
-Speed. With 24 samples and 30 units a step's arithmetic is trivial and its cost is per-call
-overhead (one single-sample torch forward costs tens of microseconds, numpy a few), so every
-call is counted: the episodes run on :class:`~uavirl_edu.learners.flat_mdp.FlatMDP` arrays
-(the semantics of ``UAVEnv.step``), the exploration draws are made for all episodes at once,
-the replay memory is a preallocated numpy ring, the greedy action and the bootstrap values
-``max_a' Q(s', a')`` come from a numpy forward pass over the very memory of the torch
-parameters, the gradient of eq. (28) is backpropagated by hand in torch (half the calls of
-autograd, equal to it; tested) and ``torch.optim.Adam`` updates all weights, held in one flat
-tensor, in one fused call.
+Runs. :meth:`DQN.fit_runs` trains R independent runs in lockstep, each with its own seed and
+its own reward weights w_r: :class:`StackedQNetwork` holds R networks as stacked weight
+tensors (R, fan_in, fan_out), so one batched forward and one ``loss.backward()`` serve them all
+and one ``optimizer.step()`` moves them all. The runs' losses are summed, so no run's
+gradient depends on another's; each run draws every random number from its own generator.
+:meth:`DQN.fit` is the batch of one.
 
-Determinism. Every draw comes from the learner's ``random_state``: the initial weights from a
-seeded ``torch.Generator``, exploration and minibatches from a ``numpy.random.Generator``.
-``fit`` runs torch on one thread (and restores the previous setting afterwards), so the same
-seed gives the same weights bit for bit.
+The training step reads as in CleanRL's ``dqn.py``::
+
+    with torch.no_grad():
+        next_q = target_network(next_obs).max(dim=2).values
+        td_target = rewards + gamma * next_q * (1 - dones)      # eq. (26)
+    old_val = q_network(obs).gather(2, actions)
+    loss = loss_fn(old_val, td_target)                            # eq. (29)
+    optimizer.zero_grad(); loss.backward(); optimizer.step()
 """
 
 from __future__ import annotations
 
 import contextlib
+import copy
 import hashlib
 import os
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 from numpy.typing import ArrayLike, NDArray
-from sklearn.base import BaseEstimator
+from sklearn.base import BaseEstimator, clone
+from sklearn.exceptions import NotFittedError
 from torch import nn
 
 from .._callback import TrainingCallback, callback_points
@@ -43,118 +47,113 @@ from ..io import atomic_write
 from .flat_mdp import FlatMDP, resolve_weights
 from .qlearning_lfa import TRUNCATIONS, epsilon_schedule
 
-__all__ = ["DQN", "ReplayBuffer", "QNetwork", "numpy_q_values"]
+__all__ = ["DQN", "PAPER_DQN", "LOSSES", "StackedQNetwork", "ReplayMemory",
+           "exploration_rates"]
 
 _FILE_FORMAT = "uavirl_edu.DQN"
-_FILE_VERSION = 1
+_FILE_VERSION = 2
+_BLOCK_STEPS = 1024
+"""Steps whose random numbers each run draws from its generator in one call."""
+LOSSES = ("mse", "huber")
+"""The regression losses: eq. (29)'s mean squared error, or Huber's (smooth L1)."""
+
+PAPER_DQN: dict[str, Any] = {
+    "learning_rate": 1e-3, "batch_size": 24, "buffer_size": 10_000, "hidden_sizes": (30, 30),
+    "epsilon_min": 0.1, "exploration_fraction": None, "learning_starts": None,
+    "train_frequency": 1, "target_update": None, "double_q": False, "loss": "mse",
+    "truncation": "bootstrap",
+}
+"""Algorithm 3 with Table 2's values: ``DQN(**PAPER_DQN)`` or :meth:`DQN.paper`."""
 
 
-class QNetwork(nn.Sequential):
-    """The network of Fig. 9: features -> hidden ReLU layers -> one linear output per action.
+class StackedQNetwork(nn.Module):
+    """R copies of the network of Fig. 4, one per run, as stacked weight tensors.
 
-    The weights are drawn from ``generator`` with PyTorch's default ``nn.Linear`` rule,
-    U(-1/sqrt(fan_in), 1/sqrt(fan_in)) for weights and biases, never from the global seed.
-    All parameters are views into one flat tensor :attr:`theta` (and their gradients into
-    ``theta.grad``), so that Adam updates the whole network in one fused call.
+    ``weights[l]`` has shape (R, fan_in, fan_out) and ``biases[l]`` (R, 1, fan_out); the
+    forward pass maps observations (R, B, n_features) to action values (R, B, n_actions)
+    with one ``torch.baddbmm`` per layer. Run r's weights are drawn from ``generators[r]``
+    with PyTorch's ``nn.Linear`` rule, U(-1/sqrt(fan_in), 1/sqrt(fan_in)).
     """
 
     def __init__(self, n_features: int, hidden_sizes: tuple[int, ...], n_actions: int,
-                 generator: torch.Generator | None = None) -> None:
+                 generators: Sequence[torch.Generator]) -> None:
+        super().__init__()
         sizes = (n_features, *hidden_sizes, n_actions)
-        layers: list[nn.Module] = []
+        n_runs = len(generators)
+        self.weights = nn.ParameterList()
+        self.biases = nn.ParameterList()
         for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
-            layers += [nn.utils.skip_init(nn.Linear, fan_in, fan_out), nn.ReLU()]
-        super().__init__(*layers[:-1])  # linear output layer
-        self.linear_layers: list[nn.Linear] = layers[::2]
-        n_params = sum(p.numel() for p in self.parameters())
-        self.theta = torch.empty(n_params)
-        self.theta.grad = torch.zeros(n_params)
-        offset = 0
-        for p in self.parameters():
-            size = p.numel()
-            p.data = self.theta[offset:offset + size].view_as(p)
-            p.grad = self.theta.grad[offset:offset + size].view_as(p)
-            offset += size
+            self.weights.append(nn.Parameter(torch.empty(n_runs, fan_in, fan_out)))
+            self.biases.append(nn.Parameter(torch.empty(n_runs, 1, fan_out)))
+        bound = [1.0 / np.sqrt(fan_in) for fan_in in sizes[:-1]]
         with torch.no_grad():
-            for layer in self.linear_layers:
-                bound = 1.0 / np.sqrt(layer.in_features)
-                layer.weight.uniform_(-bound, bound, generator=generator)
-                layer.bias.uniform_(-bound, bound, generator=generator)
+            for run, generator in enumerate(generators):
+                for layer, (weight, bias) in enumerate(zip(self.weights, self.biases)):
+                    weight[run].uniform_(-bound[layer], bound[layer], generator=generator)
+                    bias[run].uniform_(-bound[layer], bound[layer], generator=generator)
 
-    def numpy_params(self) -> list[NDArray[np.float32]]:
-        """The parameters as numpy arrays that share memory with the torch tensors.
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        h = obs
+        for layer, (weight, bias) in enumerate(zip(self.weights, self.biases)):
+            h = torch.baddbmm(bias, h, weight)
+            if layer < len(self.weights) - 1:
+                h = torch.relu(h)
+        return h
 
-        Adam updates the tensors in place, so these views always hold the current weights.
-        """
-        return [p.detach().numpy() for p in self.parameters()]
-
-    @torch.no_grad()
-    def mse_backward(self, obs: torch.Tensor, actions: torch.Tensor,
-                     targets: torch.Tensor) -> float:
-        """Backpropagate the MSE of eq. (28) by hand into ``p.grad``; return the loss.
-
-        ``loss = mean_i (Q(s_i, a_i) - Q+_i)^2`` over the minibatch. The result equals
-        ``loss.backward()`` of autograd (tested) at half its cost: with 24 samples and 30
-        units, torch's per-call overhead, not arithmetic, is what a step costs.
-        """
-        layers = self.linear_layers
-        inputs, pre = [obs], []  # h_{l-1} and z_l = h_{l-1} W_l^T + b_l of every layer
-        for i, layer in enumerate(layers):
-            pre.append(torch.addmm(layer.bias, inputs[-1], layer.weight.T))
-            if i < len(layers) - 1:
-                inputs.append(pre[-1].clamp_min(0.0))  # ReLU
-        n = actions.shape[0]
-        rows = torch.arange(n)
-        error = pre[-1][rows, actions] - targets  # Q(s, a) - Q+(s, a)
-        grad_z = torch.zeros_like(pre[-1])
-        grad_z[rows, actions] = error * (2.0 / n)  # dMSE / dQ: only the actions taken
-        for i in reversed(range(len(layers))):
-            torch.mm(grad_z.T, inputs[i], out=layers[i].weight.grad)
-            torch.sum(grad_z, 0, out=layers[i].bias.grad)
-            if i:
-                grad_z = (grad_z @ layers[i].weight).mul_(pre[i - 1] > 0)  # through the ReLU
-        return float(error @ error) / n
+    def sequential(self, run: int) -> nn.Sequential:
+        """Run ``run``'s network as a plain ``nn.Sequential`` of ``nn.Linear`` and ``nn.ReLU``."""
+        layers: list[nn.Module] = []
+        for weight, bias in zip(self.weights, self.biases):
+            linear = nn.Linear(weight.shape[1], weight.shape[2])
+            with torch.no_grad():
+                linear.weight.copy_(weight[run].T)
+                linear.bias.copy_(bias[run, 0])
+            layers += [linear, nn.ReLU()]
+        return nn.Sequential(*layers[:-1]).eval()
 
 
-def numpy_q_values(params: list[NDArray[np.float32]], obs: NDArray[np.float32]) -> NDArray:
-    """Forward pass of a :class:`QNetwork` in numpy: ``Q(obs, .)`` for one or many rows."""
-    h = obs
-    for i in range(0, len(params) - 2, 2):
-        h = np.maximum(h @ params[i].T + params[i + 1], 0.0)
-    return h @ params[-2].T + params[-1]
+class ReplayMemory:
+    """The replay memories of Algorithm 3 for R runs: each run's last ``capacity``
+    transitions ``(s, a, R(s'), s', done)`` in a ring, states stored by their index in the
+    flat MDP (``phi[s]`` is looked up when a minibatch is drawn)."""
+
+    def __init__(self, n_runs: int, capacity: int) -> None:
+        self.capacity = capacity
+        self.states = np.zeros((n_runs, capacity), dtype=np.int64)
+        self.actions = np.zeros((n_runs, capacity), dtype=np.int64)
+        self.rewards = np.zeros((n_runs, capacity), dtype=np.float32)
+        self.next_states = np.zeros((n_runs, capacity), dtype=np.int64)
+        self.dones = np.zeros((n_runs, capacity), dtype=np.float32)
+        self.n_added = np.zeros(n_runs, dtype=np.int64)
+
+    def add(self, runs: NDArray[np.int64], states: NDArray, actions: NDArray, rewards: NDArray,
+            next_states: NDArray, dones: NDArray) -> None:
+        """One transition for each run in ``runs`` (the oldest row is overwritten first)."""
+        slot = self.n_added[runs] % self.capacity
+        self.states[runs, slot], self.actions[runs, slot] = states, actions
+        self.rewards[runs, slot], self.next_states[runs, slot] = rewards, next_states
+        self.dones[runs, slot] = dones
+        self.n_added[runs] += 1
+
+    def sample(self, uniforms: NDArray[np.float64]) -> tuple[NDArray, ...]:
+        """A minibatch per run, uniformly with replacement: ``uniforms`` (R, B) in [0, 1)
+        pick rows ``floor(u * size)``. Returns ``(s, a, R, s', done)``, each (R, B)."""
+        size = np.minimum(self.n_added, self.capacity)
+        rows = (uniforms * size[:, None]).astype(np.int64)
+        runs = np.arange(len(size))[:, None]
+        return (self.states[runs, rows], self.actions[runs, rows], self.rewards[runs, rows],
+                self.next_states[runs, rows], self.dones[runs, rows])
 
 
-class ReplayBuffer:
-    """The replay memory of Algorithm 3: the last ``capacity`` transitions in a numpy ring.
-
-    Each transition (phi(s), a, R, phi(s'), done) is one float32 row (``done``: the target
-    does not bootstrap from s'), so a minibatch is one gather; the oldest row is overwritten
-    first ("a buffer length is considered for the replay memory to keep the data fresh").
-    """
-
-    def __init__(self, capacity: int, n_features: int) -> None:
-        self.capacity, self.n_features = capacity, n_features
-        self.rows = np.zeros((capacity, 2 * n_features + 3), dtype=np.float32)
-        self.n_added = 0
-
-    def __len__(self) -> int:
-        return min(self.n_added, self.capacity)
-
-    def add(self, obs: NDArray, action: int, reward: float, next_obs: NDArray,
-            done: bool) -> None:
-        f, row = self.n_features, self.rows[self.n_added % self.capacity]
-        row[:f], row[f], row[f + 1], row[f + 2:-1], row[-1] = obs, action, reward, next_obs, done
-        self.n_added += 1
-
-    def sample(self, batch_size: int, rng: np.random.Generator) -> tuple[NDArray, ...]:
-        """``random.sample(replay, BATCH_SIZE)``: distinct transitions, uniformly at random.
-
-        Returns ``(obs, actions, rewards, next_obs, dones)``.
-        """
-        idx = rng.choice(len(self), size=min(batch_size, len(self)), replace=False)
-        batch, f = self.rows[idx], self.n_features
-        return (batch[:, :f], batch[:, f].astype(np.int64), batch[:, f + 1],
-                batch[:, f + 2:-1], batch[:, -1])
+def exploration_rates(n_episodes: int, epsilon_min: float,
+                      exploration_fraction: float | None) -> NDArray[np.float64]:
+    """epsilon of every episode: Algorithm 3's schedule (:func:`epsilon_schedule`) when
+    ``exploration_fraction`` is None, else a linear decay from 1 to ``epsilon_min`` over the
+    first ``exploration_fraction * n_episodes`` episodes, then ``epsilon_min``."""
+    if exploration_fraction is None:
+        return epsilon_schedule(n_episodes, epsilon_min)
+    span = max(exploration_fraction * n_episodes, 1.0)
+    return np.maximum(1.0 - (1.0 - epsilon_min) * np.arange(n_episodes) / span, epsilon_min)
 
 
 @contextlib.contextmanager
@@ -178,42 +177,59 @@ def _check_unit(name: str, value: object) -> None:
 
 
 class DQN(BaseEstimator):
-    """Deep Q-network policy learner (section 3.3, Algorithm 3), scikit-learn style.
+    """Deep Q-network policy learner (section 3.4, Algorithm 3), scikit-learn style.
+
+    The defaults are the usual stabilisers of DQN around the paper's network; ``DQN.paper()``
+    (:data:`PAPER_DQN`) is Algorithm 3 with Table 2's values.
 
     Parameters
     ----------
     n_episodes : NUM_EPS, training episodes (paper: 1e4).
-    gamma : discount factor of eq. (25) (paper: 0.99).
-    learning_rate : Adam step size (paper: alpha = 0.001).
-    batch_size : minibatch size (paper: 24).
-    buffer_size : replay memory length (paper: 1e4).
-    hidden_sizes : hidden layer widths (paper: two layers of 30).
-    epsilon_min : floor of the exploration rate (paper: 0.1).
+    gamma : discount factor of eq. (26) (paper: 0.99).
+    learning_rate : Adam step size (paper and default: alpha = 0.001).
+    batch_size : minibatch size (paper and default: 24).
+    buffer_size : replay memory length (paper and default: 1e4).
+    hidden_sizes : hidden layer widths (paper and default: two layers of 30).
+    epsilon_min : floor of the exploration rate (paper: 0.1; default 0.05, Stable-Baselines3's
+        ``exploration_final_eps``).
+    exploration_fraction : None for Algorithm 3's schedule (epsilon = 1 for NUM_EPS/10
+        episodes, then down by 1/NUM_EPS per episode); a fraction f for a linear decay from 1
+        to ``epsilon_min`` over the first f * NUM_EPS episodes (default 0.5;
+        Stable-Baselines3's ``exploration_fraction`` counts steps).
+    learning_starts : environment steps before the first gradient step; None is the paper's
+        NUM_EPS/10 episodes at the hop limit (default 1000 steps).
+    train_frequency : environment steps per gradient step (paper: 1; default 4, as in
+        Stable-Baselines3 and Mnih et al. 2015).
     target_update : None or 0 bootstraps from the network being trained, as the paper does;
-        an integer k > 0 bootstraps from a target network copied from it every k gradient
-        steps (the usual fix of Mnih et al. 2015).
+        k > 0 bootstraps from a target network copied every k gradient steps (Mnih et al.
+        2015; default 250, i.e. every 1000 environment steps).
+    double_q : pick the bootstrap action with the online network and value it with the
+        target network (van Hasselt et al. 2016; default True; paper: False).
+    loss : ``"mse"`` (eq. 29, the paper) or ``"huber"`` (default; Mnih et al. 2015's
+        clipped error, Stable-Baselines3's default).
     truncation : the target of the step that reaches the hop limit short of the destination:
-        ``"terminal"`` (default, ``Q+ = R``) or ``"bootstrap"`` (Algorithm 3 as written, where
-        only the destination is terminal). The hop count is part of the state (phi_2 of
-        eq. 10), so nothing follows the limit: ``"terminal"`` solves the finite-horizon
-        problem of the exact planner, while ``"bootstrap"`` bootstraps from states that no
-        transition leaves, whose values are never trained. ``target_update=None`` with
-        ``truncation="bootstrap"`` is the paper's Algorithm 3 exactly.
+        ``"terminal"`` (default, ``Q+ = R``: the hop count is part of the state, phi_2 of
+        eq. 11, so no reward follows the limit) or ``"bootstrap"`` (Algorithm 3 as written,
+        where only the destination is terminal).
     random_state : seed (int), ``numpy.random.Generator`` or None.
 
     Attributes
     ----------
-    q_network_ : the trained :class:`QNetwork` (``torch.nn.Sequential``).
+    q_network_ : the trained network of Fig. 4 (``torch.nn.Sequential``).
     reward_weights_ : the weights w of the reward w . phi(s') it was trained for.
-    episode_returns_ : accumulated reward of each training episode (Fig. 7).
-    episode_losses_ : mean minibatch loss of each episode (NaN before training starts).
+    episode_returns_ : accumulated reward of each training episode (Fig. 8).
+    episode_losses_ : mean minibatch loss of each episode (NaN while no step trained).
+    episode_cells_, episode_powers_ : (n_episodes, hop_limit + 1) cells and power indices of
+        the states of every training episode, -1 after its end (Fig. 9).
     n_gradient_steps_ : number of Adam steps taken.
     """
 
     def __init__(self, n_episodes: int = 10_000, gamma: float = 0.99,
                  learning_rate: float = 1e-3, batch_size: int = 24, buffer_size: int = 10_000,
-                 hidden_sizes: tuple[int, ...] = (30, 30), epsilon_min: float = 0.1,
-                 target_update: int | None = None, truncation: str = "terminal",
+                 hidden_sizes: tuple[int, ...] = (30, 30), epsilon_min: float = 0.05,
+                 exploration_fraction: float | None = 0.5, learning_starts: int | None = 1000,
+                 train_frequency: int = 4, target_update: int | None = 250,
+                 double_q: bool = True, loss: str = "huber", truncation: str = "terminal",
                  random_state: int | np.random.Generator | None = None) -> None:
         self.n_episodes = n_episodes
         self.gamma = gamma
@@ -222,18 +238,28 @@ class DQN(BaseEstimator):
         self.buffer_size = buffer_size
         self.hidden_sizes = hidden_sizes
         self.epsilon_min = epsilon_min
+        self.exploration_fraction = exploration_fraction
+        self.learning_starts = learning_starts
+        self.train_frequency = train_frequency
         self.target_update = target_update
+        self.double_q = double_q
+        self.loss = loss
         self.truncation = truncation
         self.random_state = random_state
+
+    @classmethod
+    def paper(cls, **params: Any) -> "DQN":
+        """Algorithm 3 with Table 2's values (:data:`PAPER_DQN`); ``params`` override them."""
+        return cls(**{**PAPER_DQN, **params})
 
     # -- validation --------------------------------------------------------------------------
     def _validate_params(self) -> None:
         _check_int("n_episodes", self.n_episodes, 1)
         _check_unit("gamma", self.gamma)
-        if not (isinstance(self.learning_rate, (int, float)) and self.learning_rate > 0
-                and np.isfinite(self.learning_rate)):
-            raise ValueError(f"learning_rate = {self.learning_rate!r} is invalid: expected a "
-                             "finite number > 0")
+        rate = self.learning_rate
+        if isinstance(rate, bool) or not (isinstance(rate, (int, float)) and rate > 0
+                                          and np.isfinite(rate)):
+            raise ValueError(f"learning_rate = {rate!r} is invalid: expected a finite number > 0")
         _check_int("batch_size", self.batch_size, 1)
         _check_int("buffer_size", self.buffer_size, 1)
         sizes = self.hidden_sizes
@@ -242,8 +268,20 @@ class DQN(BaseEstimator):
             raise ValueError(f"hidden_sizes = {sizes!r} is invalid: expected a non-empty "
                              "tuple of positive integers")
         _check_unit("epsilon_min", self.epsilon_min)
+        fraction = self.exploration_fraction
+        if fraction is not None and (isinstance(fraction, bool) or not (
+                isinstance(fraction, (int, float)) and 0.0 < fraction <= 1.0)):
+            raise ValueError(f"exploration_fraction = {fraction!r} is invalid: expected None "
+                             "(Algorithm 3's schedule) or a number in (0, 1]")
+        if self.learning_starts is not None:
+            _check_int("learning_starts", self.learning_starts, 0)
+        _check_int("train_frequency", self.train_frequency, 1)
         if self.target_update is not None:
             _check_int("target_update", self.target_update, 0)
+        if not isinstance(self.double_q, (bool, np.bool_)):
+            raise ValueError(f"double_q = {self.double_q!r} is invalid: expected True or False")
+        if self.loss not in LOSSES:
+            raise ValueError(f"loss = {self.loss!r} is invalid: expected one of {list(LOSSES)}")
         if self.truncation not in TRUNCATIONS:
             raise ValueError(f"truncation = {self.truncation!r} is invalid: expected one of "
                              f"{list(TRUNCATIONS)}")
@@ -255,108 +293,194 @@ class DQN(BaseEstimator):
 
         ``callback(episodes_done, returns_so_far)``, if given, is called after every
         ``callback_every`` episodes and after the last (the live training view); it does not
-        change the training."""
-        self._validate_params()
-        reports = callback_points(self.n_episodes, callback, callback_every)
+        change the training. This is :meth:`fit_runs` with one run."""
         w = resolve_weights(env, weights)
-        rng = np.random.default_rng(self.random_state)
-        generator = torch.Generator().manual_seed(int(rng.integers(2**63)))
-        with _torch_threads(1):
-            self._train(env, w, rng, generator, callback, reports)
+        run_callback = None if callback is None else (
+            lambda done, returns: callback(done, returns[0]))
+        (fitted,) = self.fit_runs(env, w[None, :], [self.random_state], callback=run_callback,
+                                  callback_every=callback_every)
+        self.__dict__.update({k: v for k, v in fitted.__dict__.items() if k.endswith("_")})
         return self
 
-    def _train(self, env: UAVEnv, w: NDArray[np.float64], rng: np.random.Generator,
-               generator: torch.Generator, callback: TrainingCallback | None,
-               reports: frozenset[int]) -> None:
-        mdp = FlatMDP.from_env(env, w)
-        phi = mdp.phi.astype(np.float32)  # phi(s) of every state s
-        # plain Python containers: indexing them is much cheaper than indexing numpy scalars
-        next_state, reward, done = mdp.next_state.tolist(), mdp.reward.tolist(), mdp.done.tolist()
+    def fit_runs(self, env: UAVEnv, weights: ArrayLike,
+                 random_states: Sequence[int | np.random.Generator | None], *,
+                 callback: TrainingCallback | None = None,
+                 callback_every: int = 100) -> list["DQN"]:
+        """Train one run per row of ``weights`` (R, 5) in lockstep, run r seeded by
+        ``random_states[r]``; returns R fitted clones of this learner.
+
+        ``callback(episodes_done, returns)`` gets the episodes that every run has finished
+        and their returns, an (R, episodes_done) array."""
+        self._validate_params()
+        w = np.atleast_2d(np.asarray(weights, dtype=float))
+        if w.ndim != 2 or w.shape[0] == 0:
+            raise ValueError(f"weights of shape {np.shape(weights)} is invalid: expected "
+                             "(n_runs, 5) reward weights, one row per run")
+        w = np.stack([resolve_weights(env, row) for row in w])
+        if len(random_states) != w.shape[0]:
+            raise ValueError(f"random_states has {len(random_states)} entries: expected one "
+                             f"per run, {w.shape[0]}")
+        reports = callback_points(self.n_episodes, callback, callback_every)
+        rngs = [np.random.default_rng(seed) for seed in random_states]
+        generators = [torch.Generator().manual_seed(int(rng.integers(2**63))) for rng in rngs]
+        with _torch_threads(1):
+            state = self._train(env, w, rngs, generators, callback, reports)
+        return [self._fitted_run(run, env, w[run], random_states[run], state)
+                for run in range(w.shape[0])]
+
+    def _train(self, env: UAVEnv, w: NDArray[np.float64], rngs: list[np.random.Generator],
+               generators: list[torch.Generator], callback: TrainingCallback | None,
+               reports: frozenset[int]) -> dict[str, Any]:
+        n_runs, n_episodes, hop_limit = w.shape[0], self.n_episodes, env.tables.hop_limit
+        mdp = FlatMDP.from_env(env, w[0])
+        phi = torch.from_numpy(mdp.phi.astype(np.float32))  # phi(s) of every state s
+        reward = (mdp.phi @ w.T).T.astype(np.float32)  # [run, s]: w_r . phi(s)
         # where Q+ = R: the end of every episode, or (bootstrap) the destination only
-        no_bootstrap = (mdp.done if self.truncation == "terminal" else mdp.at_destination).tolist()
-        n_actions, hop_limit = mdp.n_actions, env.tables.hop_limit
+        no_bootstrap = mdp.done if self.truncation == "terminal" else mdp.at_destination
+        n_actions, runs = mdp.n_actions, np.arange(n_runs)
 
-        q_net = QNetwork(phi.shape[1], self.hidden_sizes, n_actions, generator)
-        q_params = q_net.numpy_params()
-        theta = q_net.theta.numpy()
+        q_network = StackedQNetwork(phi.shape[1], self.hidden_sizes, n_actions, generators)
         use_target = bool(self.target_update)
-        target_theta = theta.copy() if use_target else theta  # the frozen copy, or itself
-        target_params = _views_like(q_params, target_theta)
-        optimizer = torch.optim.Adam([q_net.theta], lr=self.learning_rate, fused=True)
-        replay = ReplayBuffer(self.buffer_size, phi.shape[1])
+        target_network = copy.deepcopy(q_network)  # frozen between copies (if use_target)
+        optimizer = torch.optim.Adam(q_network.parameters(), lr=self.learning_rate)
+        loss_fn = F.mse_loss if self.loss == "mse" else F.smooth_l1_loss
+        memory = ReplayMemory(n_runs, self.buffer_size)
+        epsilon = exploration_rates(n_episodes, self.epsilon_min, self.exploration_fraction)
+        learning_starts = (n_episodes // 10 * hop_limit if self.learning_starts is None
+                           else self.learning_starts)
 
-        n_episodes, warmup = self.n_episodes, self.n_episodes // 10
-        epsilon = epsilon_schedule(n_episodes, self.epsilon_min)
-        explore = (rng.random((n_episodes, hop_limit)) < epsilon[:, None]).tolist()
-        random_actions = rng.integers(n_actions, size=(n_episodes, hop_limit)).tolist()
-        returns = np.zeros(n_episodes)
-        losses = np.full(n_episodes, np.nan)
-        visited = np.full((n_episodes, hop_limit + 1), -1, dtype=np.int64)
-        n_steps = 0
+        returns = np.zeros((n_runs, n_episodes))
+        losses = np.full((n_runs, n_episodes), np.nan)
+        visited = np.full((n_runs, n_episodes, hop_limit + 1), -1, dtype=np.int64)
+        final: list[dict[str, torch.Tensor] | None] = [None] * n_runs
+        n_updates = np.zeros(n_runs, dtype=np.int64)  # gradient steps in the current episode
+        updates_of_run = np.zeros(n_runs, dtype=np.int64)
+        s = np.full(n_runs, mdp.start)  # Reset UAV()
+        episode = np.zeros(n_runs, dtype=np.int64)
+        step_in_episode = np.zeros(n_runs, dtype=np.int64)
+        loss_sum = np.zeros(n_runs)
+        visited[:, 0, 0] = mdp.start
+        active = np.ones(n_runs, dtype=bool)
+        reported, gradient_steps = 0, 0
 
-        for episode in range(n_episodes):
-            s, path, total, loss = mdp.start, [mdp.start], 0.0, 0.0  # Reset UAV()
-            for step in range(hop_limit):  # while distance < DIST_LIM and not DONE
-                if explore[episode][step]:
-                    a = random_actions[episode][step]
+        for t in range(n_episodes * hop_limit):  # global step: every run steps once
+            if t % _BLOCK_STEPS == 0:  # each run's random numbers, in blocks
+                draws = [(rng.random(_BLOCK_STEPS), rng.integers(n_actions, size=_BLOCK_STEPS),
+                          rng.random((_BLOCK_STEPS, self.batch_size))) for rng in rngs]
+                explore_u, random_a, batch_u = (np.stack(d) for d in zip(*draws))
+            k = t % _BLOCK_STEPS
+            live = runs[active]
+            # epsilon-greedy action of every live run
+            with torch.no_grad():
+                greedy = q_network(phi[s][:, None, :])[:, 0].argmax(dim=1).numpy()
+            explore = explore_u[:, k] < epsilon[np.minimum(episode, n_episodes - 1)]
+            a = np.where(explore, random_a[:, k], greedy)
+            s_next = mdp.next_state[s, a]
+            r = reward[runs, s_next]
+            memory.add(live, s[live], a[live], r[live], s_next[live],
+                       no_bootstrap[s_next[live]].astype(np.float32))
+            step_in_episode[live] += 1
+            visited[live, episode[live], step_in_episode[live]] = s_next[live]
+            returns[live, episode[live]] += r[live]
+
+            if t >= learning_starts and (t + 1) % self.train_frequency == 0:
+                loss_sum[live] += self._gradient_step(q_network, target_network, optimizer,
+                                                      loss_fn, memory, batch_u[:, k], phi)[live]
+                n_updates[live] += 1
+                updates_of_run[live] += 1
+                gradient_steps += 1
+                if use_target and gradient_steps % self.target_update == 0:
+                    target_network.load_state_dict(q_network.state_dict())
+
+            ended = live[mdp.done[s_next[live]]]
+            s = np.where(active, s_next, s)
+            for run in ended:  # episode over: reset, or the run is done
+                e = episode[run]
+                if n_updates[run]:
+                    losses[run, e] = loss_sum[run] / n_updates[run]
+                loss_sum[run] = n_updates[run] = 0
+                episode[run] += 1
+                step_in_episode[run] = 0
+                s[run] = mdp.start
+                if episode[run] == n_episodes:
+                    active[run] = False
+                    final[run] = {name: p[run].detach().clone()
+                                  for name, p in q_network.state_dict().items()}
                 else:
-                    a = int(numpy_q_values(q_params, phi[s]).argmax())
-                s_next = next_state[s][a]
-                replay.add(phi[s], a, reward[s_next], phi[s_next], no_bootstrap[s_next])
-                total += reward[s_next]
-                path.append(s_next)
-                if episode >= warmup:  # train on a random minibatch every step
-                    loss += self._gradient_step(q_net, optimizer, replay, target_params, rng)
-                    n_steps += 1
-                    if use_target and n_steps % self.target_update == 0:
-                        np.copyto(target_theta, theta)
-                if done[s_next]:
-                    break
-                s = s_next
-            returns[episode] = total
-            visited[episode, :len(path)] = path
-            if episode >= warmup:
-                losses[episode] = loss / (len(path) - 1)
-            if episode + 1 in reports:
-                callback(episode + 1, returns[:episode + 1].copy())
+                    visited[run, episode[run], 0] = mdp.start
+            done_all = int(episode.min())
+            if done_all > reported:
+                for point in sorted(p for p in reports if reported < p <= done_all):
+                    callback(point, returns[:, :point].copy())
+                reported = done_all
+            if not active.any():
+                break
+        return {"q_network": q_network, "final": final, "returns": returns, "losses": losses,
+                "visited": visited, "gradient_steps": updates_of_run}
 
-        q_net.eval()
-        self.q_network_ = q_net
-        self.reward_weights_ = w
-        self.episode_returns_ = returns
-        self.episode_losses_ = losses
+    def _gradient_step(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
+                       optimizer: torch.optim.Optimizer, loss_fn: Any, memory: ReplayMemory,
+                       uniforms: NDArray[np.float64], phi: torch.Tensor) -> NDArray[np.float64]:
+        """One Adam step on every run's minibatch loss (eq. 29); returns each run's loss."""
+        s, a, r, s_next, done = (torch.from_numpy(x) for x in memory.sample(uniforms))
+        obs, next_obs = phi[s], phi[s_next]  # (R, B, n_features)
+        bootstrap_net = target_network if self.target_update else q_network
+        with torch.no_grad():
+            if self.double_q:
+                best = q_network(next_obs).argmax(dim=2, keepdim=True)
+                next_q = bootstrap_net(next_obs).gather(2, best)[..., 0]
+            else:
+                next_q = bootstrap_net(next_obs).max(dim=2).values
+            td_target = r + self.gamma * next_q * (1.0 - done)  # Q+(s, a) of eq. (26)
+        old_val = q_network(obs).gather(2, a[..., None])[..., 0]
+        run_losses = loss_fn(old_val, td_target, reduction="none").mean(dim=1)
+        optimizer.zero_grad()
+        run_losses.sum().backward()  # each run's gradient is its own loss's
+        optimizer.step()
+        return run_losses.detach().numpy().astype(float)
+
+    def _fitted_run(self, run: int, env: UAVEnv, w: NDArray[np.float64],
+                    random_state: Any, state: dict[str, Any]) -> "DQN":
+        model = clone(self).set_params(random_state=random_state)
+        network: StackedQNetwork = state["q_network"]
+        with torch.no_grad():
+            single = StackedQNetwork(network.weights[0].shape[1], self.hidden_sizes,
+                                     network.weights[-1].shape[2], [torch.Generator()])
+            single.load_state_dict({name: value[None] for name, value in
+                                    state["final"][run].items()})
+        model.q_network_ = single.sequential(0)
+        model.reward_weights_ = w
+        model.episode_returns_ = state["returns"][run]
+        model.episode_losses_ = state["losses"][run]
+        visited = state["visited"][run]
         cells, _, powers = np.unravel_index(np.maximum(visited, 0),
                                             env.tables.features.values.shape[:3])
-        self.episode_cells_ = np.where(visited >= 0, cells, -1)
-        self.episode_powers_ = np.where(visited >= 0, powers, -1)
-        self.n_gradient_steps_ = n_steps
-        self._params = q_params
-
-    def _gradient_step(self, q_net: QNetwork, optimizer: torch.optim.Optimizer,
-                       replay: ReplayBuffer, target_params: list[NDArray[np.float32]],
-                       rng: np.random.Generator) -> float:
-        """One Adam step on the MSE of eq. (28) over a minibatch; returns the loss."""
-        obs, actions, rewards, next_obs, dones = replay.sample(self.batch_size, rng)
-        next_q = numpy_q_values(target_params, next_obs).max(axis=1)
-        targets = rewards + self.gamma * (1.0 - dones) * next_q  # Q+(s, a) of eq. (25)
-        loss = q_net.mse_backward(torch.from_numpy(obs), torch.from_numpy(actions),
-                                  torch.from_numpy(targets))
-        optimizer.step()
-        return loss
+        model.episode_cells_ = np.where(visited >= 0, cells, -1)
+        model.episode_powers_ = np.where(visited >= 0, powers, -1)
+        model.n_gradient_steps_ = int(state["gradient_steps"][run])
+        return model
 
     # -- the learned policy ------------------------------------------------------------------
     def q_values(self, obs: ArrayLike) -> NDArray[np.float32]:
         """Q(s, .) of one observation (shape (36,)) or of many (shape (n, 36))."""
         self._check_fitted()
-        return numpy_q_values(self._params, np.asarray(obs, dtype=np.float32))
+        x = np.asarray(obs, dtype=np.float32)
+        n_features = self.q_network_[0].in_features
+        if x.shape[-1:] != (n_features,) or x.ndim > 2:
+            raise ValueError(f"obs of shape {x.shape} is invalid: expected ({n_features},) or "
+                             f"(n, {n_features}) features")
+        if not np.isfinite(x).all():
+            raise ValueError("obs is invalid: expected finite features, got NaN or inf")
+        with torch.no_grad():
+            return self.q_network_(torch.from_numpy(x)).numpy()
 
     def act(self, obs: ArrayLike, info: dict[str, Any] | None = None) -> int:
-        """The greedy action argmax_a Q(phi(s), a) of eq. (21)."""
+        """The greedy action argmax_a Q(phi(s), a) of eq. (24)."""
         return int(self.q_values(obs).argmax())
 
     def _check_fitted(self) -> None:
         if not hasattr(self, "q_network_"):
-            raise RuntimeError("this DQN is not fitted yet: call fit(env) or DQN.load(path)")
+            raise NotFittedError("this DQN is not fitted yet: call fit(env) or DQN.load(path)")
 
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
@@ -393,32 +517,28 @@ class DQN(BaseEstimator):
         if payload.get("version") != _FILE_VERSION:
             raise ValueError(f"{path}: DQN file version {payload.get('version')!r} is not "
                              f"supported (expected {_FILE_VERSION})")
-        if payload.get("sha256") != _digest(payload):
-            raise ValueError(f"{path}: DQN file is damaged or was edited (checksum mismatch)")
         try:
+            if payload.get("sha256") != _digest(payload):
+                raise ValueError("checksum mismatch")
             model = cls(**payload["params"])
             model._validate_params()
             state = payload["state_dict"]
-            n_features = state["0.weight"].shape[1]
-            n_actions = state[f"{2 * len(model.hidden_sizes)}.weight"].shape[0]
-            net = QNetwork(n_features, model.hidden_sizes, n_actions)
+            sizes = [state["0.weight"].shape[1], *model.hidden_sizes,
+                     state[f"{2 * len(model.hidden_sizes)}.weight"].shape[0]]
+            layers: list[nn.Module] = []
+            for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
+                layers += [nn.Linear(fan_in, fan_out), nn.ReLU()]
+            net = nn.Sequential(*layers[:-1])
             net.load_state_dict(state)
-        except (KeyError, TypeError, ValueError, RuntimeError, IndexError) as exc:
-            raise ValueError(f"{path}: inconsistent DQN file ({exc})") from exc
-        net.eval()
-        model.q_network_ = net
-        model._params = net.numpy_params()
-        model.reward_weights_ = payload["reward_weights"].numpy()
-        model.episode_returns_ = payload["episode_returns"].numpy()
-        model.episode_losses_ = payload["episode_losses"].numpy()
-        model.n_gradient_steps_ = payload["n_gradient_steps"]
+            model.reward_weights_ = payload["reward_weights"].numpy()
+            model.episode_returns_ = payload["episode_returns"].numpy()
+            model.episode_losses_ = payload["episode_losses"].numpy()
+            model.n_gradient_steps_ = int(payload["n_gradient_steps"])
+        except (KeyError, TypeError, ValueError, RuntimeError, IndexError,
+                AttributeError) as exc:
+            raise ValueError(f"{path}: damaged, edited or inconsistent DQN file ({exc})") from exc
+        model.q_network_ = net.eval()
         return model
-
-
-def _views_like(params: list[NDArray], flat: NDArray) -> list[NDArray]:
-    """Split ``flat`` into views shaped like ``params`` (in the same order)."""
-    bounds = np.cumsum([0] + [p.size for p in params])
-    return [flat[a:b].reshape(p.shape) for a, b, p in zip(bounds[:-1], bounds[1:], params)]
 
 
 def _digest(payload: dict[str, Any]) -> str:
