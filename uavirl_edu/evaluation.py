@@ -37,7 +37,7 @@ from .trajectories import Trajectory, rollout
 from .world import HexGrid
 
 __all__ = [
-    "SCENARIOS", "METHODS", "METHOD_LABELS", "STEP_METRICS", "Scenario", "make_scenarios",
+    "SCENARIOS", "METHODS", "PAPER_METHODS", "IRL_LEARNERS", "METHOD_LABELS", "make_learner", "STEP_METRICS", "Scenario", "make_scenarios",
     "Scoring", "discounted_return", "paper_cost_or_none", "Episode", "episode_from_trajectory",
     "evaluate_policy", "StepStats", "step_statistics", "ExperimentConfig", "IRLRecord",
     "BCRecord", "RunResult", "training_metrics", "ChannelSetup", "setup_channel",
@@ -51,6 +51,13 @@ SCENARIOS = ("nominal", "wind")
 METHODS = ("expert", "irl_qlearning", "irl_dqn", "bc", "shortest_path", "random")
 """Every way to fly that the evaluation compares, the exact optimum first."""
 
+PAPER_METHODS = ("irl_qlearning_paper", "irl_dqn_paper")
+"""The IRL learners with the paper's own settings (Algorithm 2 and Algorithm 3 with Table 2's
+values, the raw features), run beside the package's defaults when asked for."""
+
+IRL_LEARNERS = ("irl_qlearning", "irl_dqn", *PAPER_METHODS)
+"""Every apprenticeship learner the experiment can train."""
+
 METHOD_LABELS = {
     "expert": "expert (exact optimum)",
     "irl_qlearning": "IRL + Q-learning",
@@ -58,6 +65,8 @@ METHOD_LABELS = {
     "bc": "behavioural cloning",
     "shortest_path": "shortest path",
     "random": "random",
+    "irl_qlearning_paper": "IRL + Q-learning (paper's Algorithm 2)",
+    "irl_dqn_paper": "IRL + DQN (paper's Algorithm 3)",
 }
 
 STEP_METRICS = ("throughput_bps", "interference_mw", "distance_to_destination")
@@ -267,9 +276,20 @@ class ExperimentConfig:
     n_bc_demos: int = 200
     bc_wind: float = 0.2
     train_per_channel: bool = True
+    paper_methods: tuple[str, ...] = ()
+    n_jobs: int = 1
     base_config: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
+        paper = tuple(self.paper_methods)
+        if any(m not in PAPER_METHODS for m in paper) or len(set(paper)) != len(paper):
+            raise ValueError(f"ExperimentConfig.paper_methods = {self.paper_methods!r} is "
+                             f"invalid: expected distinct names from {list(PAPER_METHODS)}")
+        object.__setattr__(self, "paper_methods", paper)
+        if isinstance(self.n_jobs, bool) or not isinstance(self.n_jobs, (int, np.integer)) \
+                or self.n_jobs < 1:
+            raise ValueError(f"ExperimentConfig.n_jobs = {self.n_jobs!r} is invalid: expected "
+                             "a positive integer (processes training the learners)")
         for name in ("n_runs", "irl_max_iter", "qlfa_episodes", "dqn_episodes", "n_bc_demos"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
@@ -302,6 +322,16 @@ class ExperimentConfig:
     def seeds(self) -> list[int]:
         return list(range(self.first_seed, self.first_seed + self.n_runs))
 
+    @property
+    def learners(self) -> tuple[str, ...]:
+        """The apprenticeship learners this experiment trains."""
+        return ("irl_qlearning", "irl_dqn", *self.paper_methods)
+
+    @property
+    def methods(self) -> tuple[str, ...]:
+        """Every method this experiment flies: :data:`METHODS`, then the paper settings."""
+        return (*METHODS, *self.paper_methods)
+
     def replace(self, **changes: Any) -> "ExperimentConfig":
         return replace(self, **changes)
 
@@ -310,13 +340,17 @@ class ExperimentConfig:
 class IRLRecord:
     """One run of apprenticeship learning (Algorithm 1) with one policy learner.
 
-    ``hyper_distances[i]`` is D of iteration i + 1 (Fig. 5), ``episode_returns[i]`` its
-    learner's accumulated reward per training episode (Figs. 6 and 7). ``training`` holds
-    per-episode metrics of the training of the returned policy (Fig. 8): the mean throughput
-    and interference over the episode's steps and the hop distance where it ended.
+    ``hyper_distances[i]`` is D of iteration i + 1 (Fig. 6), ``episode_returns[i]`` its
+    learner's accumulated reward per training episode (Figs. 7 and 8). ``regrets[i]`` is the
+    normalised regret of that iteration's learner on its own reward w_i from the source, and
+    ``mean_regrets[i]`` averaged over every start cell (:mod:`uavirl_edu.regret`). ``training``
+    holds per-episode metrics of the training of the returned policy (Fig. 9): the mean
+    throughput and interference over the episode's steps and the hop distance where it ended.
     """
 
     hyper_distances: NDArray[np.float64]
+    regrets: NDArray[np.float64]
+    mean_regrets: NDArray[np.float64]
     distances: NDArray[np.float64]
     converged: bool
     best_iteration: int
@@ -387,6 +421,8 @@ def _irl_record(env: UAVEnv, irl: Any) -> IRLRecord:
     best = history[irl.best_iteration_]
     return IRLRecord(
         hyper_distances=np.array([r.hyper_distance for r in history]),
+        regrets=np.array([r.regret.normalised_source for r in history]),
+        mean_regrets=np.array([r.regret.normalised_mean for r in history]),
         distances=np.array([r.distance for r in history]),
         converged=bool(irl.converged_),
         best_iteration=int(irl.best_iteration_),
@@ -429,43 +465,72 @@ def channel_feature_gap(setups: dict[str, ChannelSetup]) -> float:
 @dataclass(frozen=True)
 class TrainedMethods:
     """The learning methods of one run: the fitted apprenticeship learners, the behavioural
-    cloning tree, and the seconds each took to train."""
+    cloning tree, and the seconds each took to train (a batch's time split evenly over its
+    runs)."""
 
     irl: dict[str, Any]
     bc: Any
     seconds: dict[str, float]
 
 
-def train_methods(setup: ChannelSetup, config: ExperimentConfig, seed: int) -> TrainedMethods:
-    """Train every learning method of one run on ``seed`` in ``setup``'s channel.
+def make_learner(name: str, config: ExperimentConfig) -> Any:
+    """The policy learner of ``name`` (one of :data:`IRL_LEARNERS`) at ``config``'s budget."""
+    from .learners import ALGORITHM_2, DQN, QLearningLFA  # the learners pull in torch
 
-    IRL + Q-learning and IRL + DQN: Algorithm 1 on the expert's demonstrations with each
-    learner's budget; behavioural cloning: a decision tree on ``config.n_bc_demos`` expert
-    demonstrations flown with wind probability ``config.bc_wind``.
-    """
-    from .bc import BehavioralCloning  # imported here: the learners pull in torch and cvxopt
+    if name == "irl_qlearning":
+        return QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma)
+    if name == "irl_qlearning_paper":
+        return QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma, **ALGORITHM_2)
+    if name == "irl_dqn":
+        return DQN(n_episodes=config.dqn_episodes, gamma=config.gamma)
+    if name == "irl_dqn_paper":
+        return DQN.paper(n_episodes=config.dqn_episodes, gamma=config.gamma)
+    raise ValueError(f"learner = {name!r} is invalid: expected one of {list(IRL_LEARNERS)}")
+
+
+def train_irl(setup: ChannelSetup, config: ExperimentConfig, name: str,
+              seeds: Sequence[int], progress: bool = False) -> tuple[list[Any], float]:
+    """Algorithm 1 with learner ``name`` for every seed at once (one batch); returns the
+    fitted apprenticeship learners and the seconds taken."""
     from .irl import ApprenticeshipLearning
-    from .learners import DQN, QLearningLFA
 
-    learners = {
-        "irl_qlearning": QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma),
-        "irl_dqn": DQN(n_episodes=config.dqn_episodes, gamma=config.gamma),
-    }
-    irl: dict[str, Any] = {}
-    seconds: dict[str, float] = {}
-    for name, learner in learners.items():
-        start = time.perf_counter()
-        irl[name] = ApprenticeshipLearning(learner, epsilon=config.irl_epsilon,
-                                           max_iter=config.irl_max_iter, gamma=config.gamma,
-                                           random_state=seed, progress=False)
-        irl[name].fit(setup.demonstrations, setup.env)
-        seconds[name] = time.perf_counter() - start
     start = time.perf_counter()
-    demos = demonstrate(setup.env, setup.expert, config.n_bc_demos,
-                        np.random.default_rng(seed), wind=config.bc_wind)
-    bc = BehavioralCloning(random_state=seed).fit(demos)
-    seconds["bc"] = time.perf_counter() - start
-    return TrainedMethods(irl, bc, seconds)
+    irl = ApprenticeshipLearning(make_learner(name, config), epsilon=config.irl_epsilon,
+                                 max_iter=config.irl_max_iter, gamma=config.gamma,
+                                 progress=progress)
+    fitted = irl.fit_runs(setup.demonstrations, setup.env, list(seeds))
+    return fitted, time.perf_counter() - start
+
+
+def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int],
+                  progress: bool = False) -> list[TrainedMethods]:
+    """Train every learning method of the runs ``seeds`` in ``setup``'s channel.
+
+    The IRL learners (``config.learners``): Algorithm 1 on the expert's demonstrations with
+    each learner's budget, all runs of a learner in one batch, the learners spread over
+    ``config.n_jobs`` processes (joblib; each process runs torch on one thread); behavioural
+    cloning: a decision tree per run on ``config.n_bc_demos`` expert demonstrations flown
+    with wind probability ``config.bc_wind``.
+    """
+    from joblib import Parallel, delayed
+
+    from .bc import BehavioralCloning
+
+    seeds = list(seeds)
+    jobs = Parallel(n_jobs=min(config.n_jobs, len(config.learners)))(
+        delayed(train_irl)(setup, config, name, seeds, progress) for name in config.learners)
+    trained = []
+    for k, seed in enumerate(seeds):
+        start = time.perf_counter()
+        demos = demonstrate(setup.env, setup.expert, config.n_bc_demos,
+                            np.random.default_rng(seed), wind=config.bc_wind)
+        bc = BehavioralCloning(random_state=seed).fit(demos)
+        seconds = {name: elapsed / len(seeds) for name, (_, elapsed) in
+                   zip(config.learners, jobs)}
+        seconds["bc"] = time.perf_counter() - start
+        trained.append(TrainedMethods({name: fitted[k] for name, (fitted, _) in
+                                       zip(config.learners, jobs)}, bc, seconds))
+    return trained
 
 
 def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentConfig,
@@ -485,7 +550,7 @@ def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentCon
     scenarios = make_scenarios(env.config, config.wind_cell)
     episodes = {name: {method: evaluate_policy(env, policies[method], scenario,
                                                setup.scoring, seed=seed)
-                       for method in METHODS}
+                       for method in config.methods}
                 for name, scenario in scenarios.items()}
     records = {name: _irl_record(env, irl) for name, irl in trained.irl.items()}
     bc = BCRecord(float(trained.bc.accuracy_), int(trained.bc.depth_),
@@ -538,9 +603,9 @@ class ExperimentResult:
                          for e in self.episodes(channel, scenario, method)])
 
     def irl_records(self, channel: str, learner: str) -> list[IRLRecord]:
-        if learner not in ("irl_qlearning", "irl_dqn"):
-            raise ValueError(f"learner = {learner!r} is invalid: expected 'irl_qlearning' or "
-                             "'irl_dqn'")
+        if learner not in self.config.learners:
+            raise ValueError(f"learner = {learner!r} is invalid: expected one of "
+                             f"{list(self.config.learners)}")
         self._check(channel, SCENARIOS[0], learner)
         return [run.irl[learner] for run in self.runs[channel]]
 
@@ -555,17 +620,19 @@ class ExperimentResult:
         if scenario not in SCENARIOS:
             raise ValueError(f"scenario = {scenario!r} is invalid: expected one of "
                              f"{list(SCENARIOS)}")
-        if method not in METHODS:
-            raise ValueError(f"method = {method!r} is invalid: expected one of {list(METHODS)}")
+        if method not in self.config.methods:
+            raise ValueError(f"method = {method!r} is invalid: expected one of "
+                             f"{list(self.config.methods)}")
 
 
 def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = True
                    ) -> ExperimentResult:
-    """Section 4 end to end: for every run, train every method on the run's seed and fly it
-    in both scenarios of every channel. tqdm shows one step per run.
+    """Section 4 end to end: train every method on every run's seed (each IRL learner's runs
+    as one batch) and fly it in both scenarios of every channel. tqdm shows the channels
+    trained and the runs flown.
 
     With ``config.train_per_channel`` every channel trains its own learners; otherwise they
-    are trained once per run in the first channel and flown in every channel (see
+    are trained once in the first channel and flown in every channel (see
     :class:`ExperimentConfig`).
     """
     from tqdm.auto import tqdm
@@ -574,12 +641,14 @@ def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = T
     setups = {channel: setup_channel(config, channel) for channel in config.channels}
     runs: dict[str, list[RunResult]] = {channel: [] for channel in config.channels}
     seconds: dict[str, float] = {}
-    for seed in tqdm(config.seeds, desc="section 4 runs", unit="run", disable=not progress):
-        trained = None
-        for channel, setup in setups.items():
-            if trained is None or config.train_per_channel:
-                trained = train_methods(setup, config, seed)
-                for name, value in trained.seconds.items():
+    trained: list[TrainedMethods] = []
+    for channel, setup in setups.items():
+        if not trained or config.train_per_channel:
+            trained = train_methods(setup, config, config.seeds, progress=progress)
+            for run in trained:
+                for name, value in run.seconds.items():
                     seconds[f"{name}_s"] = seconds.get(f"{name}_s", 0.0) + value
-            runs[channel].append(run_once(setup, trained, config, seed))
+        for seed, methods in tqdm(list(zip(config.seeds, trained)), unit="run",
+                                  desc=f"flying, {channel} channel", disable=not progress):
+            runs[channel].append(run_once(setup, methods, config, seed))
     return ExperimentResult(config, setups, runs, seconds)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
@@ -72,12 +73,15 @@ def reproduce_config(fast: bool = False, n_runs: int | None = None,
     and notebooks (every step still runs). ``budget`` overrides any field of
     :class:`~uavirl_edu.evaluation.ExperimentConfig` (e.g. ``dqn_episodes=10_000``).
     """
+    jobs = min(2, os.cpu_count() or 1)
     if fast:
         config = ExperimentConfig(n_runs=3, qlfa_episodes=300, dqn_episodes=100,
-                                  irl_max_iter=3, n_bc_demos=40, train_per_channel=False)
+                                  irl_max_iter=3, n_bc_demos=40, train_per_channel=False,
+                                  paper_methods=("irl_qlearning_paper",), n_jobs=jobs)
     else:
-        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=1_000,
-                                  train_per_channel=False)
+        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=10_000,
+                                  train_per_channel=False,
+                                  paper_methods=("irl_qlearning_paper",), n_jobs=jobs)
     if n_runs is not None:
         budget["n_runs"] = n_runs
     return config.replace(**budget)

@@ -61,7 +61,7 @@ PAPER_DQN: dict[str, Any] = {
     "learning_rate": 1e-3, "batch_size": 24, "buffer_size": 10_000, "hidden_sizes": (30, 30),
     "epsilon_min": 0.1, "exploration_fraction": None, "learning_starts": None,
     "train_frequency": 1, "target_update": None, "double_q": False, "loss": "mse",
-    "truncation": "bootstrap",
+    "truncation": "bootstrap", "eval_every": None,
 }
 """Algorithm 3 with Table 2's values: ``DQN(**PAPER_DQN)`` or :meth:`DQN.paper`."""
 
@@ -211,6 +211,10 @@ class DQN(BaseEstimator):
         ``"terminal"`` (default, ``Q+ = R``: the hop count is part of the state, phi_2 of
         eq. 11, so no reward follows the limit) or ``"bootstrap"`` (Algorithm 3 as written,
         where only the destination is terminal).
+    eval_every : None returns the network of the last episode (the paper); k > 0 flies the
+        greedy policy from the source after every k-th episode and after the last, and
+        returns the network whose flight earned the most discounted reward w . phi
+        (default 100; Stable-Baselines3's ``EvalCallback`` keeping the best model).
     random_state : seed (int), ``numpy.random.Generator`` or None.
 
     Attributes
@@ -222,6 +226,8 @@ class DQN(BaseEstimator):
     episode_cells_, episode_powers_ : (n_episodes, hop_limit + 1) cells and power indices of
         the states of every training episode, -1 after its end (Fig. 9).
     n_gradient_steps_ : number of Adam steps taken.
+    best_episode_ : the episode after which the returned network was kept (the last one
+        when ``eval_every`` is None).
     """
 
     def __init__(self, n_episodes: int = 10_000, gamma: float = 0.99,
@@ -230,6 +236,7 @@ class DQN(BaseEstimator):
                  exploration_fraction: float | None = 0.5, learning_starts: int | None = 1000,
                  train_frequency: int = 4, target_update: int | None = 250,
                  double_q: bool = True, loss: str = "huber", truncation: str = "terminal",
+                 eval_every: int | None = 100,
                  random_state: int | np.random.Generator | None = None) -> None:
         self.n_episodes = n_episodes
         self.gamma = gamma
@@ -245,6 +252,7 @@ class DQN(BaseEstimator):
         self.double_q = double_q
         self.loss = loss
         self.truncation = truncation
+        self.eval_every = eval_every
         self.random_state = random_state
 
     @classmethod
@@ -280,6 +288,8 @@ class DQN(BaseEstimator):
             _check_int("target_update", self.target_update, 0)
         if not isinstance(self.double_q, (bool, np.bool_)):
             raise ValueError(f"double_q = {self.double_q!r} is invalid: expected True or False")
+        if self.eval_every is not None:
+            _check_int("eval_every", self.eval_every, 1)
         if self.loss not in LOSSES:
             raise ValueError(f"loss = {self.loss!r} is invalid: expected one of {list(LOSSES)}")
         if self.truncation not in TRUNCATIONS:
@@ -353,6 +363,8 @@ class DQN(BaseEstimator):
         losses = np.full((n_runs, n_episodes), np.nan)
         visited = np.full((n_runs, n_episodes, hop_limit + 1), -1, dtype=np.int64)
         final: list[dict[str, torch.Tensor] | None] = [None] * n_runs
+        best_return = np.full(n_runs, -np.inf)
+        best_episode = np.zeros(n_runs, dtype=np.int64)
         n_updates = np.zeros(n_runs, dtype=np.int64)  # gradient steps in the current episode
         updates_of_run = np.zeros(n_runs, dtype=np.int64)
         s = np.full(n_runs, mdp.start)  # Reset UAV()
@@ -402,12 +414,20 @@ class DQN(BaseEstimator):
                 episode[run] += 1
                 step_in_episode[run] = 0
                 s[run] = mdp.start
-                if episode[run] == n_episodes:
-                    active[run] = False
-                    final[run] = {name: p[run].detach().clone()
-                                  for name, p in q_network.state_dict().items()}
-                else:
+                if episode[run] < n_episodes:
                     visited[run, episode[run], 0] = mdp.start
+                else:
+                    active[run] = False
+                    if self.eval_every is None:
+                        final[run], best_episode[run] = _run_state(q_network, run), e
+            due = [run for run in ended if self.eval_every is not None and (
+                episode[run] % self.eval_every == 0 or episode[run] == n_episodes)]
+            if due:  # fly the greedy policies; keep each run's best network so far
+                flown = _greedy_returns(q_network, phi, mdp, reward, self.gamma, hop_limit)
+                for run in due:
+                    if flown[run] > best_return[run]:
+                        best_return[run], best_episode[run] = flown[run], episode[run] - 1
+                        final[run] = _run_state(q_network, run)
             done_all = int(episode.min())
             if done_all > reported:
                 for point in sorted(p for p in reports if reported < p <= done_all):
@@ -416,7 +436,8 @@ class DQN(BaseEstimator):
             if not active.any():
                 break
         return {"q_network": q_network, "final": final, "returns": returns, "losses": losses,
-                "visited": visited, "gradient_steps": updates_of_run}
+                "visited": visited, "gradient_steps": updates_of_run,
+                "best_episode": best_episode}
 
     def _gradient_step(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
                        optimizer: torch.optim.Optimizer, loss_fn: Any, memory: ReplayMemory,
@@ -458,6 +479,7 @@ class DQN(BaseEstimator):
         model.episode_cells_ = np.where(visited >= 0, cells, -1)
         model.episode_powers_ = np.where(visited >= 0, powers, -1)
         model.n_gradient_steps_ = int(state["gradient_steps"][run])
+        model.best_episode_ = int(state["best_episode"][run])
         return model
 
     # -- the learned policy ------------------------------------------------------------------
@@ -498,6 +520,7 @@ class DQN(BaseEstimator):
             "episode_returns": torch.from_numpy(self.episode_returns_.copy()),
             "episode_losses": torch.from_numpy(self.episode_losses_.copy()),
             "n_gradient_steps": int(self.n_gradient_steps_),
+            "best_episode": int(self.best_episode_),
         }
         payload["sha256"] = _digest(payload)
         return atomic_write(path, lambda handle: torch.save(payload, handle))
@@ -534,11 +557,33 @@ class DQN(BaseEstimator):
             model.episode_returns_ = payload["episode_returns"].numpy()
             model.episode_losses_ = payload["episode_losses"].numpy()
             model.n_gradient_steps_ = int(payload["n_gradient_steps"])
+            model.best_episode_ = int(payload["best_episode"])
         except (KeyError, TypeError, ValueError, RuntimeError, IndexError,
                 AttributeError) as exc:
             raise ValueError(f"{path}: damaged, edited or inconsistent DQN file ({exc})") from exc
         model.q_network_ = net.eval()
         return model
+
+
+def _run_state(network: StackedQNetwork, run: int) -> dict[str, torch.Tensor]:
+    """A copy of run ``run``'s parameters (its slice of every stacked tensor)."""
+    return {name: p[run].detach().clone() for name, p in network.state_dict().items()}
+
+
+@torch.no_grad()
+def _greedy_returns(network: StackedQNetwork, phi: torch.Tensor, mdp: FlatMDP,
+                    reward: NDArray[np.float32], gamma: float, hop_limit: int
+                    ) -> NDArray[np.float64]:
+    """The discounted return of every run's greedy flight from the source."""
+    n_runs = reward.shape[0]
+    s, runs = np.full(n_runs, mdp.start), np.arange(n_runs)
+    total, discount = np.zeros(n_runs), np.ones(n_runs)
+    for _ in range(hop_limit):
+        a = network(phi[s][:, None, :])[:, 0].argmax(dim=1).numpy()
+        s = mdp.next_state[s, a]
+        total += discount * reward[runs, s]
+        discount *= np.where(mdp.done[s], 0.0, gamma)
+    return total
 
 
 def _digest(payload: dict[str, Any]) -> str:
