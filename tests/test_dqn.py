@@ -8,10 +8,12 @@ import numpy as np
 import pytest
 import torch
 from sklearn.base import clone
+from sklearn.exceptions import NotFittedError
 
 from uavirl_edu import SimConfig, UAVEnv, rollout
 from uavirl_edu.learners import DQN
-from uavirl_edu.learners.dqn import QNetwork, ReplayBuffer, numpy_q_values
+from uavirl_edu.learners.dqn import (PAPER_DQN, ReplayMemory, StackedQNetwork,
+                                     exploration_rates)
 from uavirl_edu.learners.qlearning_lfa import epsilon_schedule
 
 TINY = SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=12, ue_seed=9,
@@ -47,63 +49,127 @@ def brute_force_optimum(env: UAVEnv, w, gamma=0.99) -> float:
     return float(total.max())
 
 
+QUICK = {"learning_starts": 100, "target_update": 10, "train_frequency": 2}
+"""The tiny grid's episodes last at most 3 steps: train early and often."""
+
+
+def flat(model: DQN) -> torch.Tensor:
+    """Every parameter of a fitted DQN in one vector."""
+    return torch.cat([p.detach().reshape(-1) for p in model.q_network_.parameters()])
+
+
 @pytest.fixture(scope="module")
 def fitted(tiny_env) -> DQN:
-    return DQN(n_episodes=600, random_state=0).fit(tiny_env)
+    return DQN(n_episodes=600, random_state=0, **QUICK).fit(tiny_env)
 
 
 def test_learns_the_optimal_policy_of_a_tiny_grid(tiny_env, fitted):
     optimum = brute_force_optimum(tiny_env, W_TINY)
-    for model in (fitted, DQN(n_episodes=600, random_state=1).fit(tiny_env)):
+    for model in (fitted, DQN(n_episodes=600, random_state=1, **QUICK).fit(tiny_env)):
         traj = rollout(tiny_env, model)
         assert traj.terminal
         assert discounted_return(traj, W_TINY) == pytest.approx(optimum, abs=1e-6)
 
 
-def test_learns_with_a_target_network(tiny_env):
-    optimum = brute_force_optimum(tiny_env, W_TINY)
-    traj = rollout(tiny_env, DQN(n_episodes=600, target_update=20, random_state=0)
-                   .fit(tiny_env))
-    assert discounted_return(traj, W_TINY) == pytest.approx(optimum, abs=1e-6)
+def test_paper_setting_learns_the_tiny_grid(tiny_env):
+    """Algorithm 3 as written (no target network, MSE, a step per move) also finds it."""
+    model = DQN.paper(n_episodes=600, random_state=0).fit(tiny_env)
+    assert model.get_params()["loss"] == "mse" and model.target_update is None
+    traj = rollout(tiny_env, model)
+    assert discounted_return(traj, W_TINY) == pytest.approx(
+        brute_force_optimum(tiny_env, W_TINY), abs=1e-6)
+
+
+def test_paper_setting_is_table_2():
+    model = DQN.paper()
+    assert (model.learning_rate, model.batch_size, model.buffer_size, model.hidden_sizes,
+            model.epsilon_min, model.gamma, model.n_episodes) == (
+        1e-3, 24, 10_000, (30, 30), 0.1, 0.99, 10_000)
+    assert model.exploration_fraction is None and model.train_frequency == 1
+    assert DQN.paper(n_episodes=5).n_episodes == 5
+    assert DQN(**PAPER_DQN).get_params() == DQN.paper().get_params()
+
+
+def test_run_of_a_batch_equals_that_run_alone(tiny_env):
+    """fit_runs trains each run from its own seed and weights: run r of the batch is run r
+    trained alone, and the batch of one is fit."""
+    w = np.array([W_TINY, [0.3, -0.2, 0.8, 0.1, -0.4], -W_TINY])
+    learner = DQN(n_episodes=120, **QUICK)
+    batch = learner.fit_runs(tiny_env, w, [5, 6, 7])
+    for run, seed in enumerate([5, 6, 7]):
+        alone = clone(learner).set_params(random_state=seed).fit(tiny_env, w[run])
+        torch.testing.assert_close(flat(batch[run]), flat(alone), rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(batch[run].episode_returns_, alone.episode_returns_,
+                                   rtol=1e-5, atol=1e-6)
+        np.testing.assert_array_equal(batch[run].reward_weights_, w[run])
+        assert batch[run].random_state == seed
+        assert batch[run].n_gradient_steps_ == alone.n_gradient_steps_
+    assert not torch.equal(flat(batch[0]), flat(batch[1]))
+
+
+def test_fit_runs_checks_its_arguments(tiny_env):
+    with pytest.raises(ValueError, match="random_states has 1 entries: expected one per run, 2"):
+        DQN(n_episodes=5).fit_runs(tiny_env, np.stack([W_TINY, W_TINY]), [0])
+    with pytest.raises(ValueError, match="weights"):
+        DQN(n_episodes=5).fit_runs(tiny_env, np.zeros((2, 3)), [0, 1])
 
 
 def test_same_seed_same_weights_bit_for_bit(tiny_env, fitted):
-    again = DQN(n_episodes=600, random_state=0).fit(tiny_env)
-    for a, b in zip(fitted.q_network_.state_dict().values(),
-                    again.q_network_.state_dict().values()):
-        assert torch.equal(a, b)
+    again = DQN(n_episodes=600, random_state=0, **QUICK).fit(tiny_env)
+    assert torch.equal(flat(fitted), flat(again))
     assert np.array_equal(fitted.episode_returns_, again.episode_returns_)
-    other = DQN(n_episodes=600, random_state=1).fit(tiny_env)
-    assert not torch.equal(fitted.q_network_.theta, other.q_network_.theta)
+    other = DQN(n_episodes=600, random_state=1, **QUICK).fit(tiny_env)
+    assert not torch.equal(flat(fitted), flat(other))
 
 
 def test_generator_random_state_is_reproducible(tiny_env):
-    a = DQN(n_episodes=50, random_state=np.random.default_rng(3)).fit(tiny_env)
-    b = DQN(n_episodes=50, random_state=np.random.default_rng(3)).fit(tiny_env)
-    assert torch.equal(a.q_network_.theta, b.q_network_.theta)
+    a = DQN(n_episodes=50, random_state=np.random.default_rng(3), **QUICK).fit(tiny_env)
+    b = DQN(n_episodes=50, random_state=np.random.default_rng(3), **QUICK).fit(tiny_env)
+    assert torch.equal(flat(a), flat(b))
 
 
 def test_target_update_one_equals_no_target_network(tiny_env):
     """Synced after every step, the target network holds the weights the online network
     bootstraps from anyway; a longer period changes the result."""
-    off = DQN(n_episodes=80, random_state=4).fit(tiny_env)
-    every_step = DQN(n_episodes=80, target_update=1, random_state=4).fit(tiny_env)
-    zero = DQN(n_episodes=80, target_update=0, random_state=4).fit(tiny_env)
-    slow = DQN(n_episodes=80, target_update=25, random_state=4).fit(tiny_env)
-    assert torch.equal(off.q_network_.theta, every_step.q_network_.theta)
-    assert torch.equal(off.q_network_.theta, zero.q_network_.theta)
-    assert not torch.equal(off.q_network_.theta, slow.q_network_.theta)
+    common = dict(QUICK, n_episodes=80, random_state=4, eval_every=None)
+    del common["target_update"]
+    off = DQN(target_update=None, **common).fit(tiny_env)
+    every_step = DQN(target_update=1, **common).fit(tiny_env)
+    zero = DQN(target_update=0, **common).fit(tiny_env)
+    slow = DQN(target_update=25, **common).fit(tiny_env)
+    assert torch.equal(flat(off), flat(every_step))
+    assert torch.equal(flat(off), flat(zero))
+    assert not torch.equal(flat(off), flat(slow))
+
+
+def test_double_q_changes_the_bootstrap(tiny_env):
+    common = dict(n_episodes=80, random_state=4, eval_every=None, **QUICK)
+    assert not torch.equal(flat(DQN(double_q=True, **common).fit(tiny_env)),
+                           flat(DQN(double_q=False, **common).fit(tiny_env)))
 
 
 def test_truncation_decides_the_target_at_the_hop_limit():
     """With one hop per episode every target is R when the hop limit ends the episode
     ("terminal", as with gamma = 0), but bootstraps short of the destination ("bootstrap")."""
     env = UAVEnv(TINY.replace(hop_limit=1), weights=W_TINY)
-    myopic = DQN(n_episodes=60, gamma=0.0, random_state=2).fit(env)
-    terminal = DQN(n_episodes=60, truncation="terminal", random_state=2).fit(env)
-    bootstrap = DQN(n_episodes=60, truncation="bootstrap", random_state=2).fit(env)
-    assert torch.equal(terminal.q_network_.theta, myopic.q_network_.theta)
-    assert not torch.equal(bootstrap.q_network_.theta, myopic.q_network_.theta)
+    common = dict(n_episodes=200, random_state=2, eval_every=None, **QUICK)
+    myopic = DQN(gamma=0.0, **common).fit(env)
+    terminal = DQN(truncation="terminal", **common).fit(env)
+    bootstrap = DQN(truncation="bootstrap", **common).fit(env)
+    assert torch.equal(flat(terminal), flat(myopic))
+    assert not torch.equal(flat(bootstrap), flat(myopic))
+
+
+def test_keeps_the_best_evaluated_network(tiny_env):
+    """eval_every: the returned network's greedy flight earns the most of every flight
+    evaluated; without it the network of the last episode is returned."""
+    common = dict(n_episodes=300, random_state=3, **QUICK)
+    last = DQN(eval_every=None, **common).fit(tiny_env)
+    best = DQN(eval_every=10, **common).fit(tiny_env)
+    assert last.best_episode_ == 299
+    assert best.best_episode_ % 10 == 9
+    assert (discounted_return(rollout(tiny_env, best), W_TINY)
+            >= discounted_return(rollout(tiny_env, last), W_TINY) - 1e-6)
 
 
 def test_fit_restores_torch_threads(tiny_env):
@@ -114,82 +180,84 @@ def test_fit_restores_torch_threads(tiny_env):
 
 def test_training_record_matches_the_episodes(tiny_env, fitted):
     """episode_returns_ is the reward summed over the states in episode_cells_/powers_, and
-    Adam steps once per step from episode NUM_EPS/10 on."""
+    Adam steps every train_frequency steps from learning_starts on."""
     values = tiny_env.features.values @ W_TINY
     for e in range(fitted.n_episodes):
         cells, powers = fitted.episode_cells_[e], fitted.episode_powers_[e]
         n = int((cells >= 0).sum()) - 1
         hops = np.arange(1, n + 1)
         assert fitted.episode_returns_[e] == pytest.approx(
-            values[cells[1:n + 1], hops, powers[1:n + 1]].sum())
-    steps = (fitted.episode_cells_[:, 1:] >= 0).sum(axis=1)
-    warmup = fitted.n_episodes // 10
-    assert fitted.n_gradient_steps_ == steps[warmup:].sum()
-    assert np.isnan(fitted.episode_losses_[:warmup]).all()
-    assert np.isfinite(fitted.episode_losses_[warmup:]).all()
+            values[cells[1:n + 1], hops, powers[1:n + 1]].sum(), abs=1e-5)
+    steps = int((fitted.episode_cells_[:, 1:] >= 0).sum())
+    expected = sum(1 for t in range(steps) if t >= fitted.learning_starts
+                   and (t + 1) % fitted.train_frequency == 0)
+    assert fitted.n_gradient_steps_ == expected
+    first = int(np.argmax(np.isfinite(fitted.episode_losses_)))
+    assert np.isnan(fitted.episode_losses_[:first]).all() and first > 0
+
+
+def test_exploration_schedules():
+    paper = exploration_rates(1000, 0.1, None)
+    np.testing.assert_array_equal(paper, epsilon_schedule(1000, 0.1))
+    linear = exploration_rates(1000, 0.05, 0.5)
+    assert linear[0] == 1.0 and linear[250] == pytest.approx(1 - 0.95 * 0.5)
+    np.testing.assert_allclose(linear[500:], 0.05)
+    assert (np.diff(linear) <= 0).all()
 
 
 def test_returns_rise_as_epsilon_falls(fitted):
-    """Fig. 7: the accumulated reward per episode rises as exploration gives way to the
-    learned policy (epsilon from 1 down towards 0.1, the Q-learning schedule)."""
-    eps = epsilon_schedule(fitted.n_episodes)
-    assert eps[0] == 1.0 and eps[-1] < 0.2
+    """Fig. 8: the accumulated reward per episode rises as exploration gives way to the
+    learned policy."""
     assert fitted.episode_returns_[-60:].mean() > fitted.episode_returns_[:60].mean() + 0.3
 
 
-def test_hand_written_backward_equals_autograd():
-    net = QNetwork(5, (30, 30), 36, torch.Generator().manual_seed(0))
-    gen = torch.Generator().manual_seed(1)
-    obs = torch.rand(24, 5, generator=gen)
-    actions = torch.randint(36, (24,), generator=gen)
-    targets = torch.rand(24, generator=gen)
-    loss = net.mse_backward(obs, actions, targets)
-    manual = net.theta.grad.clone()
-    for p in net.parameters():
-        p.grad = None
-    q = net(obs).gather(1, actions[:, None]).squeeze(1)
-    reference = torch.nn.functional.mse_loss(q, targets)
-    reference.backward()
-    reference = reference.detach()
-    auto = torch.cat([p.grad.reshape(-1) for p in net.parameters()])
-    assert loss == pytest.approx(reference.item(), rel=1e-6)
-    torch.testing.assert_close(manual, auto, rtol=1e-5, atol=1e-7)
-
-
-def test_numpy_forward_equals_torch_forward():
-    net = QNetwork(5, (30, 30), 36, torch.Generator().manual_seed(2))
-    obs = torch.rand(7, 5, generator=torch.Generator().manual_seed(3))
+def test_stacked_network_equals_its_sequential_runs():
+    gens = [torch.Generator().manual_seed(k) for k in range(3)]
+    net = StackedQNetwork(5, (30, 30), 36, gens)
+    assert [tuple(p.shape) for p in net.weights] == [(3, 5, 30), (3, 30, 30), (3, 30, 36)]
+    assert net.weights[0].abs().max() <= 1 / np.sqrt(5)
+    obs = torch.rand(3, 7, 5, generator=torch.Generator().manual_seed(9))
     with torch.no_grad():
-        expected = net(obs).numpy()
-    np.testing.assert_allclose(numpy_q_values(net.numpy_params(), obs.numpy()), expected,
-                               rtol=1e-5, atol=1e-6)
+        stacked = net(obs)
+        for run in range(3):
+            seq = net.sequential(run)
+            assert isinstance(seq[1], torch.nn.ReLU) and isinstance(seq[-1], torch.nn.Linear)
+            torch.testing.assert_close(seq(obs[run]), stacked[run], rtol=1e-5, atol=1e-6)
+    same = StackedQNetwork(5, (30, 30), 36, [torch.Generator().manual_seed(1)])
+    assert torch.equal(same.weights[0][0], net.weights[0][1])  # run 1's seed, run 1's init
 
 
-def test_network_shape_and_seeded_init():
-    net = QNetwork(5, (30, 30), 36, torch.Generator().manual_seed(0))
-    assert [tuple(p.shape) for p in net.parameters()] == [
-        (30, 5), (30,), (30, 30), (30,), (36, 30), (36,)]
-    assert isinstance(net[1], torch.nn.ReLU) and isinstance(net[-1], torch.nn.Linear)
-    first = net[0].weight.detach()
-    assert first.abs().max() <= 1 / np.sqrt(5)
-    same = QNetwork(5, (30, 30), 36, torch.Generator().manual_seed(0))
-    assert torch.equal(net.theta, same.theta)
+def test_one_backward_gives_each_run_its_own_gradient():
+    """The summed loss of the runs: each run's gradient is that of its own loss alone."""
+    gens = [torch.Generator().manual_seed(k) for k in range(2)]
+    net = StackedQNetwork(5, (4,), 3, gens)
+    obs = torch.rand(2, 6, 5, generator=torch.Generator().manual_seed(1))
+    target = torch.rand(2, 6, 3, generator=torch.Generator().manual_seed(2))
+    ((net(obs) - target) ** 2).mean(dim=(1, 2)).sum().backward()
+    both = net.weights[0].grad.clone()
+    for run in range(2):
+        seq = net.sequential(run).train()
+        ((seq(obs[run]) - target[run]) ** 2).mean().backward()
+        torch.testing.assert_close(seq[0].weight.grad.T, both[run])
 
 
-def test_replay_buffer_ring_and_distinct_samples():
-    buf = ReplayBuffer(capacity=4, n_features=2)
+def test_replay_memory_ring_and_sampling():
+    memory = ReplayMemory(n_runs=2, capacity=4)
     for i in range(6):
-        buf.add(np.array([i, i]), i, float(i), np.array([i + 1, i + 1]), i % 2 == 1)
-    assert len(buf) == 4
-    assert sorted(buf.rows[:, 2].tolist()) == [2, 3, 4, 5]  # the two oldest overwritten
-    obs, actions, rewards, next_obs, dones = buf.sample(4, np.random.default_rng(0))
-    assert sorted(actions.tolist()) == [2, 3, 4, 5]  # without replacement
-    assert actions.dtype == np.int64
-    np.testing.assert_array_equal(obs[:, 0], actions)
-    np.testing.assert_array_equal(next_obs[:, 0], actions + 1)
-    np.testing.assert_array_equal(rewards, actions)
-    np.testing.assert_array_equal(dones, actions % 2)
-    assert buf.sample(24, np.random.default_rng(0))[0].shape == (4, 2)
+        memory.add(np.array([0, 1]), np.array([i, i]), np.array([i, 10 + i]),
+                   np.array([i, i], dtype=float), np.array([i + 1, i + 1]),
+                   np.array([i % 2, 0]))
+    assert memory.n_added.tolist() == [6, 6]
+    assert sorted(memory.actions[0].tolist()) == [2, 3, 4, 5]  # the two oldest overwritten
+    u = np.array([[0.0, 0.26, 0.51, 0.99], [0.0, 0.26, 0.51, 0.99]])
+    s, a, r, s_next, done = memory.sample(u)
+    assert a.shape == (2, 4) and a.dtype == np.int64
+    assert a[0].tolist() == memory.actions[0].tolist()  # floor(u * 4) = rows 0, 1, 2, 3
+    assert (a[1] - a[0]).tolist() == [10] * 4
+    np.testing.assert_array_equal(s_next[0], a[0] + 1)
+    memory.add(np.array([0]), np.array([0]), np.array([7]), np.array([0.0]), np.array([0]),
+               np.array([0]))
+    assert memory.n_added.tolist() == [7, 6]
 
 
 def test_clone_keeps_params(fitted):
@@ -204,15 +272,24 @@ def test_act_reads_obs_and_greedy(fitted, tiny_env):
     assert fitted.q_values(np.stack([obs, obs])).shape == (2, 36)
 
 
+@pytest.mark.parametrize("obs, message", [
+    (np.zeros(3), r"obs of shape \(3,\) is invalid"),
+    (np.full(5, np.nan), "finite features"),
+])
+def test_bad_obs_raises(fitted, obs, message):
+    with pytest.raises(ValueError, match=message):
+        fitted.act(obs)
+
+
 def test_unfitted_act_raises():
-    with pytest.raises(RuntimeError, match="not fitted"):
+    with pytest.raises(NotFittedError, match="not fitted"):
         DQN().act(np.zeros(5, dtype=np.float32), {})
 
 
 def test_weights_default_to_env_weights(tiny_env):
     a = DQN(n_episodes=20, random_state=0).fit(tiny_env)
     b = DQN(n_episodes=20, random_state=0).fit(UAVEnv(TINY), weights=W_TINY)
-    assert torch.equal(a.q_network_.theta, b.q_network_.theta)
+    assert torch.equal(flat(a), flat(b))
     np.testing.assert_array_equal(a.reward_weights_, W_TINY)
     with pytest.raises(ValueError, match="weights = None"):
         DQN(n_episodes=5).fit(UAVEnv(TINY))
@@ -222,13 +299,20 @@ def test_weights_default_to_env_weights(tiny_env):
     ("n_episodes", 0, "n_episodes = 0 is invalid"),
     ("gamma", 1.5, "gamma = 1.5 is invalid"),
     ("learning_rate", -1.0, "learning_rate = -1.0 is invalid"),
+    ("learning_rate", True, "learning_rate = True is invalid"),
     ("batch_size", 0, "batch_size = 0 is invalid"),
     ("buffer_size", 2.5, "buffer_size = 2.5 is invalid"),
     ("hidden_sizes", (30, 0), r"hidden_sizes = \(30, 0\) is invalid"),
     ("hidden_sizes", [30, 30], r"hidden_sizes = \[30, 30\] is invalid"),
     ("epsilon_min", 2.0, "epsilon_min = 2.0 is invalid"),
+    ("exploration_fraction", 0.0, "exploration_fraction = 0.0 is invalid"),
+    ("learning_starts", -1, "learning_starts = -1 is invalid"),
+    ("train_frequency", 0, "train_frequency = 0 is invalid"),
     ("target_update", -3, "target_update = -3 is invalid"),
+    ("double_q", "yes", "double_q = 'yes' is invalid"),
+    ("loss", "l1", "loss = 'l1' is invalid"),
     ("truncation", "cut", "truncation = 'cut' is invalid"),
+    ("eval_every", 0, "eval_every = 0 is invalid"),
 ])
 def test_bad_params_raise(tiny_env, param, value, message):
     with pytest.raises(ValueError, match=message):
@@ -284,7 +368,7 @@ def test_other_files_rejected(tmp_path):
     with pytest.raises(ValueError, match="wrong.pt.*not a DQN file"):
         DQN.load(wrong)
     pickled = tmp_path / "pickled.pt"
-    torch.save({"format": "uavirl_edu.DQN", "obj": ReplayBuffer(1, 1)}, pickled)
+    torch.save({"format": "uavirl_edu.DQN", "obj": ReplayMemory(1, 1)}, pickled)
     with pytest.raises(ValueError, match="pickled.pt.*not a readable DQN file"):
         DQN.load(pickled)  # weights_only refuses arbitrary objects
     with pytest.raises(FileNotFoundError):
@@ -301,7 +385,7 @@ def test_version_checked(fitted, tmp_path):
 
 
 def test_save_unfitted_raises(tmp_path):
-    with pytest.raises(RuntimeError, match="not fitted"):
+    with pytest.raises(NotFittedError, match="not fitted"):
         DQN().save(tmp_path / "x.pt")
 
 
@@ -309,19 +393,17 @@ def test_generator_seed_is_saved_as_none(tiny_env, tmp_path):
     model = DQN(n_episodes=5, random_state=np.random.default_rng(0)).fit(tiny_env)
     loaded = DQN.load(model.save(tmp_path / "g.pt"))
     assert loaded.random_state is None
-    assert torch.equal(loaded.q_network_.theta, model.q_network_.theta)
+    assert torch.equal(flat(loaded), flat(model))
 
 
 def test_callback_reports_every_n_episodes_without_changing_the_training(tiny_env, fitted):
     calls = []
-    model = DQN(n_episodes=600, random_state=0).fit(
+    model = DQN(n_episodes=600, random_state=0, **QUICK).fit(
         tiny_env, callback=lambda n, returns: calls.append((n, returns)), callback_every=250)
     assert [n for n, _ in calls] == [250, 500, 600]  # every 250 episodes and the last
     for n, returns in calls:
         np.testing.assert_array_equal(returns, model.episode_returns_[:n])
-    for a, b in zip(fitted.q_network_.state_dict().values(),  # `fitted` had no callback
-                    model.q_network_.state_dict().values()):
-        assert torch.equal(a, b)
+    assert torch.equal(flat(fitted), flat(model))  # `fitted` had no callback
     assert np.array_equal(fitted.episode_losses_, model.episode_losses_, equal_nan=True)
 
 
