@@ -295,3 +295,41 @@ def test_bad_callback_every_raises_before_training(env, demos):
     irl = ApprenticeshipLearning(OptimalExpert(), max_iter=1, progress=False)
     with pytest.raises(ValueError, match=r"callback_every = 0 is invalid"):
         irl.fit(demos, env, callback=print, callback_every=0)
+
+
+# -- many runs at once ------------------------------------------------------------------------
+def test_fit_runs_equals_each_run_alone(env, demos):
+    """Algorithm 1 for several runs as one batch: run r is the run of seed r trained alone,
+    its own QP, w, learner and stopping."""
+    irl = ApprenticeshipLearning(QLearningLFA(n_episodes=200), max_iter=3, progress=False)
+    runs = irl.fit_runs(demos, env, [3, 4, 5])
+    for run, seed in zip(runs, [3, 4, 5]):
+        alone = ApprenticeshipLearning(QLearningLFA(n_episodes=200), max_iter=3,
+                                       random_state=seed, progress=False).fit(demos, env)
+        assert run.random_state == seed and run.n_iter_ == alone.n_iter_
+        np.testing.assert_allclose(run.hyper_distances_, alone.hyper_distances_, rtol=1e-9)
+        np.testing.assert_allclose(run.weights_, alone.weights_, rtol=1e-9)
+        assert run.converged_ == alone.converged_
+    assert len({tuple(np.round(r.weights_, 6)) for r in runs}) > 1
+
+
+def test_fit_runs_needs_a_seed_per_run(env, demos):
+    with pytest.raises(ValueError, match="random_states = \\[\\] is invalid"):
+        ApprenticeshipLearning(QLearningLFA(n_episodes=5), progress=False).fit_runs(
+            demos, env, [])
+
+
+def test_every_iteration_records_the_learners_regret(env, demos):
+    """Perfect RL (the exact planner) has zero regret on every w it is given; a learner's
+    regret is measured on its own w_i against the exact optimum."""
+    perfect = ApprenticeshipLearning(OptimalExpert(), max_iter=4, random_state=0,
+                                     progress=False).fit(demos, env)
+    for record in perfect.history_:
+        assert record.regret.source == pytest.approx(0.0, abs=1e-12)
+        assert record.regret.normalised_mean == pytest.approx(0.0, abs=1e-12)
+    learned = ApprenticeshipLearning(QLearningLFA(n_episodes=200), max_iter=2, random_state=0,
+                                     progress=False).fit(demos, env)
+    for record in learned.history_:
+        optimum = OptimalExpert().fit(env, record.weights).value_[env.tables.source_cell, 0]
+        assert record.regret.optimal[0] == pytest.approx(optimum)
+        assert record.regret.source >= -1e-12

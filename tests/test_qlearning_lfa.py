@@ -1,6 +1,6 @@
 """QLearningLFA (Algorithm 2): the epsilon schedule, the flat MDP against env.step, the update
-rule against a plain env-driven re-implementation, the optimal policy of a tiny grid, seeds,
-and files."""
+rule against plain env-driven re-implementations (raw features and the one-hot basis), runs in
+lockstep against runs alone, the optimal policy of a tiny grid, seeds, bases and files."""
 
 import itertools
 
@@ -8,14 +8,18 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
+from sklearn.kernel_approximation import Nystroem
 from sklearn.linear_model import SGDRegressor
+from sklearn.preprocessing import FunctionTransformer
 
 from uavirl_edu import SimConfig, UAVEnv, rollout
 from uavirl_edu.irl import feature_expectation
 from uavirl_edu.learners import QLearningLFA
 from uavirl_edu.learners.flat_mdp import FlatMDP
-from uavirl_edu.learners.qlearning_lfa import (_BLOCK_STEPS, ALGORITHM_2, TRUNCATIONS,
-                                              epsilon_schedule, exploration_draws)
+from uavirl_edu.learners.basis import distinct_observations
+from uavirl_edu.learners.qlearning_lfa import (_BLOCK_STEPS, ALGORITHM_2, AUTHORS_CODE,
+                                              TRUNCATIONS, epsilon_schedule,
+                                              exploration_draws)
 
 W = np.array([-0.5, -0.2, 1.0, 0.3, 0.0])  # shortest path at full power is optimal
 
@@ -119,8 +123,8 @@ def reference_fit(env, w, n_episodes, learning_rate, gamma, seed, l2=0.0, epsilo
 
 @pytest.mark.parametrize("params", [
     dict(ALGORITHM_2, learning_rate=0.05, gamma=0.9),
-    dict(gamma=0.9),  # the defaults: L2 penalty, epsilon floor 0.65, terminal at the limit
-    dict(learning_rate=0.05, l2=0.5, epsilon_min=0.3, truncation="terminal")])
+    dict(AUTHORS_CODE, gamma=0.9),  # L2 penalty, epsilon floor 0.65, terminal at the limit
+    dict(basis="raw", learning_rate=0.05, l2=0.5, epsilon_min=0.3, truncation="terminal")])
 def test_update_rule_matches_a_plain_implementation(env, params):
     model = QLearningLFA(n_episodes=300, random_state=3, **params).fit(env, W)
     p = model.get_params()
@@ -131,9 +135,41 @@ def test_update_rule_matches_a_plain_implementation(env, params):
 
 
 def test_truncation_target_matters(env):
-    runs = [QLearningLFA(n_episodes=100, truncation=t, random_state=0).fit(env, W).theta_
-            for t in TRUNCATIONS]
+    runs = [QLearningLFA(n_episodes=100, truncation=t, basis="raw", random_state=0
+                         ).fit(env, W).theta_ for t in TRUNCATIONS]
     assert not np.allclose(*runs)
+
+
+def reference_onehot_fit(env, w, n_episodes, learning_rate, gamma, seed, epsilon_min):
+    """Tabular Q-learning on the observations, with env.step: one Q row per distinct
+    observation (rows in the order of distinct_observations), the same exploration stream."""
+    table = distinct_observations(env.tables.features.values)
+    row = {tuple(o.astype(np.float32)): i for i, o in enumerate(table)}
+    q = np.zeros((len(table), env.action_space.n))
+    draws = reference_draws(seed, env.action_space.n)
+    env.set_weights(w)
+    for epsilon in epsilon_schedule(n_episodes, epsilon_min):
+        obs, _ = env.reset()
+        done = False
+        while not done:
+            u, random_action = next(draws)
+            here = row[tuple(obs)]
+            a = int(random_action) if u < epsilon else int(np.argmax(q[here]))
+            obs, r, terminated, truncated, _ = env.step(a)
+            target = r if terminated or truncated else r + gamma * q[row[tuple(obs)]].max()
+            q[here, a] += learning_rate * (target - q[here, a])
+            done = terminated or truncated
+    env.set_weights(None)
+    return q.T
+
+
+@pytest.mark.parametrize("learning_rate", [1.0, 0.3])
+def test_onehot_basis_is_tabular_q_learning_on_the_observations(env, learning_rate):
+    model = QLearningLFA(n_episodes=300, learning_rate=learning_rate, gamma=0.9,
+                         random_state=3).fit(env, W)
+    assert model.basis == "onehot" and model.theta_.shape == (36, 1188)
+    expected = reference_onehot_fit(env, W, 300, learning_rate, 0.9, 3, 0.1)
+    np.testing.assert_allclose(model.theta_, expected, rtol=1e-9, atol=1e-12)
 
 
 def authors_fit(env, w, n_episodes, seed):
@@ -168,9 +204,10 @@ def authors_fit(env, w, n_episodes, seed):
 
 
 def test_matches_the_authors_sklearn_models(tiny):
-    assert QLearningLFA().learning_rate == SGDRegressor().eta0  # scikit-learn's defaults
-    assert QLearningLFA().l2 == SGDRegressor().alpha
-    model = QLearningLFA(n_episodes=40, max_episode_steps=None, random_state=1).fit(tiny, W)
+    assert AUTHORS_CODE["learning_rate"] == SGDRegressor().eta0  # scikit-learn's defaults
+    assert AUTHORS_CODE["l2"] == SGDRegressor().alpha
+    model = QLearningLFA(n_episodes=40, max_episode_steps=None, random_state=1,
+                         **AUTHORS_CODE).fit(tiny, W)
     np.testing.assert_allclose(model.theta_, authors_fit(tiny, W, 40, 1), rtol=1e-9,
                                atol=1e-12)
     assert (model.episode_cells_[:, 1:] >= 0).sum(axis=1).max() > tiny.config.hop_limit
@@ -199,9 +236,15 @@ def test_exploration_draws_are_one_stream_in_blocks():
 
 
 def test_divergence_is_reported(tiny):
-    with pytest.raises(ValueError, match=r"QLearningLFA diverged in episode \d+: theta is no "
-                                         "longer finite with learning_rate = 5.0"):
-        QLearningLFA(n_episodes=500, learning_rate=5.0, random_state=0).fit(tiny, W)
+    with pytest.raises(ValueError, match=r"QLearningLFA diverged in episode \d+ of run 0 "
+                                         r"\(random_state = 0\): theta is no longer finite "
+                                         "with learning_rate = 5.0"):
+        QLearningLFA(n_episodes=500, learning_rate=5.0, basis="raw", random_state=0
+                     ).fit(tiny, W)
+    with pytest.raises(ValueError, match=r"diverged in episode \d+ of run 1 \(random_state = "
+                                         "8\)"):  # run 0 has no reward: it stays at zero
+        QLearningLFA(n_episodes=500, learning_rate=5.0, basis="raw").fit_runs(
+            tiny, np.stack([np.zeros(5), W]), [7, 8])
 
 
 def test_an_integer_step_limit(tiny):
@@ -241,11 +284,77 @@ def test_finds_the_optimal_policy_of_a_tiny_grid(tiny, tiny_best, seed):
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_defaults_fly_a_shortest_path_of_a_tiny_grid(tiny, tiny_best, seed):
-    """With the defaults the power can be one level off the best (seed 1: 170 mW)."""
-    model = QLearningLFA(n_episodes=2000, learning_rate=0.05, random_state=seed).fit(tiny, W)
+    model = QLearningLFA(n_episodes=2000, random_state=seed).fit(tiny, W)
     traj = rollout(tiny, model)
     assert traj.terminal and len(traj) == tiny.world.hop_distance_to_destination[0]
-    assert tiny_best - 0.1 < feature_expectation([traj]) @ W <= tiny_best + 1e-12
+    assert feature_expectation([traj]) @ W == pytest.approx(tiny_best)
+
+
+@pytest.mark.parametrize("params", [dict(), dict(AUTHORS_CODE), dict(ALGORITHM_2, l2=0.1),
+                                    dict(max_episode_steps=None)])
+def test_a_run_in_lockstep_is_the_run_alone_bit_for_bit(env, params):
+    rng = np.random.default_rng(0)
+    weights = np.vstack([W, rng.normal(size=(3, 5))])  # different rewards, different lengths
+    weights /= np.linalg.norm(weights, axis=1, keepdims=True)
+    seeds = [11, None, 12, 13]
+    runs = QLearningLFA(n_episodes=150, **params).fit_runs(env, weights, [11, 5, 12, 13])
+    assert len(runs) == 4 and [r.random_state for r in runs] == [11, 5, 12, 13]
+    for r, seed in enumerate([11, 5, 12, 13]):
+        alone = QLearningLFA(n_episodes=150, random_state=seed, **params).fit(env, weights[r])
+        for name in ("theta_", "episode_returns_", "weights_", "basis_observations_"):
+            assert np.array_equal(getattr(runs[r], name), getattr(alone, name)), name
+        width = alone.episode_cells_.shape[1]  # without a limit: the longest of each run
+        assert np.array_equal(runs[r].episode_cells_[:, :width], alone.episode_cells_)
+        assert np.all(runs[r].episode_cells_[:, width:] == -1)
+        assert np.array_equal(runs[r].episode_powers_[:, :width], alone.episode_powers_)
+    again = QLearningLFA(n_episodes=150, **params).fit_runs(env, weights, [11, 5, 12, 13])
+    assert all(np.array_equal(a.theta_, b.theta_) for a, b in zip(runs, again))
+    assert seeds  # None seeds are allowed too:
+    QLearningLFA(n_episodes=3, **params).fit_runs(env, weights[:2], [None, None])
+
+
+def test_fit_runs_callback_gets_the_fewest_episodes_and_every_runs_returns(env):
+    calls = []
+    runs = QLearningLFA(n_episodes=250).fit_runs(
+        env, np.stack([W, -W]), [1, 2], callback=lambda n, returns: calls.append((n, returns)),
+        callback_every=100)
+    assert [n for n, _ in calls] == [100, 200, 250]
+    for n, returns in calls:
+        assert returns.shape == (2, n)
+        np.testing.assert_array_equal(returns[0], runs[0].episode_returns_[:n])
+        np.testing.assert_array_equal(returns[1], runs[1].episode_returns_[:n])
+
+
+def test_fit_runs_rejects_bad_input(env):
+    model = QLearningLFA(n_episodes=5)
+    for weights, seeds in [(W, [0]), (np.stack([W, W]), [0]), (np.zeros((0, 5)), [])]:
+        with pytest.raises(ValueError, match=r"weights of shape .* is invalid with \d+ "
+                                             r"random_states: expected \(\d+, 5\) weights"):
+            model.fit_runs(env, weights, seeds)
+    with pytest.raises(ValueError, match="is invalid"):
+        model.fit_runs(env, np.stack([W, [np.nan] * 5]), [0, 1])
+
+
+def test_bases(env):
+    raw = QLearningLFA(n_episodes=50, basis="raw", random_state=0).fit(env, W)
+    assert raw.theta_.shape == (36, 6)
+    rbf = Nystroem(gamma=50.0, n_components=40, random_state=0)
+    model = QLearningLFA(n_episodes=50, basis=rbf, learning_rate=0.1, random_state=0).fit(env, W)
+    assert model.theta_.shape == (36, 41) and model.basis_ is not rbf  # a fitted clone
+    obs, info = env.reset()
+    x = np.r_[1.0, model.basis_.transform(obs[None].astype(float))[0]]
+    np.testing.assert_allclose(model.q_values(obs), model.theta_ @ x)
+    assert rollout(env, model).cells[0] == env.config.source_cell
+    with pytest.raises(ValueError, match=r"basis = 'tiles' is invalid: expected one of "
+                                         r"\['raw', 'onehot'\] or a scikit-learn transformer"):
+        QLearningLFA(basis="tiles").fit(env, W)
+    with pytest.raises(ValueError, match="basis = 3 is invalid"):
+        QLearningLFA(basis=3).fit(env, W)
+    with pytest.raises(ValueError, match="its output is not finite"):
+        QLearningLFA(basis=FunctionTransformer(np.log)).fit(env, W)  # log 0 = -inf
+    with pytest.raises(ValueError, match="cannot be saved"):
+        model.save("never-written.npz")
+
 
 
 def test_same_seed_same_weights(env):
@@ -277,7 +386,7 @@ def test_fit_rejects_bad_input(env):
                             (dict(learning_rate=0), "learning_rate = 0 is invalid"),
                             (dict(learning_rate=np.inf), "learning_rate = inf is invalid"),
                             (dict(l2=-1.0), r"l2 = -1.0 is invalid: expected a number >= 0"),
-                            (dict(l2=200.0), r"learning_rate \* l2 < 1 \(learning_rate = 0.01"),
+                            (dict(l2=200.0), r"learning_rate \* l2 < 1 \(learning_rate = 1.0"),
                             (dict(n_episodes=2.5), "n_episodes = 2.5 is invalid"),
                             (dict(epsilon_min=-1), "epsilon_min = -1 is invalid"),
                             (dict(max_episode_steps=0), "max_episode_steps = 0 is invalid"),
@@ -294,10 +403,13 @@ def test_fit_rejects_bad_input(env):
 
 
 def test_greedy_act_and_q_values(env):
-    model = QLearningLFA(n_episodes=100, random_state=0).fit(env, W)
+    raw = QLearningLFA(n_episodes=100, basis="raw", random_state=0).fit(env, W)
     obs, info = env.reset()
+    np.testing.assert_allclose(raw.q_values(obs), raw.theta_ @ np.r_[1.0, obs])
+    model = QLearningLFA(n_episodes=100, random_state=0).fit(env, W)
     q = model.q_values(obs)
-    np.testing.assert_allclose(q, model.theta_ @ np.r_[1.0, obs])
+    row = np.flatnonzero((model.basis_observations_ == obs.astype(float)).all(axis=1))
+    np.testing.assert_array_equal(q, model.theta_[:, row[0]])  # the observation's column
     assert model.act(obs, info) == int(np.argmax(q))
     assert model.q_values(np.stack([obs, obs])).shape == (2, 36)
     with pytest.raises(ValueError, match=r"obs of shape \(4,\) is invalid"):
@@ -306,8 +418,9 @@ def test_greedy_act_and_q_values(env):
         QLearningLFA().act(obs, info)
 
 
-def test_save_load_round_trip(env, tmp_path):
-    model = QLearningLFA(n_episodes=80, learning_rate=0.02, max_episode_steps=6,
+@pytest.mark.parametrize("basis", ["raw", "onehot"])
+def test_save_load_round_trip(env, tmp_path, basis):
+    model = QLearningLFA(n_episodes=80, learning_rate=0.02, max_episode_steps=6, basis=basis,
                          random_state=4).fit(env, W)
     path = tmp_path / "q.npz"
     model.save(path)
@@ -318,6 +431,8 @@ def test_save_load_round_trip(env, tmp_path):
     np.testing.assert_array_equal(loaded.episode_returns_, model.episode_returns_)
     np.testing.assert_array_equal(loaded.weights_, model.weights_)
     assert rollout(env, loaded).cells == rollout(env, model).cells
+    obs = np.stack([env.reset()[0], np.full(5, 0.5, dtype=np.float32)])  # one off the table
+    np.testing.assert_array_equal(loaded.q_values(obs), model.q_values(obs))
 
 
 def test_save_needs_fit(tmp_path):
@@ -346,7 +461,7 @@ def test_load_rejects_bad_files(env, tmp_path):
     for path, message in [(truncated, "truncated.npz' is not a valid QLearningLFA file"),
                           (garbage, "garbage.npz' is not a valid QLearningLFA file"),
                           (other, "other.npz' is not a valid QLearningLFA file"),
-                          (wrong_version, "format version 99, expected 2"),
+                          (wrong_version, "format version 99, expected 3"),
                           (wrong_kind, "holds 'uavirl_edu.DQN'"),
                           (bad_shape, r"theta has shape \(36, 3\)")]:
         with pytest.raises(ValueError, match=message):

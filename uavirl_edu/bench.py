@@ -1,12 +1,44 @@
-"""``python -m uavirl_edu bench``: speed figures of the package (benchmarks, not tests).
+"""``python -m uavirl_edu bench``: speed and quality figures of the package (benchmarks, not
+tests).
 
-Each benchmark is a function returning ``{json_key: value}``; :data:`BENCHMARKS` lists them in
-the order they run. ``fast=True`` shrinks every budget (for smoke tests).
+Each benchmark is a function ``benchmark(fast) -> {json_key: value}``; :data:`BENCHMARKS` lists
+them in the order :func:`run_benchmarks` runs them, all in one process. ``fast=True`` shrinks
+every budget to seconds (for smoke tests; its numbers say little).
+
+The keys:
+
+- ``env_steps_per_s``: :class:`~uavirl_edu.env.UAVEnv` steps per second, random actions.
+- ``qlfa_env_steps_per_s_r1`` / ``_r25``: environment steps per second of Algorithm 2
+  (:class:`~uavirl_edu.learners.QLearningLFA`) training 1 and 25 runs as one batch
+  (``fit_runs``), counted over all runs; ``qlfa_batch_speedup`` = r25 / r1.
+- ``dqn_updates_per_s_r1`` / ``_r25``: run-updates per second of the DQN (Algorithm 3) training
+  1 and 25 runs as one batch, a run-update being one gradient step of one run (the fitted
+  models' ``n_gradient_steps_`` summed over runs); ``dqn_batch_speedup`` = r25 / r1.
+- ``dqn_regret``: the normalised regret from the source (:func:`~uavirl_edu.regret.regret`; 0 =
+  optimal, 1 = no better than random) of ``DQN()`` trained alone on the expert's own weights
+  :data:`~uavirl_edu.expert.DEFAULT_EXPERT_WEIGHTS` for 1e4 episodes, the median over seeds
+  0-4 trained as one batch: how well the inner RL step solves a reward it is given.
+- ``irl_qlfa_s``, ``irl_dqn_s``: wall time of one apprenticeship-learning run (Algorithm 1) at
+  the paper's budget (1e4 episodes per iteration, up to 10 iterations, epsilon_IRL = 0.1,
+  default expert and world), with ``irl_*_iterations``, ``irl_*_min_hyper_distance`` and
+  ``irl_*_regret``, the normalised regret from the source of the returned policy on its own
+  reward (``irl.history_[irl.best_iteration_].regret.normalised_source``).
+- ``expert_fit_reward_ms``, ``expert_fit_paper_ms``, ``expert_windy_demos_per_s``: the exact
+  expert.
+- ``reproduce_5_runs_s``: wall time of ``run_experiment(reproduce_config(n_runs=5))``, the
+  ``reproduce`` experiment (training and flying, no file writing) with 5 of its 25 runs;
+  ``reproduce_paper_s_extrapolated`` = 25 / 5 times that, an upper bound for the 25-run
+  command: the extrapolation takes the cost as linear in the runs, while the learners train
+  all runs as one batch, whose cost grows more slowly than the number of runs (see the
+  ``*_batch_speedup`` keys), and the per-channel set-up is paid once.
+- ``peak_memory_mib``: the peak resident memory of this process or of its largest child
+  process (the learners may train in joblib workers), whichever is larger.
 """
 
 from __future__ import annotations
 
 import resource
+import sys
 import time
 from collections.abc import Callable
 
@@ -14,8 +46,15 @@ import numpy as np
 
 from .env import UAVEnv
 
-__all__ = ["BENCHMARKS", "bench_env_steps", "bench_irl_qlfa", "bench_irl_dqn",
-           "bench_expert", "bench_reproduce_run", "run_benchmarks"]
+__all__ = ["BENCHMARKS", "BATCH_RUNS", "bench_env_steps", "bench_qlfa_batch",
+           "bench_dqn_batch", "bench_dqn_regret", "bench_irl_qlfa", "bench_irl_dqn",
+           "bench_expert", "bench_reproduce", "run_benchmarks"]
+
+BATCH_RUNS = (1, 25)
+"""The batch sizes (runs trained together) of the throughput benchmarks."""
+
+_REPRODUCE_RUNS = 5
+_PAPER_RUNS = 25
 
 
 def bench_env_steps(fast: bool = False) -> dict[str, float]:
@@ -34,44 +73,108 @@ def bench_env_steps(fast: bool = False) -> dict[str, float]:
     return {"env_steps_per_s": n_steps / elapsed}
 
 
-def bench_irl_qlfa(fast: bool = False) -> dict[str, float]:
-    """Wall time of apprenticeship learning with QLearningLFA at the paper's budget: 1e4
-    episodes per iteration, up to 10 iterations, epsilon_IRL = 0.1, default expert and world."""
-    from .expert import OptimalExpert, demonstrate
-    from .irl import ApprenticeshipLearning
+def _expert_weights(n_runs: int) -> np.ndarray:
+    from .expert import DEFAULT_EXPERT_WEIGHTS
+
+    return np.tile(np.asarray(DEFAULT_EXPERT_WEIGHTS, dtype=float), (n_runs, 1))
+
+
+def bench_qlfa_batch(fast: bool = False) -> dict[str, float]:
+    """Environment steps per second of Algorithm 2 training R = 1 and R = 25 runs as one batch
+    on the expert's weights (steps of every run counted: the visited cells of each episode
+    minus its start)."""
     from .learners import QLearningLFA
 
     env = UAVEnv()
-    demos = demonstrate(env, OptimalExpert().fit(env), 1, np.random.default_rng(0))
-    learner = QLearningLFA(n_episodes=500 if fast else 10_000)
-    irl = ApprenticeshipLearning(learner, epsilon=0.1, max_iter=3 if fast else 10,
-                                 random_state=0, progress=False)
-    start = time.perf_counter()
-    irl.fit(demos, env)
-    elapsed = time.perf_counter() - start
-    return {"irl_qlfa_s": elapsed, "irl_qlfa_iterations": float(irl.n_iter_),
-            "irl_qlfa_min_hyper_distance": float(irl.hyper_distances_.min())}
+    n_episodes = 50 if fast else 2_000
+    rates = {}
+    for n_runs in BATCH_RUNS:
+        start = time.perf_counter()
+        models = QLearningLFA(n_episodes=n_episodes).fit_runs(env, _expert_weights(n_runs),
+                                                              list(range(n_runs)))
+        elapsed = time.perf_counter() - start
+        steps = sum(int((np.asarray(m.episode_cells_) >= 0).sum()) - m.episode_cells_.shape[0]
+                    for m in models)
+        rates[n_runs] = steps / elapsed
+    return {**{f"qlfa_env_steps_per_s_r{r}": v for r, v in rates.items()},
+            "qlfa_batch_speedup": rates[BATCH_RUNS[-1]] / rates[BATCH_RUNS[0]]}
 
 
-def bench_irl_dqn(fast: bool = False) -> dict[str, float]:
-    """Wall time of apprenticeship learning with the DQN at the paper's budget: 1e4 episodes
-    per iteration, up to 10 iterations, epsilon_IRL = 0.1, default expert and world; whether
-    the returned policy reaches the destination (1.0) or not (0.0)."""
+def bench_dqn_batch(fast: bool = False) -> dict[str, float]:
+    """Run-updates per second of the DQN training R = 1 and R = 25 runs as one batch on the
+    expert's weights (gradient steps of every run counted, ``n_gradient_steps_``)."""
+    from .learners import DQN
+
+    env = UAVEnv()
+    n_episodes = 30 if fast else 1_000
+    rates = {}
+    for n_runs in BATCH_RUNS:
+        start = time.perf_counter()
+        models = DQN(n_episodes=n_episodes).fit_runs(env, _expert_weights(n_runs),
+                                                     list(range(n_runs)))
+        elapsed = time.perf_counter() - start
+        rates[n_runs] = sum(m.n_gradient_steps_ for m in models) / elapsed
+    return {**{f"dqn_updates_per_s_r{r}": v for r, v in rates.items()},
+            "dqn_batch_speedup": rates[BATCH_RUNS[-1]] / rates[BATCH_RUNS[0]]}
+
+
+def bench_dqn_regret(fast: bool = False) -> dict[str, float]:
+    """The normalised regret from the source of ``DQN()`` alone on the expert's own weights,
+    1e4 episodes, the median over seeds 0-4 trained as one batch."""
+    from .expert import DEFAULT_EXPERT_WEIGHTS
+    from .learners import DQN
+    from .regret import regret
+
+    env = UAVEnv()
+    seeds = [0, 1] if fast else [0, 1, 2, 3, 4]
+    models = DQN(n_episodes=100 if fast else 10_000).fit_runs(env, _expert_weights(len(seeds)),
+                                                              seeds)
+    values = [regret(m, env, DEFAULT_EXPERT_WEIGHTS).normalised_source for m in models]
+    return {"dqn_regret": float(np.median(values))}
+
+
+def _irl_run(learner, max_iter: int) -> tuple[object, float]:
     from .expert import OptimalExpert, demonstrate
     from .irl import ApprenticeshipLearning
-    from .learners import DQN
-    from .trajectories import rollout
 
     env = UAVEnv()
     demos = demonstrate(env, OptimalExpert().fit(env), 1, np.random.default_rng(0))
-    irl = ApprenticeshipLearning(DQN(n_episodes=300 if fast else 10_000), epsilon=0.1,
-                                 max_iter=2 if fast else 10, random_state=0, progress=False)
+    irl = ApprenticeshipLearning(learner, epsilon=0.1, max_iter=max_iter, random_state=0,
+                                 progress=False)
     start = time.perf_counter()
     irl.fit(demos, env)
-    elapsed = time.perf_counter() - start
-    return {"irl_dqn_s": elapsed, "irl_dqn_iterations": float(irl.n_iter_),
-            "irl_dqn_min_hyper_distance": float(irl.hyper_distances_.min()),
-            "irl_dqn_reaches_destination": float(rollout(env, irl.policy_).terminal)}
+    return irl, time.perf_counter() - start
+
+
+def _irl_keys(prefix: str, irl, elapsed: float) -> dict[str, float]:
+    return {f"{prefix}_s": elapsed, f"{prefix}_iterations": float(irl.n_iter_),
+            f"{prefix}_min_hyper_distance": float(irl.hyper_distances_.min()),
+            f"{prefix}_regret": float(irl.history_[irl.best_iteration_].regret
+                                      .normalised_source)}
+
+
+def bench_irl_qlfa(fast: bool = False) -> dict[str, float]:
+    """One apprenticeship-learning run with QLearningLFA at the paper's budget: 1e4 episodes
+    per iteration, up to 10 iterations, epsilon_IRL = 0.1, default expert and world; its wall
+    time and the normalised regret of the returned policy."""
+    from .learners import QLearningLFA
+
+    irl, elapsed = _irl_run(QLearningLFA(n_episodes=200 if fast else 10_000),
+                            2 if fast else 10)
+    return _irl_keys("irl_qlfa", irl, elapsed)
+
+
+def bench_irl_dqn(fast: bool = False) -> dict[str, float]:
+    """One apprenticeship-learning run with the DQN at the paper's budget: 1e4 episodes per
+    iteration, up to 10 iterations, epsilon_IRL = 0.1, default expert and world; its wall
+    time, the normalised regret of the returned policy, and whether that policy reaches the
+    destination from the source (1.0) or not (0.0)."""
+    from .learners import DQN
+    from .trajectories import rollout
+
+    irl, elapsed = _irl_run(DQN(n_episodes=50 if fast else 10_000), 2 if fast else 10)
+    return {**_irl_keys("irl_dqn", irl, elapsed),
+            "irl_dqn_reaches_destination": float(rollout(UAVEnv(), irl.policy_).terminal)}
 
 
 def bench_expert(fast: bool = False) -> dict[str, float]:
@@ -94,27 +197,39 @@ def bench_expert(fast: bool = False) -> dict[str, float]:
     return timings
 
 
-def bench_reproduce_run(fast: bool = False) -> dict[str, float]:
-    """Seconds of one run of ``python -m uavirl_edu reproduce`` at its budget (both channels,
-    every method trained and flown in both scenarios); 25 runs make the full command."""
+def bench_reproduce(fast: bool = False) -> dict[str, float]:
+    """Seconds of the ``reproduce`` experiment with 5 runs (both channels, every method of its
+    default trained and flown in both scenarios; ``fast``: its fast budget), and the
+    25-run extrapolation, linear in the runs (an upper bound: the learners' batches grow
+    sublinearly with the runs)."""
     from .evaluation import run_experiment
     from .reproduce import reproduce_config
 
-    config = reproduce_config(fast=fast, n_runs=1)
+    config = reproduce_config(fast=fast, n_runs=_REPRODUCE_RUNS)
     start = time.perf_counter()
     run_experiment(config, progress=False)
-    return {"reproduce_run_s": time.perf_counter() - start}
+    elapsed = time.perf_counter() - start
+    return {"reproduce_5_runs_s": elapsed,
+            "reproduce_paper_s_extrapolated": elapsed * _PAPER_RUNS / _REPRODUCE_RUNS}
 
 
-BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [bench_env_steps, bench_irl_qlfa,
-                                                          bench_irl_dqn, bench_expert,
-                                                          bench_reproduce_run]
+BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [
+    bench_env_steps, bench_qlfa_batch, bench_dqn_batch, bench_dqn_regret, bench_irl_qlfa,
+    bench_irl_dqn, bench_expert, bench_reproduce]
+
+
+def _peak_memory_mib() -> float:
+    """The larger peak resident memory of this process and of its largest finished child."""
+    scale = 1024 * 1024 if sys.platform == "darwin" else 1024  # ru_maxrss: bytes on macOS
+    peak = max(resource.getrusage(who).ru_maxrss
+               for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
+    return peak / scale
 
 
 def run_benchmarks(fast: bool = False) -> dict[str, float]:
-    """Run every benchmark; add the process's peak resident memory in MiB."""
+    """Run every benchmark of :data:`BENCHMARKS` in this process; add ``peak_memory_mib``."""
     results: dict[str, float] = {}
     for benchmark in BENCHMARKS:
         results.update(benchmark(fast))
-    results["peak_memory_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    results["peak_memory_mib"] = _peak_memory_mib()
     return results

@@ -4,13 +4,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import sys
 from pathlib import Path
 
 from .baselines import ShortestPathPolicy
 from .env import UAVEnv
 from .io import atomic_write
 
-__all__ = ["main", "demo", "reproduce_command"]
+__all__ = ["main", "demo", "check_out_dir", "reproduce_command"]
+
+PAPER_DQN_MINUTES = 60
+"""Rough wall time the paper's Algorithm 3 setting adds to ``reproduce`` (25 runs, 1e4
+episodes per IRL iteration, 2 CPU cores), for the ``--paper-dqn`` help."""
 
 
 def demo(out_dir: Path, seed: int = 0) -> list[dict]:
@@ -53,24 +59,62 @@ def _positive(text: str) -> int:
     return value
 
 
-def reproduce_command(args: argparse.Namespace) -> None:
-    """``reproduce``: run section 4 and print where the files went and the claims' verdicts."""
+def check_out_dir(out: Path) -> str | None:
+    """Why ``out`` cannot be the output folder (a one-line message naming ``--out``), or None.
+
+    Allowed: an existing writable folder, or a path whose nearest existing ancestor is a
+    writable folder (the folders are then created when the first file is written). Nothing
+    is created here.
+    """
+    allowed = "expected a writable folder, or a new path inside one"
+    if out.exists() and not out.is_dir():
+        return f"--out = '{out}' is invalid: it is an existing file; {allowed}"
+    ancestor = out
+    while not ancestor.exists():
+        if ancestor.parent == ancestor:
+            break
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        return (f"--out = '{out}' is invalid: '{ancestor}' is a file, so the folder cannot be "
+                f"created; {allowed}")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        what = "is not writable" if ancestor == out else f"lies in '{ancestor}', not writable"
+        return f"--out = '{out}' is invalid: it {what}; {allowed}"
+    return None
+
+
+def reproduce_command(args: argparse.Namespace) -> int:
+    """``reproduce``: run section 4 and print where the files went and the claims' verdicts.
+
+    Returns the exit code: 0 done, 2 a bad ``--out`` (checked before any training), 130
+    interrupted (Ctrl-C; every file already in ``--out`` is complete, as each is written
+    atomically)."""
     from ._fast import fast_mode
     from .reproduce import claims, reproduce
 
+    problem = check_out_dir(args.out)
+    if problem is not None:
+        print(f"python -m uavirl_edu reproduce: error: {problem}", file=sys.stderr)
+        return 2
     budget = {name: value for name, value in (("qlfa_episodes", args.qlfa_episodes),
                                               ("dqn_episodes", args.dqn_episodes))
               if value is not None}
     if args.train_per_channel:
         budget["train_per_channel"] = True
-    result = reproduce(args.out, fast=args.fast or fast_mode(), n_runs=args.runs,
-                       progress=not args.quiet, **budget)
-    rows = claims(result)
+    try:
+        result = reproduce(args.out, fast=args.fast or fast_mode(), n_runs=args.runs,
+                           paper_dqn=args.paper_dqn, progress=not args.quiet, **budget)
+        rows = claims(result)
+    except KeyboardInterrupt:
+        print(f"interrupted: the files already in {args.out}/ are complete (each is written "
+              "atomically); the rest were not written", file=sys.stderr)
+        return 130
     print(f"wrote the figures, results.json and results.md into {args.out}/ in "
           f"{sum(result.seconds[k] for k in ('experiment_s', 'writing_s')):.0f} s")
     print(f"{sum(c.agree for c in rows)} of {len(rows)} claims of the paper agree:")
     for claim in rows:
         print(f"  {'agree ' if claim.agree else 'differ'}  {claim.claim}: {claim.measured}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -93,7 +137,11 @@ def main(argv: list[str] | None = None) -> int:
     p_repro.add_argument("--qlfa-episodes", type=_positive, default=None,
                          help="Q-learning episodes per IRL iteration (default 1e4)")
     p_repro.add_argument("--dqn-episodes", type=_positive, default=None,
-                         help="DQN episodes per IRL iteration (default 1e3; the paper 1e4)")
+                         help="DQN episodes per IRL iteration (default 1e4, the paper's "
+                         "budget)")
+    p_repro.add_argument("--paper-dqn", action="store_true",
+                         help="also train the paper's Algorithm 3 with Table 2's values "
+                         f"(slow: about {PAPER_DQN_MINUTES} min more at the full budget)")
     p_repro.add_argument("--train-per-channel", action="store_true",
                          help="train the learners again in every channel (default: once per "
                          "run, flown in both channels)")
@@ -102,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "demo":
         demo(args.out, args.seed)
     elif args.command == "reproduce":
-        reproduce_command(args)
+        return reproduce_command(args)
     elif args.command == "bench":
         from .bench import run_benchmarks
 
@@ -111,5 +159,5 @@ def main(argv: list[str] | None = None) -> int:
             print(json.dumps(results))
         else:
             for key, value in results.items():
-                print(f"{key:>24}: {value:,.3f}")
+                print(f"{key:>32}: {value:,.3f}")
     return 0

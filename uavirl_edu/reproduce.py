@@ -3,11 +3,15 @@
 :func:`reproduce` runs :func:`~uavirl_edu.evaluation.run_experiment` and writes, atomically,
 into one folder (``figures/`` by default):
 
-- one PNG per results figure of section 4 (:data:`FIGURES`), each titled with what it shows;
+- one PNG per results figure of section 4 (:data:`FIGURES`, named by the paper's figure
+  numbers: Fig. 6 hyper distance, Figs. 7-8 the learners' reward, Fig. 9 training phase,
+  Figs. 10-11 nominal, Figs. 12-13 wind), each titled with what it shows, plus two of ours:
+  the optimality gaps and the learners' regret per IRL iteration;
 - ``results.json``: every number measured, machine-readable and deterministic (the same seeds
   give the same file; no timings in it);
 - ``results.md``: every numeric claim of the paper beside our measured value, agree or differ,
-  and why, then the per-method tables;
+  and why (counts over runs with a 95 % Wilson score interval), then the per-learner and
+  per-method tables;
 - ``timings.json``: the wall-clock seconds of each phase (not results: they vary).
 
 The drawing functions take an ``ax`` (as :mod:`uavirl_edu.plots` does) so notebooks and the
@@ -29,6 +33,7 @@ from typing import Any
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 from numpy.typing import NDArray
 
 from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentConfig,
@@ -36,12 +41,15 @@ from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, Experi
                          step_statistics)
 from .io import atomic_write
 
-__all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "arrival_summary",
-           "claims", "claims_markdown", "results_dict", "results_markdown", "plot_step_metric",
-           "plot_hyper_distance", "plot_reward_convergence", "plot_training_metric",
-           "plot_paths", "plot_optimality_gaps", "make_figures", "write_results", "reproduce"]
+__all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
+           "count_text", "arrival_summary", "claims", "claims_markdown", "results_dict",
+           "results_markdown", "plot_step_metric", "plot_hyper_distance",
+           "plot_reward_convergence", "plot_training_metric", "plot_paths",
+           "plot_optimality_gaps", "plot_regret", "make_figures", "write_results", "reproduce"]
 
-LEARNERS = ("irl_qlearning", "irl_dqn")
+MAIN_LEARNERS = ("irl_qlearning", "irl_dqn")
+"""The package's two apprenticeship learners, which every experiment trains; the paper's
+claims of section 4 are checked on them (the paper settings appear in the tables)."""
 METRIC_LABELS = {
     "throughput_bps": "throughput (Mbit/s)",
     "interference_mw": "interference on neighbour UEs (uW)",
@@ -52,39 +60,94 @@ _SHORT = {"throughput_bps": "throughput", "interference_mw": "interference",
           "distance_to_destination": "distance"}
 CHANNEL_LABELS = {"probabilistic": "probabilistic channel", "los": "LoS channel"}
 _COLOURS = {"expert": "k", "irl_qlearning": "tab:blue", "irl_dqn": "tab:red", "bc": "tab:green",
-            "shortest_path": "tab:orange", "random": "tab:gray"}
+            "shortest_path": "tab:orange", "random": "tab:gray",
+            "irl_qlearning_paper": "tab:cyan", "irl_dqn_paper": "tab:pink"}
+"""One colour per method of :data:`~uavirl_edu.evaluation.METHOD_LABELS`."""
 _MAIN_CHANNEL = "probabilistic"  # "Through all the experimental results a probabilistic
 # channel ... is considered" (section 4)
 
 
 # -- budgets ------------------------------------------------------------------------------------
-def reproduce_config(fast: bool = False, n_runs: int | None = None,
+def reproduce_config(fast: bool = False, n_runs: int | None = None, *, paper_dqn: bool = False,
                      **budget: Any) -> ExperimentConfig:
     """The experiment ``reproduce`` runs.
 
-    Full: 25 runs (seeds 0..24) on both channels; Q-learning at the paper's 1e4 episodes per
-    IRL iteration and the DQN at 1e3 (a tenth of the paper's: at 1e4 one IRL + DQN run takes
-    minutes on a 2-core CPU, and 25 runs must fit in about 15 minutes; measured: 6 to 8 minutes
-    for the whole command on a shared 2-core machine). The
-    learners of a run are trained once, in the probabilistic channel, and flown in both
+    Full: the paper's budget, 25 runs (seeds 0..24) on both channels, Q-learning and the DQN
+    at Table 2's 1e4 training episodes per IRL iteration, at most 10 IRL iterations with
+    epsilon_IRL = 0.1 (section 4.2). Beside the package's two learners it trains the
+    paper's own Q-learning setting (Algorithm 2 with Table 2's values,
+    ``"irl_qlearning_paper"``); ``paper_dqn=True`` adds the paper's Algorithm 3 with Table 2's
+    values (``"irl_dqn_paper"``), which takes far longer than every other method together.
+    The learners of a run are trained once, in the probabilistic channel, and flown in both
     channels: on the default map the two channels' float32 observations are identical, so
     training again in the LoS channel would repeat the same computation (pass
-    ``train_per_channel=True`` to do it anyway). ``fast``: 3 runs and tiny budgets, for tests
-    and notebooks (every step still runs). ``budget`` overrides any field of
-    :class:`~uavirl_edu.evaluation.ExperimentConfig` (e.g. ``dqn_episodes=10_000``).
+    ``train_per_channel=True`` to do it anyway). Learners train on up to two processes.
+    ``fast``: 3 runs and tiny budgets, for tests and notebooks (every step still runs).
+    ``budget`` overrides any field of :class:`~uavirl_edu.evaluation.ExperimentConfig`
+    (e.g. ``dqn_episodes=1_000``).
     """
     jobs = min(2, os.cpu_count() or 1)
+    paper = ("irl_qlearning_paper", "irl_dqn_paper") if paper_dqn else ("irl_qlearning_paper",)
     if fast:
         config = ExperimentConfig(n_runs=3, qlfa_episodes=300, dqn_episodes=100,
                                   irl_max_iter=3, n_bc_demos=40, train_per_channel=False,
-                                  paper_methods=("irl_qlearning_paper",), n_jobs=jobs)
+                                  paper_methods=paper, n_jobs=jobs)
     else:
         config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=10_000,
-                                  train_per_channel=False,
-                                  paper_methods=("irl_qlearning_paper",), n_jobs=jobs)
+                                  irl_max_iter=10, irl_epsilon=0.1, train_per_channel=False,
+                                  paper_methods=paper, n_jobs=jobs)
     if n_runs is not None:
         budget["n_runs"] = n_runs
     return config.replace(**budget)
+
+
+# -- counts over runs ---------------------------------------------------------------------------
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of a proportion k/n (z = 1.96: 95 %).
+
+    ``(p + z^2/2n -+ z sqrt(p(1 - p)/n + z^2/4n^2)) / (1 + z^2/n)`` with ``p = k/n``, clipped
+    to [0, 1]; unlike the normal approximation it stays informative at k = 0 and k = n
+    (0/25 gives (0, 0.133)).
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n = {n!r} is invalid: expected a positive integer (runs)")
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k <= n:
+        raise ValueError(f"k = {k!r} is invalid: expected an integer with 0 <= k <= n = {n}")
+    if not (isinstance(z, (int, float, np.floating)) and math.isfinite(z) and z > 0):
+        raise ValueError(f"z = {z!r} is invalid: expected a positive finite number")
+    p, z2 = k / n, z * z
+    denominator = 1.0 + z2 / n
+    centre = (p + z2 / (2 * n)) / denominator
+    half = z / denominator * math.sqrt(p * (1.0 - p) / n + z2 / (4 * n * n))
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def count_text(k: int, n: int) -> str:
+    """``"k/n [lo-hi]"``: a count over runs with its 95 % Wilson score interval."""
+    lo, hi = wilson_interval(k, n)
+    return f"{k}/{n} [{lo:.2f}-{hi:.2f}]"
+
+
+def _count(k: int, n: int) -> dict[str, Any]:
+    """A count over runs for results.json: k, n and the 95 % Wilson interval."""
+    return {"k": int(k), "n": int(n), "interval_95": list(wilson_interval(int(k), int(n)))}
+
+
+def _episodes_per_iteration(config: ExperimentConfig, learner: str) -> int:
+    return config.qlfa_episodes if learner.startswith("irl_qlearning") else config.dqn_episodes
+
+
+def _returned_regrets(records: Sequence[Any], mean: bool = False) -> NDArray[np.float64]:
+    """Per run: the normalised regret (from the source, or the mean over start cells) of the
+    policy apprenticeship learning returned (the iteration ``best_iteration``)."""
+    return np.array([(r.mean_regrets if mean else r.regrets)[r.best_iteration]
+                     for r in records], dtype=float)
+
+
+def _median(values: NDArray[np.float64]) -> float:
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    return float(np.median(finite)) if finite.size else float("nan")
 
 
 # -- the paper's claims -------------------------------------------------------------------------
@@ -129,10 +192,11 @@ def _check_irl_stop(learner: str) -> Callable[[ExperimentResult, str], Check]:
         cfg = result.config
         records = result.irl_records(channel, learner)
         stopped = [r.n_iterations for r in records if r.converged]
-        measured = f"{len(stopped)}/{len(records)} runs stop with D < {cfg.irl_epsilon:g}"
+        measured = (f"{count_text(len(stopped), len(records))} runs stop with "
+                    f"D < {cfg.irl_epsilon:g}")
         if stopped:
             measured += f" (iterations: median {np.median(stopped):g}, max {max(stopped)})"
-        episodes = cfg.qlfa_episodes if learner == "irl_qlearning" else cfg.dqn_episodes
+        episodes = _episodes_per_iteration(cfg, learner)
         label = METHOD_LABELS[learner]
         agree = 2 * len(stopped) > len(records)
         reason = (f"{label} ({episodes} training episodes per iteration) matches mu_E of the "
@@ -144,7 +208,7 @@ def _check_irl_stop(learner: str) -> Callable[[ExperimentResult, str], Check]:
 
 
 def _check_final_distance(result: ExperimentResult, channel: str) -> Check:
-    ds = [r.final_hyper_distance for learner in LEARNERS
+    ds = [r.final_hyper_distance for learner in MAIN_LEARNERS
           for r in result.irl_records(channel, learner) if r.converged]
     if not ds:
         return Check(False, "no run stopped", "no IRL run got D below epsilon_IRL")
@@ -175,7 +239,11 @@ def _check_bc(attr: str, target: float, tolerance: float, scale: float = 1.0,
 def _check_arrival(scenario: str, method: str, step: int | None
                    ) -> Callable[[ExperimentResult, str], Check]:
     def check(result: ExperimentResult, channel: str) -> Check:
-        mode, measured = arrival_summary(result.arrival_steps(channel, scenario, method))
+        steps = result.arrival_steps(channel, scenario, method)
+        mode, measured = arrival_summary(steps)
+        claimed = "never" if step is None else f"step {step}"
+        measured += (f"; the claimed outcome ({claimed}): "
+                     f"{count_text(sum(s == step for s in steps), len(steps))}")
         setup = result.setups[channel]
         start = make_scenarios(setup.env.config, result.config.wind_cell)[scenario].start_cell
         hops = int(setup.env.world.hop_distance_to_destination[start])
@@ -198,16 +266,16 @@ def _check_arrival(scenario: str, method: str, step: int | None
 
 
 def _check_training_distance(channel_name: str) -> Callable[[ExperimentResult, str], Check]:
-    """Fig. 8c / 8f: where the late training episodes end, for both learners."""
+    """Fig. 9c / 9f: where the late training episodes end, for both learners."""
     def check(result: ExperimentResult, channel: str) -> Check:
         cfg = result.config
         ends, parts = {}, []
-        for learner in LEARNERS:
+        for learner in MAIN_LEARNERS:
             curves = [r.training["distance_to_destination"]
                       for r in result.irl_records(channel, learner)]
             tail = max(1, curves[0].size // 10)
             ends[learner] = end = float(np.mean([c[-tail:].mean() for c in curves]))
-            episodes = cfg.qlfa_episodes if learner == "irl_qlearning" else cfg.dqn_episodes
+            episodes = _episodes_per_iteration(cfg, learner)
             floor = result.runs[channel][0].policies[learner].epsilon_min
             parts.append(f"{METHOD_LABELS[learner]} " + (
                 "reaches the destination late in training" if end < 0.5 else
@@ -330,9 +398,21 @@ def _training_curves(result: ExperimentResult, channel: str, learner: str
 
 
 def results_dict(result: ExperimentResult) -> dict[str, Any]:
-    """Every number of the experiment as plain JSON types (deterministic for fixed seeds)."""
+    """Every number of the experiment as plain JSON types (deterministic for fixed seeds).
+
+    Per channel, ``irl[learner]`` for every learner of ``config.learners`` (the package's two
+    and the paper settings that ran) holds, per run, D of every IRL iteration (Fig. 6) and
+    the normalised regret of every iteration's learner on its own reward w_i (``regrets``:
+    from the source, ``mean_regrets``: over every start cell; 0 = optimal, 1 = no better than
+    random), the returned policy's (``returned_regret``, at ``best_iteration``) and their
+    median; counts over runs (``stopped``: D < epsilon_IRL; ``arrivals`` per scenario) as
+    ``{"k", "n", "interval_95"}`` with the Wilson score interval. ``scenarios[s][method]``
+    holds every method of ``config.methods``. ``n_jobs`` (processes, not a result) is left
+    out of ``config``.
+    """
     cfg = result.config
-    config = {f.name: getattr(cfg, f.name) for f in fields(cfg) if f.name != "base_config"}
+    config = {f.name: getattr(cfg, f.name) for f in fields(cfg)
+              if f.name not in ("base_config", "n_jobs")}
     config["base_config"] = {f.name: getattr(cfg.base_config, f.name)
                              for f in fields(cfg.base_config) if f.init}
     channels: dict[str, Any] = {}
@@ -347,13 +427,28 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
                             "power_indices": plan.power_indices, "return": plan.value,
                             "paper_optimum_cells": paper.cells, "paper_optimum_cost": paper.value}
         irl = {}
-        for learner in LEARNERS:
+        for learner in cfg.learners:
             records = result.irl_records(channel, learner)
+            returned = _returned_regrets(records)
             irl[learner] = {
+                "label": METHOD_LABELS[learner],
+                "episodes_per_iteration": _episodes_per_iteration(cfg, learner),
                 "n_iterations": [r.n_iterations for r in records],
                 "converged": [r.converged for r in records],
+                "stopped": _count(sum(r.converged for r in records), len(records)),
+                "best_iteration": [r.best_iteration for r in records],
                 "hyper_distances": [r.hyper_distances for r in records],
                 "feature_distances": [r.distances for r in records],
+                "regrets": [r.regrets for r in records],
+                "mean_regrets": [r.mean_regrets for r in records],
+                "returned_regret": returned,
+                "returned_mean_regret": _returned_regrets(records, mean=True),
+                "returned_regret_median": _median(returned),
+                "arrivals": {name: _count(sum(a is not None for a in
+                                              result.arrival_steps(channel, name, learner)),
+                                          len(records)) for name in SCENARIOS},
+                "optimality_gap_median": {name: _median(result.optimality_gaps(
+                    channel, name, learner)) for name in SCENARIOS},
                 "weights": [r.weights for r in records],
                 "first_seed_episode_returns_binned": [_binned(x) for x in
                                                       records[0].episode_returns[:3]],
@@ -363,12 +458,13 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
         per_scenario: dict[str, Any] = {}
         for name in SCENARIOS:
             per_scenario[name] = {}
-            for method in METHODS:
+            for method in cfg.methods:
                 episodes = result.episodes(channel, name, method)
                 arrivals = result.arrival_steps(channel, name, method)
                 per_scenario[name][method] = {
                     "arrival_steps": arrivals,
                     "success_rate": float(np.mean([a is not None for a in arrivals])),
+                    "arrivals": _count(sum(a is not None for a in arrivals), len(arrivals)),
                     "optimality_gap": _stats(result.optimality_gaps(channel, name, method)),
                     "paper_cost_gap": _stats(result.paper_cost_gaps(channel, name, method)),
                     "steps": {m: result.step_stats(channel, name, method, m).to_dict()
@@ -412,22 +508,38 @@ def results_markdown(result: ExperimentResult,
         f"{cfg.irl_max_iter} iterations; Q-learning {cfg.qlfa_episodes} and DQN "
         f"{cfg.dqn_episodes} training episodes per IRL iteration (the paper: 1e4); BC on "
         f"{cfg.n_bc_demos} expert demonstrations with wind p = {cfg.bc_wind:g}. Means and "
-        "standard deviations (ddof = 0) are over runs. " + (
+        "standard deviations (ddof = 0) are over runs; a count over runs reads "
+        "\"k/n [lo-hi]\", [lo-hi] its 95 % Wilson score interval, the spread the runs "
+        "alone would give. " + (
             "Every channel trains its own learners." if cfg.train_per_channel else
             f"The learners of a run are trained once, in the {next(iter(result.runs))} "
             "channel, and flown in every channel: the channels' normalised features differ by "
             f"at most {channel_feature_gap(result.setups):.1e}, below float32 resolution, so "
             "the observations, and the training, would be the same."), "",
+        "", _settings_text(cfg), "",
         "## The paper's numeric claims", "",
     ]
     lines.append(claims_markdown(claims(result)))
+    for channel in result.runs:
+        lines += ["", f"## The apprenticeship learners, {CHANNEL_LABELS[channel]}", ""]
+        lines += _md_table(
+            ("learner", "episodes per IRL iteration",
+             f"runs stopping with D < {cfg.irl_epsilon:g}", "nominal: arrives",
+             "wind: arrives", "median regret of the returned policy",
+             "median optimality gap, nominal / wind"),
+            [_learner_row(result, channel, learner) for learner in cfg.learners])
+    lines += ["", "The regret is normalised, from the source, on the learner's own reward "
+              "w_i of the returned iteration: 0 for an optimal policy of that reward, 1 for "
+              "one no better than uniformly random moves and powers (every iteration's in "
+              "regret_per_iteration.png). The optimality gap scores the flown path with the "
+              "expert's weights instead."]
     for channel in result.runs:
         for scenario in SCENARIOS:
             start = make_scenarios(cfg.base_config, cfg.wind_cell)[scenario].start_cell
             lines += ["", f"## {scenario.capitalize()} scenario (start in cell {start}), "
                       f"{CHANNEL_LABELS[channel]}", ""]
             rows = []
-            for method in METHODS:
+            for method in cfg.methods:
                 _, arrivals = arrival_summary(result.arrival_steps(channel, scenario, method))
                 gap = result.optimality_gaps(channel, scenario, method)
                 cost = result.paper_cost_gaps(channel, scenario, method)
@@ -451,6 +563,34 @@ def results_markdown(result: ExperimentResult,
     return "\n".join(lines)
 
 
+def _settings_text(cfg: ExperimentConfig) -> str:
+    """Which learner settings ran, and how to add the ones that did not."""
+    ran = [f"{METHOD_LABELS[m]} (package defaults)" for m in MAIN_LEARNERS]
+    ran += [f"{METHOD_LABELS[m]} (Table 2's values)" for m in cfg.paper_methods]
+    text = "Learners that ran: " + "; ".join(ran) + "."
+    flags = {"irl_dqn_paper": "add --paper-dqn",
+             "irl_qlearning_paper": "add paper_methods=('irl_qlearning_paper',)"}
+    for method in ("irl_qlearning_paper", "irl_dqn_paper"):
+        if method not in cfg.paper_methods:
+            text += f" {METHOD_LABELS[method]}: not run; {flags[method]}."
+    return text
+
+
+def _learner_row(result: ExperimentResult, channel: str, learner: str) -> tuple[str, ...]:
+    """One row of the learners' table of ``results.md``."""
+    cfg = result.config
+    records = result.irl_records(channel, learner)
+    n = len(records)
+    arrivals = [count_text(sum(a is not None for a in
+                               result.arrival_steps(channel, scenario, learner)), n)
+                for scenario in SCENARIOS]
+    gaps = " / ".join(_fmt(_median(result.optimality_gaps(channel, scenario, learner)))
+                      for scenario in SCENARIOS)
+    return (METHOD_LABELS[learner], str(_episodes_per_iteration(cfg, learner)),
+            count_text(sum(r.converged for r in records), n), *arrivals,
+            _fmt(_median(_returned_regrets(records))), gaps)
+
+
 def _episode_mean(result: ExperimentResult, channel: str, scenario: str, method: str,
                   metric: str) -> float:
     """Mean over runs of the per-episode mean of a per-step metric (flown steps only)."""
@@ -465,8 +605,8 @@ def _fmt(x: float, digits: int = 4) -> str:
 # -- drawing (each function takes an ax) --------------------------------------------------------
 def plot_step_metric(ax: Axes, result: ExperimentResult, channel: str, scenario: str,
                      metric: str, methods: Sequence[str] = METHODS) -> list:
-    """Mean and std over runs of ``metric`` at every step, one line per method (Figs. 9,
-    10, 12). Methods are shifted a little sideways so their error bars stay readable."""
+    """Mean and std over runs of ``metric`` at every step, one line per method (Figs. 10,
+    11, 13). Methods are shifted a little sideways so their error bars stay readable."""
     artists = []
     width = 0.5 / max(len(methods), 1)
     for k, method in enumerate(methods):
@@ -483,10 +623,43 @@ def plot_step_metric(ax: Axes, result: ExperimentResult, channel: str, scenario:
     return artists
 
 
-def plot_hyper_distance(ax: Axes, result: ExperimentResult, channel: str) -> list:
-    """Fig. 5: D per IRL iteration, every run thin and the mean over runs bold."""
+def plot_regret(ax: Axes, result: ExperimentResult, channel: str) -> list:
+    """The normalised regret of every IRL iteration's learner on its own reward w_i
+    (:mod:`uavirl_edu.regret`; 0 = optimal for w_i, 1 = no better than random), for every
+    learner of the experiment: from the source, every run thin and the mean over runs bold;
+    averaged over every start cell, mean over runs dashed. Where the hyper distance of Fig. 6
+    says how far a policy is from the expert, this says how well the inner RL step solved the
+    reward it was given."""
     artists = []
-    for learner in LEARNERS:
+    for learner in result.config.learners:
+        records = result.irl_records(channel, learner)
+        longest = max(r.n_iterations for r in records)
+        source = np.full((len(records), longest), np.nan)
+        starts = np.full((len(records), longest), np.nan)
+        for k, record in enumerate(records):
+            source[k, :record.n_iterations] = record.regrets
+            starts[k, :record.n_iterations] = record.mean_regrets
+            artists += ax.plot(np.arange(1, record.n_iterations + 1), record.regrets,
+                               color=_COLOURS[learner], alpha=0.2, lw=0.8)
+        x = np.arange(1, longest + 1)
+        artists += ax.plot(x, step_statistics(source).mean, color=_COLOURS[learner], lw=2,
+                           marker="o", label=f"{METHOD_LABELS[learner]}, from the source")
+        artists += ax.plot(x, step_statistics(starts).mean, color=_COLOURS[learner], lw=1.5,
+                           ls="--", label=f"{METHOD_LABELS[learner]}, mean over start cells")
+    artists.append(ax.axhline(0.0, color="k", lw=0.6))
+    artists.append(ax.axhline(1.0, color="tab:gray", lw=0.8, ls=":", label="uniform random"))
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("IRL iteration")
+    ax.set_ylabel("normalised regret on w_i")
+    ax.set_title(f"Regret of each iteration's learner, {CHANNEL_LABELS[channel]}", fontsize=9)
+    return artists
+
+
+def plot_hyper_distance(ax: Axes, result: ExperimentResult, channel: str) -> list:
+    """Fig. 6: D per IRL iteration of every learner of the experiment (the paper settings
+    too), every run thin and the mean over runs bold."""
+    artists = []
+    for learner in result.config.learners:
         records = result.irl_records(channel, learner)
         longest = max(r.n_iterations for r in records)
         table = np.full((len(records), longest), np.nan)
@@ -499,6 +672,7 @@ def plot_hyper_distance(ax: Axes, result: ExperimentResult, channel: str) -> lis
                            marker="o", label=f"{METHOD_LABELS[learner]} (mean of runs)")
     artists.append(ax.axhline(result.config.irl_epsilon, color="k", ls="--",
                               label=f"epsilon_IRL = {result.config.irl_epsilon:g}"))
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("IRL iteration")
     ax.set_ylabel("hyper distance D = |w . (mu_E - mu_i)|")
     ax.set_title(f"Hyper distance per IRL iteration, {CHANNEL_LABELS[channel]}", fontsize=9)
@@ -507,7 +681,7 @@ def plot_hyper_distance(ax: Axes, result: ExperimentResult, channel: str) -> lis
 
 def plot_reward_convergence(ax: Axes, result: ExperimentResult, channel: str, learner: str,
                             iteration: int, run: int = 0) -> list:
-    """Figs. 6 and 7: accumulated reward per training episode at one IRL iteration (1-based)
+    """Figs. 7 and 8: accumulated reward per training episode at one IRL iteration (1-based)
     of one run, raw and as a moving average of 1 % of the episodes."""
     record = result.irl_records(channel, learner)[run]
     ax.set_xlabel("training episode")
@@ -526,11 +700,11 @@ def plot_reward_convergence(ax: Axes, result: ExperimentResult, channel: str, le
 
 
 def plot_training_metric(ax: Axes, result: ExperimentResult, channel: str, metric: str) -> list:
-    """Fig. 8: a metric of every training episode of the returned IRL policy, mean over runs
-    (in 100 blocks of episodes) with a one-std band, for both learners, against the share of
-    the training done (the two learners' budgets differ)."""
+    """Fig. 9: a metric of every training episode of the returned IRL policy, mean over runs
+    (in 100 blocks of episodes) with a one-std band, for every learner of the experiment,
+    against the share of the training done (the learners' budgets differ)."""
     artists = []
-    for learner in LEARNERS:
+    for learner in result.config.learners:
         curves = _training_curves(result, channel, learner)[metric]
         mean, std = curves["mean"] * _METRIC_SCALE[metric], curves["std"] * _METRIC_SCALE[metric]
         x = (np.arange(mean.size) + 0.5) * 100.0 / mean.size  # learners' budgets differ
@@ -546,7 +720,7 @@ def plot_training_metric(ax: Axes, result: ExperimentResult, channel: str, metri
 
 def plot_paths(ax: Axes, result: ExperimentResult, channel: str, scenario: str,
                method: str) -> list:
-    """The paths ``method`` flew in ``scenario`` over the map (Fig. 11): the most frequent
+    """The paths ``method`` flew in ``scenario`` over the map (Fig. 12): the most frequent
     path bold with its power circles, the others thin; the gust as a dashed arrow."""
     from matplotlib.patches import FancyArrowPatch
 
@@ -587,18 +761,19 @@ def _figure(n_rows: int, n_cols: int, title: str, size: tuple[float, float] = (4
     return fig, axes
 
 
-def _legend_below(fig: Figure, ax: Axes) -> None:
+def _legend_below(fig: Figure, ax: Axes, max_columns: int = 6) -> None:
     handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 6),
-               fontsize=8)
+    fig.legend(handles, labels, loc="outside lower center",
+               ncol=min(len(labels), max_columns), fontsize=8)
 
 
 FIGURES = (
-    "fig05_hyper_distance", "fig06_qlearning_reward_convergence", "fig07_dqn_reward_convergence",
-    "fig08_training_phase", "fig09_nominal_throughput_interference", "fig10_nominal_distance",
-    "fig11_wind_paths", "fig12_wind_metrics", "optimality_gaps",
+    "fig06_hyper_distance", "fig07_qlearning_reward_convergence", "fig08_dqn_reward_convergence",
+    "fig09_training_phase", "fig10_nominal_throughput_interference", "fig11_nominal_distance",
+    "fig12_wind_paths", "fig13_wind_metrics", "optimality_gaps", "regret_per_iteration",
 )
-"""The PNG files :func:`reproduce` writes (paper figure numbers; the last one is ours)."""
+"""The PNG files :func:`reproduce` writes (the paper's figure numbers; the last two are
+ours)."""
 
 _WIND_METHODS = ("expert", "irl_qlearning", "irl_dqn", "bc", "shortest_path")
 
@@ -610,15 +785,15 @@ def make_figures(result: ExperimentResult) -> dict[str, Figure]:
     n = result.config.n_runs
     figs: dict[str, Figure] = {}
 
-    fig, axes = _figure(1, len(channels), f"Fig. 5: hyper distance D per IRL iteration ({n} "
+    fig, axes = _figure(1, len(channels), f"Fig. 6: hyper distance D per IRL iteration ({n} "
                         "runs; thin lines: single runs)")
     for ax, channel in zip(axes[0], channels):
         plot_hyper_distance(ax, result, channel)
     _legend_below(fig, axes[0, 0])
-    figs["fig05_hyper_distance"] = fig
+    figs["fig06_hyper_distance"] = fig
 
-    for stem, learner, number in (("fig06_qlearning_reward_convergence", "irl_qlearning", 6),
-                                  ("fig07_dqn_reward_convergence", "irl_dqn", 7)):
+    for stem, learner, number in (("fig07_qlearning_reward_convergence", "irl_qlearning", 7),
+                                  ("fig08_dqn_reward_convergence", "irl_dqn", 8)):
         fig, axes = _figure(1, 3, f"Fig. {number}: accumulated reward per training episode of "
                             f"{METHOD_LABELS[learner]} at IRL iterations 1-3 "
                             f"({CHANNEL_LABELS[main]})")
@@ -626,63 +801,73 @@ def make_figures(result: ExperimentResult) -> dict[str, Figure]:
             plot_reward_convergence(ax, result, main, learner, k)
         figs[stem] = fig
 
-    fig, axes = _figure(len(channels), 3, "Fig. 8: throughput, interference and final "
+    fig, axes = _figure(len(channels), 3, "Fig. 9: throughput, interference and final "
                         "distance of the training episodes of the returned IRL policy "
                         f"(mean and std over {n} runs)")
     for row, channel in zip(axes, channels):
         for ax, metric in zip(row, STEP_METRICS):
             plot_training_metric(ax, result, channel, metric)
     _legend_below(fig, axes[0, 0])
-    figs["fig08_training_phase"] = fig
+    figs["fig09_training_phase"] = fig
 
-    fig, axes = _figure(len(channels), 2, "Fig. 9: throughput and interference per step, "
+    fig, axes = _figure(len(channels), 2, "Fig. 10: throughput and interference per step, "
                         f"nominal scenario (mean and std over {n} runs)")
     for row, channel in zip(axes, channels):
         for ax, metric in zip(row, STEP_METRICS[:2]):
             plot_step_metric(ax, result, channel, "nominal", metric)
     _legend_below(fig, axes[0, 0])
-    figs["fig09_nominal_throughput_interference"] = fig
+    figs["fig10_nominal_throughput_interference"] = fig
 
-    fig, axes = _figure(1, len(channels), "Fig. 10: distance to the destination per step, "
+    fig, axes = _figure(1, len(channels), "Fig. 11: distance to the destination per step, "
                         f"nominal scenario (mean and std over {n} runs)")
     for ax, channel in zip(axes[0], channels):
         plot_step_metric(ax, result, channel, "nominal", "distance_to_destination")
     _legend_below(fig, axes[0, 0])
-    figs["fig10_nominal_distance"] = fig
+    figs["fig11_nominal_distance"] = fig
 
-    fig, axes = _figure(1, 3, f"Fig. 11: paths after a gust pushes the UAV from cell "
+    fig, axes = _figure(1, 3, f"Fig. 12: paths after a gust pushes the UAV from cell "
                         f"{result.config.base_config.source_cell} into cell "
                         f"{result.config.wind_cell} ({CHANNEL_LABELS[main]}, {n} runs)",
                         size=(4.6, 4.6))
     for ax, method in zip(axes[0], ("bc", "irl_qlearning", "irl_dqn")):
         plot_paths(ax, result, main, "wind", method)
-    figs["fig11_wind_paths"] = fig
+    figs["fig12_wind_paths"] = fig
 
-    fig, axes = _figure(len(channels), 3, "Fig. 12: throughput, interference and distance per "
+    fig, axes = _figure(len(channels), 3, "Fig. 13: throughput, interference and distance per "
                         f"step in the wind scenario (mean and std over {n} runs)")
     for row, channel in zip(axes, channels):
         for ax, metric in zip(row, STEP_METRICS):
             plot_step_metric(ax, result, channel, "wind", metric, _WIND_METHODS)
     _legend_below(fig, axes[0, 0])
-    figs["fig12_wind_metrics"] = fig
+    figs["fig13_wind_metrics"] = fig
 
     fig, axes = _figure(1, len(channels), "Optimality gap: expert's return minus the method's, "
                         f"on the expert's reward ({n} runs)")
     for ax, channel in zip(axes[0], channels):
         plot_optimality_gaps(ax, result, channel)
     figs["optimality_gaps"] = fig
+
+    fig, axes = _figure(1, len(channels), "Normalised regret of each IRL iteration's learner "
+                        f"on its own reward w_i\n({n} runs; thin: single runs from the source; "
+                        "dashed: mean over start cells)")
+    for ax, channel in zip(axes[0], channels):
+        plot_regret(ax, result, channel)
+    _legend_below(fig, axes[0, 0], max_columns=2)
+    figs["regret_per_iteration"] = fig
     return figs
 
 
 def plot_optimality_gaps(ax: Axes, result: ExperimentResult, channel: str) -> list:
-    """Mean and std over runs of every method's optimality gap, both scenarios side by side."""
+    """Mean and std over runs of the optimality gap of every method of the experiment (the
+    paper settings too), both scenarios side by side."""
     artists = []
-    x = np.arange(len(METHODS))
+    methods = result.config.methods
+    x = np.arange(len(methods))
     for k, scenario in enumerate(SCENARIOS):
-        gaps = [result.optimality_gaps(channel, scenario, m) for m in METHODS]
+        gaps = [result.optimality_gaps(channel, scenario, m) for m in methods]
         artists.append(ax.bar(x + (k - 0.5) * 0.38, [g.mean() for g in gaps], 0.38,
                               yerr=[g.std() for g in gaps], capsize=2, label=scenario))
-    ax.set_xticks(x, [METHOD_LABELS[m] for m in METHODS], rotation=30, ha="right", fontsize=8)
+    ax.set_xticks(x, [METHOD_LABELS[m] for m in methods], rotation=30, ha="right", fontsize=8)
     ax.set_ylabel("optimality gap (return)")
     ax.set_title(CHANNEL_LABELS[channel], fontsize=9)
     ax.legend(fontsize=8)
@@ -699,7 +884,11 @@ def _save_figure(fig: Figure, path: Path) -> Path:
 
 def write_results(result: ExperimentResult, out_dir: str | Path,
                   command: str = "uavirl_edu.reproduce.write_results") -> list[Path]:
-    """Write every figure, ``results.json`` and ``results.md`` into ``out_dir``."""
+    """Write every figure, ``results.json`` and ``results.md`` into ``out_dir``.
+
+    Each file is written atomically (:func:`~uavirl_edu.io.atomic_write`): interrupted at any
+    point, the folder holds only complete files, some of them possibly from an earlier run.
+    """
     out = Path(out_dir)
     written = [_save_figure(fig, out / f"{stem}.png")
                for stem, fig in make_figures(result).items()]
@@ -711,15 +900,16 @@ def write_results(result: ExperimentResult, out_dir: str | Path,
 
 
 def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: int | None = None,
-              progress: bool = True, **budget: Any) -> ExperimentResult:
+              paper_dqn: bool = False, progress: bool = True, **budget: Any) -> ExperimentResult:
     """Run the section-4 experiment (:func:`reproduce_config`) and write its files, then
     ``timings.json`` (the seconds of each phase)."""
-    config = reproduce_config(fast, n_runs, **budget)
+    config = reproduce_config(fast, n_runs, paper_dqn=paper_dqn, **budget)
     start = time.perf_counter()
     result = run_experiment(config, progress=progress)
     result.seconds["experiment_s"] = time.perf_counter() - start
     command = "python -m uavirl_edu reproduce" + (" --fast" if fast else "") + (
-        f" --runs {n_runs}" if n_runs is not None else "")
+        f" --runs {n_runs}" if n_runs is not None else "") + (
+        " --paper-dqn" if paper_dqn else "")
     start = time.perf_counter()
     write_results(result, out_dir, command)
     result.seconds["writing_s"] = time.perf_counter() - start

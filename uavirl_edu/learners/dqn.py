@@ -198,11 +198,11 @@ class DQN(BaseEstimator):
         Stable-Baselines3's ``exploration_fraction`` counts steps).
     learning_starts : environment steps before the first gradient step; None is the paper's
         NUM_EPS/10 episodes at the hop limit (default 1000 steps).
-    train_frequency : environment steps per gradient step (paper: 1; default 4, as in
-        Stable-Baselines3 and Mnih et al. 2015).
+    train_frequency : environment steps per gradient step (paper: 1; default 2, between
+        the paper's 1 and Stable-Baselines3's 4).
     target_update : None or 0 bootstraps from the network being trained, as the paper does;
         k > 0 bootstraps from a target network copied every k gradient steps (Mnih et al.
-        2015; default 250, i.e. every 1000 environment steps).
+        2015; default 250, i.e. every 500 environment steps).
     double_q : pick the bootstrap action with the online network and value it with the
         target network (van Hasselt et al. 2016; default True; paper: False).
     loss : ``"mse"`` (eq. 29, the paper) or ``"huber"`` (default; Mnih et al. 2015's
@@ -214,7 +214,7 @@ class DQN(BaseEstimator):
     eval_every : None returns the network of the last episode (the paper); k > 0 flies the
         greedy policy from the source after every k-th episode and after the last, and
         returns the network whose flight earned the most discounted reward w . phi
-        (default 100; Stable-Baselines3's ``EvalCallback`` keeping the best model).
+        (default 20; Stable-Baselines3's ``EvalCallback`` keeping the best model).
     random_state : seed (int), ``numpy.random.Generator`` or None.
 
     Attributes
@@ -236,7 +236,7 @@ class DQN(BaseEstimator):
                  exploration_fraction: float | None = 0.5, learning_starts: int | None = 1000,
                  train_frequency: int = 4, target_update: int | None = 250,
                  double_q: bool = True, loss: str = "huber", truncation: str = "terminal",
-                 eval_every: int | None = 100,
+                 eval_every: int | None = 20,
                  random_state: int | np.random.Generator | None = None) -> None:
         self.n_episodes = n_episodes
         self.gamma = gamma

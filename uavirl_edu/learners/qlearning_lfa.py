@@ -1,22 +1,25 @@
-"""Q-learning with linear function approximation (paper section 3.2, eq. 20-26, Algorithm 2).
+"""Q-learning with linear function approximation (paper section 3.3, eq. 25-28, Algorithm 2).
 
-One linear model per joint action on the features with a bias (eq. 22),
-``Q(s, a) = theta_a . [1, phi(s)]``, 36 x 6 numbers in all. Each step moves the model of the
-action taken one SGD step (eq. 26) towards the TD target of eq. (24):
+One linear model per joint action on a feature map of the observation (eq. 25),
+``Q(s, a) = theta_a . x(s)``. Each step moves the model of the action taken one SGD step on
+the loss of eq. (27) towards the TD target of eq. (26):
 
     Q+(s, a) = R(s')                                 if s' is the destination,
     Q+(s, a) = R(s') + gamma * max_a' Q(s', a')      otherwise,
-    theta_a <- shrink(theta_a) + eta * (Q+(s, a) - theta_a . x(s)) * x(s),   x(s) = [1, phi(s)],
+    theta_a <- shrink(theta_a) + eta * (Q+(s, a) - theta_a . x(s)) * x(s)      (eq. 28),
 
-where ``shrink`` multiplies the feature weights (not the bias) by ``1 - eta * l2``. With
-``l2 > 0`` this is exactly one ``partial_fit`` of scikit-learn's
+where ``shrink`` multiplies the weights past the bias by ``1 - eta * l2``. The feature map is
+:mod:`~uavirl_edu.learners.basis`: ``basis="raw"`` is the paper's ``x(s) = [1, phi(s)]``
+(36 x 6 numbers; with ``l2 > 0`` one step is exactly one ``partial_fit`` of scikit-learn's
 ``SGDRegressor(learning_rate="constant", eta0=eta, alpha=l2)``, the model the authors' code
-keeps for every action (the test suite checks it against scikit-learn).
+keeps for every action, checked by the test suite), ``basis="onehot"`` one indicator per
+distinct observation of the world (a table over what the UAV observes).
 
-The authors' version keeps 36 scikit-learn regressors and spends most of its time in their
-per-call overhead (about 58 steps/s); here the model is one (36, 6) array and the episodes run
-on :class:`~uavirl_edu.learners.flat_mdp.FlatMDP` arrays, with the random numbers drawn in
-blocks from the seeded Generator.
+:meth:`QLearningLFA.fit_runs` trains R independent runs in lockstep on
+:class:`~uavirl_edu.learners.flat_mdp.FlatMDP` arrays with a leading runs axis (each run
+restarts when its own episode ends, like a Gymnasium vector environment); ``fit`` is the case
+R = 1. Each run draws its exploration from its own seeded Generator in blocks, so a run gives
+the same bits in a batch as alone.
 """
 
 from __future__ import annotations
@@ -24,31 +27,42 @@ from __future__ import annotations
 import json
 import os
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from sklearn.base import BaseEstimator
+from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
 from .._callback import TrainingCallback, callback_points
 from ..env import UAVEnv
-from ..features import N_FEATURES
+from ..features import N_FEATURES, check_weights
 from ..io import atomic_write
+from .basis import (BASES, basis_table, check_basis, distinct_observations, fit_basis,
+                    has_bias, transform)
 from .flat_mdp import FlatMDP, resolve_weights
 
-__all__ = ["ALGORITHM_2", "TRUNCATIONS", "epsilon_schedule", "exploration_draws", "QLearningLFA"]
+__all__ = ["ALGORITHM_2", "AUTHORS_CODE", "BASES", "TRUNCATIONS", "epsilon_schedule", "exploration_draws",
+           "QLearningLFA"]
 
 _FORMAT = "uavirl_edu.QLearningLFA"
-_VERSION = 2
+_VERSION = 3
+_FITTED = ("theta_", "episode_returns_", "episode_cells_", "episode_powers_", "weights_",
+           "basis_", "basis_observations_")
 _BLOCK_STEPS = 8192
 """Steps whose random numbers are drawn from the Generator in one call."""
 TRUNCATIONS = ("bootstrap", "terminal")
 """TD targets of a step that cuts an episode short of the destination."""
 ALGORITHM_2: dict[str, Any] = {"learning_rate": 0.001, "l2": 0.0, "epsilon_min": 0.1,
-                               "max_episode_steps": "hop_limit", "truncation": "bootstrap"}
+                               "max_episode_steps": "hop_limit", "truncation": "bootstrap",
+                               "basis": "raw"}
 """The paper's Algorithm 2 and Table 2 literally: ``QLearningLFA(**ALGORITHM_2)``."""
+AUTHORS_CODE: dict[str, Any] = {"learning_rate": 0.01, "l2": 1e-4, "epsilon_min": 0.65,
+                                "basis": "raw"}
+"""The authors' code (``inverserlSGD.py``, ``learner_lfa_ql_unlimited_dist``): 36
+``SGDRegressor(learning_rate="constant")`` models (eta0 = 0.01, alpha = 1e-4), epsilon lowered
+only to 0.65; their episodes also run past the hop limit (``max_episode_steps=None``)."""
 
 
 def exploration_draws(rng: np.random.Generator, n_actions: int
@@ -86,9 +100,9 @@ class QLearningLFA(BaseEstimator):
     ----------
     n_episodes : NUM_EPS, the training episodes (paper: 1e4).
     gamma : discount of the TD target (paper: 0.99).
-    learning_rate : the SGD step size eta (alpha_S of eq. 26).
-    l2 : L2 penalty: each update first shrinks the updated model's feature weights (not its
-        bias) by ``1 - learning_rate * l2``, as scikit-learn's ``SGDRegressor`` does.
+    learning_rate : the SGD step size eta (alpha_S of eq. 28).
+    l2 : L2 penalty: each update first shrinks the updated model's weights past the bias by
+        ``1 - learning_rate * l2``, as scikit-learn's ``SGDRegressor`` does.
     epsilon_min : floor of the epsilon-greedy exploration rate; see :func:`epsilon_schedule`.
     max_episode_steps : where a training episode is cut short of the destination:
         ``"hop_limit"`` (DIST_LIM of Algorithm 2), an integer, or None (never: the episode
@@ -96,52 +110,42 @@ class QLearningLFA(BaseEstimator):
         table's last row (phi_hops = 1), since states never count more hops than the limit.
         The greedy policy is always evaluated with the hop limit (``rollout``).
     truncation : the TD target of the step that cuts an episode: ``"bootstrap"``
-        (Q+ = R(s') + gamma max Q(s'), eq. 24 as written, only the destination is terminal)
+        (Q+ = R(s') + gamma max Q(s'), eq. 26 as written, only the destination is terminal)
         or ``"terminal"`` (Q+ = R(s')).
+    basis : the feature map x of eq. (25): ``"raw"`` (``[1, phi]``, the paper's), ``"onehot"``
+        (one indicator per distinct observation of the env's feature table), or a
+        scikit-learn transformer (cloned, fitted on those distinct observations, ``x = [1,
+        transform(phi)]``); see :mod:`~uavirl_edu.learners.basis`.
     random_state : seed of the exploration (None, an int or a Generator).
 
-    The defaults follow the authors' code except at the hop limit. Every model there is
-    ``SGDRegressor(learning_rate="constant")`` (their ``inverserlSGD.py``), i.e. a constant
-    step eta0 = 0.01 and an L2 penalty alpha = 1e-4 (Table 2's "alpha 0.001" reads as either;
-    the paper's value stays available as ``learning_rate=0.001``), and the learner their IRL
-    loop calls (``learner_lfa_ql_unlimited_dist``) lowers epsilon only to 0.65. Their warm
-    start (one ``partial_fit`` per model on the source's features with target 0) leaves the
-    zero weights at zero, so theta starts at zero. That learner also trains without the hop
-    limit; here episodes stop at the hop limit and the step that reaches it is terminal,
-    because the hop count is part of the state: no reward follows the limit.
+    Defaults, one line each (:data:`ALGORITHM_2` is the paper's literal Algorithm 2,
+    :data:`AUTHORS_CODE` the authors' learner):
 
-    Chosen by measurement (apprenticeship learning, max-margin, default world and expert,
-    1e4 episodes per iteration, at most 10 iterations, seeds 0-4, then 5-9 as a check): the
-    paper's literal Algorithm 2 (:data:`ALGORITHM_2`) gets D < 0.1 for 0 (then 1) of 5 seeds
-    and no returned policy reaches the destination; these defaults get D < 0.1 for 4 (then 3),
-    a returned policy that reaches the destination for 3 (then 0), both for 2 (then 0).
-    Training without the hop limit makes theta diverge whenever w rewards hovering, already
-    for the loop's first w; bootstrapping at the hop limit gave D < 0.1 for 0 of 5 with every
-    step size, penalty and floor tried. No setting tried meets the issue's target (both for 4
-    of 5 seeds); the closest, these defaults with feature expectations discounted by 0.999 as
-    in the authors' code (``ApprenticeshipLearning(gamma=0.999)``), did on seeds 0-4 but for 1
-    of seeds 5-9. The price of the 0.65 floor: alone, on the expert's own reward, these
-    defaults reach the destination for 0 of 5 seeds, ``ALGORITHM_2`` with
-    ``learning_rate=0.01`` for 5 of 5. On the rewards that the loop visits with an exact
-    planner, the greedy policy's median regret is 0.16 to 0.56 for every setting tried, above
-    epsilon_IRL = 0.1: a linear Q on these five features cannot tell where the UAV is
-    (notebook 05).
+    - n_episodes = 1e4, gamma = 0.99, epsilon_min = 0.1: Table 2 and Algorithm 2.
+    - max_episode_steps = "hop_limit": DIST_LIM of Algorithm 2.
+    - truncation = "terminal": the hop count is part of the state, no reward follows the limit.
+    - basis = "onehot", learning_rate = 1.0, l2 = 0: tabular Q-learning on the observations
+      (the MDP is deterministic, so the full step is the tabular one), chosen by measurement
+      on the expert's reward (notebook 05).
 
     Attributes
     ----------
-    theta_ : (n_actions, 1 + n_features) linear models, one row per joint action.
-    episode_returns_ : accumulated (undiscounted) reward of each training episode (Fig. 6).
+    theta_ : (n_actions, n_columns) linear models, one row per joint action (n_columns = 6
+        for ``"raw"``, the number of distinct observations for ``"onehot"``).
+    episode_returns_ : accumulated (undiscounted) reward of each training episode (Fig. 7).
     episode_cells_, episode_powers_ : (n_episodes, max_steps + 1) int arrays, the cell and
         power index of every state of every training episode from the start, -1 after its
-        end (for the training-phase metrics of Fig. 8); max_steps is the step limit (the hop
+        end (for the training-phase metrics of Fig. 9); max_steps is the step limit (the hop
         limit by default) or, with ``max_episode_steps=None``, the longest episode.
     weights_ : the reward weights trained on.
+    basis_ : the fitted feature map (a scikit-learn transformer); ``basis_observations_``:
+        the distinct observations it was fitted on.
     """
 
     def __init__(self, n_episodes: int = 10_000, gamma: float = 0.99,
-                 learning_rate: float = 0.01, l2: float = 1e-4, epsilon_min: float = 0.65,
+                 learning_rate: float = 1.0, l2: float = 0.0, epsilon_min: float = 0.1,
                  max_episode_steps: int | str | None = "hop_limit",
-                 truncation: str = "terminal",
+                 truncation: str = "terminal", basis: str | Any = "onehot",
                  random_state: int | np.random.Generator | None = None) -> None:
         self.n_episodes = n_episodes
         self.gamma = gamma
@@ -150,6 +154,7 @@ class QLearningLFA(BaseEstimator):
         self.epsilon_min = epsilon_min
         self.max_episode_steps = max_episode_steps
         self.truncation = truncation
+        self.basis = basis
         self.random_state = random_state
 
     def _check_params(self) -> None:
@@ -177,91 +182,171 @@ class QLearningLFA(BaseEstimator):
         if self.truncation not in TRUNCATIONS:
             raise ValueError(f"truncation = {self.truncation!r} is invalid: expected one of "
                              f"{list(TRUNCATIONS)}")
+        check_basis(self.basis)
 
-    @np.errstate(over="ignore", invalid="ignore")  # a diverging theta is reported below
     def fit(self, env: UAVEnv, weights: ArrayLike | None = None, *,
             callback: TrainingCallback | None = None,
             callback_every: int = 100) -> "QLearningLFA":
         """Algorithm 2 on ``env`` with the reward ``weights . phi`` (None: ``env.weights``).
 
-        ``callback(episodes_done, returns_so_far)``, if given, is called after every
-        ``callback_every`` episodes and after the last (the live training view); it does not
-        change the training. Raises ValueError when theta diverges (stops being finite)."""
+        :meth:`fit_runs` with the one run ``random_state``. ``callback(episodes_done,
+        returns_so_far)``, if given, is called after every ``callback_every`` episodes and
+        after the last (the live training view); it does not change the training. Raises
+        ValueError when theta diverges (stops being finite)."""
+        w = resolve_weights(env, weights)
+        report = None if callback is None else (lambda n, returns: callback(n, returns[0]))
+        if callback is not None and not callable(callback):
+            report = callback  # rejected by callback_points with its own message
+        (run,) = self.fit_runs(env, w[None], [self.random_state], callback=report,
+                               callback_every=callback_every)
+        for name in _FITTED:
+            setattr(self, name, getattr(run, name))
+        return self
+
+    @np.errstate(over="ignore", invalid="ignore")  # a diverging theta is reported below
+    def fit_runs(self, env: UAVEnv, weights: ArrayLike, random_states: Sequence[Any], *,
+                 callback: Callable[[int, NDArray[np.float64]], None] | None = None,
+                 callback_every: int = 100) -> list["QLearningLFA"]:
+        """R independent runs of Algorithm 2 in lockstep: run r trains on the reward
+        ``weights[r] . phi`` with the exploration seed ``random_states[r]``.
+
+        ``weights`` is (R, 5) and ``random_states`` a sequence of R seeds (int, None or a
+        Generator). Every step moves all unfinished runs at once on the
+        :class:`~uavirl_edu.learners.flat_mdp.FlatMDP` arrays; a run starts its next episode
+        as soon as its own ends and stops after ``n_episodes``, so run r gives bit for bit
+        what it gives alone. Returns R fitted clones of this estimator, clone r with
+        ``random_state = random_states[r]``. ``callback(episodes_done, returns_so_far)``, if
+        given, is called when the fewest episodes done by any run reaches a multiple of
+        ``callback_every`` and ``n_episodes``, with ``returns_so_far`` the (R, episodes_done)
+        returns of those episodes. Raises ValueError naming the run when its theta diverges.
+        """
         self._check_params()
         reports = callback_points(self.n_episodes, callback, callback_every)
-        w = resolve_weights(env, weights)
-        mdp = FlatMDP.from_env(env, w)
-        x_table = np.hstack([np.ones((mdp.phi.shape[0], 1)), mdp.phi])  # [1, phi(s)] per state
-        # plain Python containers: indexing them is much cheaper than indexing numpy scalars;
-        # ndarray.dot is cheaper than the @ operator on these tiny arrays
-        next_state, reward = mdp.next_state.tolist(), mdp.reward.tolist()
-        at_destination = mdp.at_destination.tolist()
+        seeds = list(random_states)
+        n_runs = len(seeds)
+        w_runs = np.asarray(weights, dtype=float)
+        if n_runs < 1 or w_runs.shape != (n_runs, N_FEATURES):
+            raise ValueError(f"weights of shape {w_runs.shape} is invalid with "
+                             f"{n_runs} random_states: expected ({n_runs}, {N_FEATURES}) "
+                             "weights, one row per run, and at least one run")
+        w_runs = np.stack([check_weights(w) for w in w_runs])
+        mdp = FlatMDP.from_env(env, w_runs[0])
+        observations = distinct_observations(mdp.phi)
+        fitted = fit_basis(self.basis, observations)
+        table = basis_table(fitted, mdp.phi, self.basis)
+        columns, values = table.columns, table.values
+        reward = np.stack([mdp.phi @ w for w in w_runs])  # (R, n_states), one run at a time
+        next_state, at_destination = mdp.next_state, mdp.at_destination
         hop_limit = env.tables.hop_limit
         limit = hop_limit if isinstance(self.max_episode_steps, str) else self.max_episode_steps
         cut_is_terminal = self.truncation == "terminal"
         gamma, rate, n_actions = float(self.gamma), float(self.learning_rate), mdp.n_actions
         shrink = 1.0 - rate * float(self.l2)
-        theta = np.zeros((n_actions, x_table.shape[1]))  # = the authors' warm start
-        epsilons = epsilon_schedule(self.n_episodes, self.epsilon_min).tolist()
-        returns = np.zeros(self.n_episodes)
-        paths: list[list[int]] = []
-        draws = exploration_draws(np.random.default_rng(self.random_state), n_actions)
-        for episode in range(self.n_episodes):
-            epsilon, s, total, steps = epsilons[episode], mdp.start, 0.0, 0
-            path = [s]
-            while True:  # while distance < DIST_LIM and not done
-                u, random_action = next(draws)
-                x = x_table[s]
-                a = random_action if u < epsilon else int(theta.dot(x).argmax())
-                s_next = next_state[s][a]
-                r = reward[s_next]
-                steps += 1
-                cut = steps == limit and not at_destination[s_next]
-                if at_destination[s_next] or (cut and cut_is_terminal):
-                    target = r  # eq. (24) at the destination (and at a terminal cut)
-                else:
-                    target = r + gamma * float(theta.dot(x_table[s_next]).max())
-                error = target - float(x.dot(theta[a]))
-                if shrink != 1.0:
-                    theta[a, 1:] *= shrink
-                theta[a] += (rate * error) * x  # eq. (26)
-                total += r
-                path.append(s_next)
-                if at_destination[s_next] or cut:
-                    break
-                s = s_next
-            returns[episode] = total
-            paths.append(path)
-            if not np.isfinite(theta).all():  # scikit-learn's SGDRegressor raises here too
-                raise ValueError(f"QLearningLFA diverged in episode {episode}: theta is no "
-                                 f"longer finite with learning_rate = {self.learning_rate!r} "
-                                 f"and max_episode_steps = {self.max_episode_steps!r} "
-                                 "(expected a smaller learning_rate or a step limit)")
-            if episode + 1 in reports:
-                callback(episode + 1, returns[:episode + 1].copy())
-        self.theta_, self.episode_returns_, self.weights_ = theta, returns, w
-        width = max(map(len, paths)) if limit is None else limit + 1
-        visited = np.full((self.n_episodes, width), -1, dtype=np.int64)
-        for episode, path in enumerate(paths):
-            visited[episode, :len(path)] = path
+        epsilons = epsilon_schedule(self.n_episodes, self.epsilon_min)
+        n_episodes = self.n_episodes
+        # one spare column past the model: the padding of sparse bases points there (value 0)
+        # theta[r, column, a]: run r's eq. (25) models, one column per action; one spare row
+        # past the model, where the padding of a sparse basis points (value 0, never read)
+        theta = np.zeros((n_runs, table.n_columns + 1, n_actions))  # = the authors' warm start
+        bias = int(has_bias(self.basis))
+        rngs = [np.random.default_rng(seed) for seed in seeds]
+        uniforms = np.zeros((n_runs, _BLOCK_STEPS))
+        random_actions = np.zeros((n_runs, _BLOCK_STEPS), dtype=np.int64)
+        width = (hop_limit if limit is None else limit) + 1
+        visited = np.full((n_runs, n_episodes, width), -1, dtype=np.int64)
+        visited[:, :, 0] = mdp.start
+        returns = np.zeros((n_runs, n_episodes))
+        state = np.full(n_runs, mdp.start, dtype=np.int64)
+        episode = np.zeros(n_runs, dtype=np.int64)
+        steps = np.zeros(n_runs, dtype=np.int64)
+        total = np.zeros(n_runs)
+        live = np.arange(n_runs)  # the runs with episodes left
+        reported = 0
+        t = 0
+        while live.size:
+            j = t % _BLOCK_STEPS
+            if j == 0:  # a new block of draws for every live run, as exploration_draws
+                for r in live.tolist():
+                    uniforms[r] = rngs[r].random(_BLOCK_STEPS)
+                    random_actions[r] = rngs[r].integers(n_actions, size=_BLOCK_STEPS)
+            t += 1
+            runs, s = live[:, None], state[live]
+            cols, x = columns[s], values[s]  # x(s), its k stored entries
+            q = (theta[runs, cols] * x[:, :, None]).sum(axis=1)  # eq. (25), (n, A)
+            explore = uniforms[live, j] < epsilons[episode[live]]
+            a = np.where(explore, random_actions[live, j], q.argmax(axis=1))
+            s_next = next_state[s, a]
+            r_next = reward[live, s_next]
+            steps[live] += 1
+            run_steps = steps[live]
+            arrived = at_destination[s_next]
+            cut = (run_steps == limit) & ~arrived
+            final = arrived | (cut & cut_is_terminal)
+            q_next = (theta[runs, columns[s_next]] * values[s_next][:, :, None]).sum(axis=1)
+            target = np.where(final, r_next, r_next + gamma * q_next.max(axis=1))  # eq. (26)
+            error = target - q[np.arange(live.size), a]  # eq. (27): the loss is error^2 / 2
+            if shrink != 1.0:
+                theta[live, bias:, a] *= shrink
+            updated = theta[runs, cols, a[:, None]] + (rate * error)[:, None] * x
+            theta[runs, cols, a[:, None]] = updated  # eq. (28)
+            if not np.isfinite(updated).all():  # scikit-learn's SGDRegressor raises too
+                bad = int(live[np.flatnonzero(~np.isfinite(updated).all(axis=1))[0]])
+                raise ValueError(
+                    f"QLearningLFA diverged in episode {int(episode[bad])} of run {bad} "
+                    f"(random_state = {seeds[bad]!r}): theta is no longer finite with "
+                    f"learning_rate = {self.learning_rate!r} and max_episode_steps = "
+                    f"{self.max_episode_steps!r} (expected a smaller learning_rate or a step "
+                    "limit)")
+            total[live] += r_next
+            if limit is None and run_steps.max() >= visited.shape[2]:
+                grown = np.full((n_runs, n_episodes, 2 * visited.shape[2]), -1, np.int64)
+                grown[:, :, :visited.shape[2]] = visited
+                visited = grown
+            visited[live, episode[live], run_steps] = s_next
+            ended = arrived | cut
+            state[live] = np.where(ended, mdp.start, s_next)
+            if ended.any():
+                done = live[ended]
+                returns[done, episode[done]] = total[done]
+                episode[done] += 1
+                total[done], steps[done] = 0.0, 0
+                if (episode[done] == n_episodes).any():
+                    live = np.flatnonzero(episode < n_episodes)
+                fewest = int(episode.min())
+                if fewest != reported and fewest in reports:
+                    callback(fewest, returns[:, :fewest].copy())
+                reported = fewest
+        theta = theta[:, :-1].transpose(0, 2, 1)  # (R, n_actions, n_columns)
+        if limit is None:
+            visited = visited[:, :, :int((visited >= 0).sum(axis=2).max())]
         cells, _, powers = np.unravel_index(np.maximum(visited, 0),
                                             env.tables.features.values.shape[:3])
-        self.episode_cells_ = np.where(visited >= 0, cells, -1)
-        self.episode_powers_ = np.where(visited >= 0, powers, -1)
-        return self
+        fits = []
+        for r, seed in enumerate(seeds):
+            run = clone(self).set_params(random_state=seed)
+            run.theta_, run.episode_returns_, run.weights_ = theta[r].copy(), returns[r], w_runs[r]
+            run.episode_cells_ = np.where(visited[r] >= 0, cells[r], -1)
+            run.episode_powers_ = np.where(visited[r] >= 0, powers[r], -1)
+            run.basis_ = fitted  # fitted on the env's table, the same for every run
+            run.basis_observations_ = observations
+            fits.append(run)
+        return fits
 
-    # -- the greedy policy (eq. 21) ------------------------------------------------------------
+    # -- the greedy policy (eq. 24) ------------------------------------------------------------
     def q_values(self, obs: ArrayLike) -> NDArray[np.float64]:
-        """Q(s, .) of eq. (22) for one feature vector (n_actions,) or a batch (n, n_actions)."""
+        """Q(s, .) of eq. (25) for one feature vector (n_actions,) or a batch (n, n_actions)."""
         check_is_fitted(self, "theta_")
         phi = np.asarray(obs, dtype=float)
-        if phi.shape[-1:] != (self.theta_.shape[1] - 1,):
-            raise ValueError(f"obs of shape {phi.shape} is invalid: expected "
-                             f"{self.theta_.shape[1] - 1} features in the last axis")
-        return phi @ self.theta_[:, 1:].T + self.theta_[:, 0]
+        if phi.ndim not in (1, 2) or phi.shape[-1:] != (N_FEATURES,):
+            raise ValueError(f"obs of shape {phi.shape} is invalid: expected {N_FEATURES} "
+                             "features in the last axis")
+        x = transform(self.basis_, phi.reshape(-1, N_FEATURES), self.basis)
+        bias = int(has_bias(self.basis))
+        q = np.asarray(x @ self.theta_[:, bias:].T) + (self.theta_[:, 0] if bias else 0.0)
+        return q.reshape(phi.shape[:-1] + (self.theta_.shape[0],))
 
     def act(self, obs: NDArray[np.float32], info: dict[str, Any] | None = None) -> int:
-        """The greedy joint action argmax_a Q(s, a) (eq. 21); reads only ``obs``."""
+        """The greedy joint action argmax_a Q(s, a) (eq. 24); reads only ``obs``."""
         return int(np.argmax(self.q_values(obs)))
 
     # -- files -------------------------------------------------------------------------------
@@ -271,14 +356,19 @@ class QLearningLFA(BaseEstimator):
         params = self.get_params()
         if not isinstance(params["random_state"], (int, type(None))):
             params["random_state"] = None  # a Generator is not stored
+        if not isinstance(self.basis, str):
+            raise ValueError(f"basis = {self.basis!r} cannot be saved: expected one of "
+                             f"{list(BASES)} (a transformer object is not stored, no pickle)")
         atomic_write(path, lambda handle: np.savez(
             handle, format=np.array(_FORMAT), version=np.array(_VERSION),
             params=np.array(json.dumps(params)), theta=self.theta_,
-            episode_returns=self.episode_returns_, weights=self.weights_))
+            episode_returns=self.episode_returns_, weights=self.weights_,
+            basis_observations=self.basis_observations_))
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "QLearningLFA":
-        """Read a model written by :meth:`save`; a bad file raises ValueError naming it."""
+        """Read a model written by :meth:`save`; a bad file raises ValueError naming it. The
+        basis is refitted on the stored distinct observations (deterministic)."""
         try:
             with np.load(path, allow_pickle=False) as data:
                 fmt, version = str(data["format"]), int(data["version"])
@@ -290,14 +380,18 @@ class QLearningLFA(BaseEstimator):
                 theta = np.array(data["theta"], dtype=float)
                 returns = np.array(data["episode_returns"], dtype=float)
                 weights = np.array(data["weights"], dtype=float)
+                observations = np.array(data["basis_observations"], dtype=float)
+                basis = fit_basis(model.basis, observations)
+                n_columns = basis_table(basis, observations[:1]).n_columns
         except FileNotFoundError:
             raise
         except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile,
                 json.JSONDecodeError) as err:
             raise ValueError(f"{os.fspath(path)!r} is not a valid QLearningLFA file: {err}"
                              ) from err
-        if theta.ndim != 2 or theta.shape[1] != 1 + N_FEATURES or weights.shape != (N_FEATURES,):
+        if theta.ndim != 2 or theta.shape[1] != n_columns or weights.shape != (N_FEATURES,):
             raise ValueError(f"{os.fspath(path)!r} is not a valid QLearningLFA file: theta has "
-                             f"shape {theta.shape}, expected (n_actions, {1 + N_FEATURES})")
+                             f"shape {theta.shape}, expected (n_actions, {n_columns})")
         model.theta_, model.episode_returns_, model.weights_ = theta, returns, weights
+        model.basis_, model.basis_observations_ = basis, observations
         return model
