@@ -13,7 +13,8 @@ The keys:
   (``fit_runs``), counted over all runs; ``qlfa_batch_speedup`` = r25 / r1.
 - ``dqn_updates_per_s_r1`` / ``_r25``: run-updates per second of the DQN (Algorithm 3) training
   1 and 25 runs as one batch, a run-update being one gradient step of one run (the fitted
-  models' ``n_gradient_steps_`` summed over runs); ``dqn_batch_speedup`` = r25 / r1.
+  models' ``n_gradient_steps_`` summed over runs; learning from the first minibatch on);
+  ``dqn_batch_speedup`` = r25 / r1.
 - ``dqn_regret``: the normalised regret from the source (:func:`~uavirl_edu.regret.regret`; 0 =
   optimal, 1 = no better than random) of ``DQN()`` trained alone on the expert's own weights
   :data:`~uavirl_edu.expert.DEFAULT_EXPERT_WEIGHTS` for 1e4 episodes, the median over seeds
@@ -87,6 +88,7 @@ def bench_qlfa_batch(fast: bool = False) -> dict[str, float]:
 
     env = UAVEnv()
     n_episodes = 50 if fast else 2_000
+    QLearningLFA(n_episodes=2).fit_runs(env, _expert_weights(1), [0])  # warm-up, untimed
     rates = {}
     for n_runs in BATCH_RUNS:
         start = time.perf_counter()
@@ -102,16 +104,19 @@ def bench_qlfa_batch(fast: bool = False) -> dict[str, float]:
 
 def bench_dqn_batch(fast: bool = False) -> dict[str, float]:
     """Run-updates per second of the DQN training R = 1 and R = 25 runs as one batch on the
-    expert's weights (gradient steps of every run counted, ``n_gradient_steps_``)."""
+    expert's weights (gradient steps of every run counted, ``n_gradient_steps_``). The DQN
+    has its defaults but ``learning_starts`` = one minibatch (24 steps), so that gradient
+    steps fill the measured time from the start."""
     from .learners import DQN
 
     env = UAVEnv()
-    n_episodes = 30 if fast else 1_000
+    n_episodes = 40 if fast else 1_000
+    DQN(n_episodes=4, learning_starts=1).fit_runs(env, _expert_weights(1), [0])  # warm-up
     rates = {}
     for n_runs in BATCH_RUNS:
         start = time.perf_counter()
-        models = DQN(n_episodes=n_episodes).fit_runs(env, _expert_weights(n_runs),
-                                                     list(range(n_runs)))
+        models = DQN(n_episodes=n_episodes, learning_starts=24).fit_runs(
+            env, _expert_weights(n_runs), list(range(n_runs)))
         elapsed = time.perf_counter() - start
         rates[n_runs] = sum(m.n_gradient_steps_ for m in models) / elapsed
     return {**{f"dqn_updates_per_s_r{r}": v for r, v in rates.items()},
@@ -199,13 +204,16 @@ def bench_expert(fast: bool = False) -> dict[str, float]:
 
 def bench_reproduce(fast: bool = False) -> dict[str, float]:
     """Seconds of the ``reproduce`` experiment with 5 runs (both channels, every method of its
-    default trained and flown in both scenarios; ``fast``: its fast budget), and the
+    default trained and flown in both scenarios; ``fast``: far below its fast budget), and the
     25-run extrapolation, linear in the runs (an upper bound: the learners' batches grow
     sublinearly with the runs)."""
     from .evaluation import run_experiment
     from .reproduce import reproduce_config
 
     config = reproduce_config(fast=fast, n_runs=_REPRODUCE_RUNS)
+    if fast:  # seconds: one IRL iteration of a few episodes, learners in this process
+        config = config.replace(qlfa_episodes=30, dqn_episodes=20, irl_max_iter=1,
+                                n_bc_demos=10, n_jobs=1)
     start = time.perf_counter()
     run_experiment(config, progress=False)
     elapsed = time.perf_counter() - start

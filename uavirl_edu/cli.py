@@ -15,8 +15,11 @@ from .io import atomic_write
 __all__ = ["main", "demo", "check_out_dir", "reproduce_command"]
 
 PAPER_DQN_MINUTES = 60
-"""Rough wall time the paper's Algorithm 3 setting adds to ``reproduce`` (25 runs, 1e4
-episodes per IRL iteration, 2 CPU cores), for the ``--paper-dqn`` help."""
+"""Rough wall time the paper's Algorithm 3 setting adds to ``reproduce`` at the full budget,
+for the ``--paper-dqn`` help: 25 runs x 10 IRL iterations x about 7e4 gradient steps (1e4
+episodes of about 8 steps, one gradient step per step after NUM_EPS/10 episodes) at the
+order of 5e3 run-updates per second of a 25-run batch on one core (``bench``'s
+``dqn_updates_per_s_r25``)."""
 
 
 def demo(out_dir: Path, seed: int = 0) -> list[dict]:

@@ -343,7 +343,8 @@ class IRLRecord:
     ``hyper_distances[i]`` is D of iteration i + 1 (Fig. 6), ``episode_returns[i]`` its
     learner's accumulated reward per training episode (Figs. 7 and 8). ``regrets[i]`` is the
     normalised regret of that iteration's learner on its own reward w_i from the source, and
-    ``mean_regrets[i]`` averaged over every start cell (:mod:`uavirl_edu.regret`). ``training``
+    ``mean_regrets[i]`` averaged over every start cell (:mod:`uavirl_edu.regret`; above 1
+    is worse than flying at random). ``training``
     holds per-episode metrics of the training of the returned policy (Fig. 9): the mean
     throughput and interference over the episode's steps and the hop distance where it ended.
     """
@@ -393,7 +394,7 @@ class RunResult:
 
 
 def training_metrics(env: UAVEnv, learner: Any) -> dict[str, NDArray[np.float64]]:
-    """Per training episode of ``learner`` (Fig. 8): the mean throughput (bit/s) and mean
+    """Per training episode of ``learner`` (Fig. 9): the mean throughput (bit/s) and mean
     interference (mW) over the episode's steps, and the hop distance to the destination of
     the cell where the episode ended.
 

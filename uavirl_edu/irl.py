@@ -364,8 +364,16 @@ class ApprenticeshipLearning(BaseEstimator):
                 break
             chosen = [self._choose_weights(mu_e, mus[run]) for run in going]
             weights = np.array([w for w, _ in chosen])
+            report = callback
+            if self.progress:  # the bar shows the episodes each learner has trained
+                def report(iteration: int, done: int, returns: NDArray[np.float64],
+                           n_going: int = len(going)) -> None:
+                    bar.set_postfix_str(f"iteration {iteration}: {done} episodes, "
+                                        f"{n_going} runs going")
+                    if callback is not None:
+                        callback(iteration, done, returns)
             policies = self._fit_learners(env, weights, [int(seeds[r][i]) for r in going], i,
-                                          callback, callback_every)
+                                          report, callback_every)
             for run, (w, n_dropped), policy in zip(list(going), chosen, policies):
                 traj = rollout(env, policy, seed=int(seeds[run][i]))
                 mu_i = feature_expectation([traj], self.gamma)
@@ -426,7 +434,7 @@ class ApprenticeshipLearning(BaseEstimator):
 
     @property
     def hyper_distances_(self) -> NDArray[np.float64]:
-        """D of every iteration (the curve of Fig. 5)."""
+        """D of every iteration (the curve of Fig. 6)."""
         check_is_fitted(self, "history_")
         return np.array([r.hyper_distance for r in self.history_])
 

@@ -196,8 +196,9 @@ class DQN(BaseEstimator):
         episodes, then down by 1/NUM_EPS per episode); a fraction f for a linear decay from 1
         to ``epsilon_min`` over the first f * NUM_EPS episodes (default 0.5;
         Stable-Baselines3's ``exploration_fraction`` counts steps).
-    learning_starts : environment steps before the first gradient step; None is the paper's
-        NUM_EPS/10 episodes at the hop limit (default 1000 steps).
+    learning_starts : environment steps before the first gradient step, at most a tenth of
+        the NUM_EPS * DIST_LIM steps of the budget; None is the paper's NUM_EPS/10 episodes
+        at the hop limit (default 1000 steps).
     train_frequency : environment steps per gradient step (paper: 1; default 2, between
         the paper's 1 and Stable-Baselines3's 4).
     target_update : None or 0 bootstraps from the network being trained, as the paper does;
@@ -356,8 +357,9 @@ class DQN(BaseEstimator):
         loss_fn = F.mse_loss if self.loss == "mse" else F.smooth_l1_loss
         memory = ReplayMemory(n_runs, self.buffer_size)
         epsilon = exploration_rates(n_episodes, self.epsilon_min, self.exploration_fraction)
-        learning_starts = (n_episodes // 10 * hop_limit if self.learning_starts is None
-                           else self.learning_starts)
+        paper_start = n_episodes // 10 * hop_limit  # NUM_EPS/10 episodes at the hop limit
+        learning_starts = (paper_start if self.learning_starts is None
+                           else min(self.learning_starts, n_episodes * hop_limit // 10))
 
         returns = np.zeros((n_runs, n_episodes))
         losses = np.full((n_runs, n_episodes), np.nan)

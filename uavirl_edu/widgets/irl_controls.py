@@ -3,8 +3,8 @@
 :class:`IRLRunner` is the plain controller: it holds the world, the expert's demonstration and
 the knobs (epsilon_IRL, the weight rule, the learner) and runs
 :class:`~uavirl_edu.irl.ApprenticeshipLearning`; :class:`IRLRunnerView` is a thin ipywidgets
-adapter (sliders and menus set the knobs, a button runs). The plot functions draw Fig. 5 (hyper
-distance per iteration) and Fig. 6 (accumulated reward per training episode) on any ``ax``.
+adapter (sliders and menus set the knobs, a button runs). The plot functions draw Fig. 6 (hyper
+distance per iteration) and Figs. 7-8 (accumulated reward per training episode) on any ``ax``.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ LEARNERS = ("perfect RL", "Q-learning (LFA)", "DQN")
 
 def plot_hyper_distance(ax: Axes, irl: ApprenticeshipLearning, *, label: str | None = None,
                         epsilon: bool = True, **style: Any) -> list:
-    """Fig. 5: D = |w_i . (mu_E - mu_i)| per iteration of a fitted run, with the epsilon_IRL
+    """Fig. 6: D = |w_i . (mu_E - mu_i)| per iteration of a fitted run, with the epsilon_IRL
     line (``epsilon=False`` leaves it out, e.g. for a second run on the same ax)."""
     d = irl.hyper_distances_
     artists = ax.plot(np.arange(1, d.size + 1), d, marker="o", label=label, **style)
@@ -50,7 +50,7 @@ def plot_hyper_distance(ax: Axes, irl: ApprenticeshipLearning, *, label: str | N
 
 
 def plot_episode_returns(ax: Axes, returns: ArrayLike, *, colour: str = "tab:blue") -> list:
-    """Fig. 6: the accumulated reward of every training episode, raw (faint) and as a moving
+    """Figs. 7-8: the accumulated reward of every training episode, raw (faint) and as a moving
     average over 1 % of the episodes."""
     returns = np.asarray(returns, dtype=float)
     window = max(1, returns.size // 100)
@@ -167,7 +167,7 @@ class IRLRunner:
                 f"{best.distance:.3f}) {reached} the destination")
 
     def draw(self, fig: Figure) -> None:
-        """Fig. 5 of the last run beside the returned policy's path and the expert's."""
+        """Fig. 6 of the last run beside the returned policy's path and the expert's."""
         fig.clear()
         ax_d, ax_map = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.2, 1]})
         draw_world(ax_map, self.env.world, labels=False)
