@@ -489,6 +489,11 @@ def make_learner(name: str, config: ExperimentConfig) -> Any:
     raise ValueError(f"learner = {name!r} is invalid: expected one of {list(IRL_LEARNERS)}")
 
 
+def _training_cost(name: str) -> int:
+    """Rank of a learner's training time: the DQN settings first, then Q-learning."""
+    return 1 if "dqn" in name else 0
+
+
 def train_irl(setup: ChannelSetup, config: ExperimentConfig, name: str,
               seeds: Sequence[int], progress: bool = False) -> tuple[list[Any], float]:
     """Algorithm 1 with learner ``name`` for every seed at once (one batch); returns the
@@ -508,8 +513,8 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     """Train every learning method of the runs ``seeds`` in ``setup``'s channel.
 
     The IRL learners (``config.learners``): Algorithm 1 on the expert's demonstrations with
-    each learner's budget, all runs of a learner in one batch, the learners spread over
-    ``config.n_jobs`` processes (joblib; each process runs torch on one thread); behavioural
+    each learner's budget, each learner's runs in ``config.n_jobs`` batches spread over as
+    many processes (joblib; each process runs torch on one thread); behavioural
     cloning: a decision tree per run on ``config.n_bc_demos`` expert demonstrations flown
     with wind probability ``config.bc_wind``.
     """
@@ -518,19 +523,28 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     from .bc import BehavioralCloning
 
     seeds = list(seeds)
-    jobs = Parallel(n_jobs=min(config.n_jobs, len(config.learners)))(
-        delayed(train_irl)(setup, config, name, seeds, progress) for name in config.learners)
+    # every learner's runs in n_jobs batches, the slowest learners first; a run's result does
+    # not depend on the batch it is trained in
+    chunks = [list(c) for c in np.array_split(seeds, min(config.n_jobs, len(seeds))) if len(c)]
+    tasks = [(name, chunk) for name in sorted(config.learners, key=_training_cost, reverse=True)
+             for chunk in chunks]
+    done = Parallel(n_jobs=config.n_jobs)(
+        delayed(train_irl)(setup, config, name, chunk, progress) for name, chunk in tasks)
+    fitted: dict[str, dict[int, Any]] = {name: {} for name in config.learners}
+    seconds_of: dict[str, float] = dict.fromkeys(config.learners, 0.0)
+    for (name, chunk), (models, elapsed) in zip(tasks, done):
+        fitted[name].update(zip(chunk, models))
+        seconds_of[name] += elapsed
     trained = []
-    for k, seed in enumerate(seeds):
+    for seed in seeds:
         start = time.perf_counter()
         demos = demonstrate(setup.env, setup.expert, config.n_bc_demos,
                             np.random.default_rng(seed), wind=config.bc_wind)
         bc = BehavioralCloning(random_state=seed).fit(demos)
-        seconds = {name: elapsed / len(seeds) for name, (_, elapsed) in
-                   zip(config.learners, jobs)}
+        seconds = {name: value / len(seeds) for name, value in seconds_of.items()}
         seconds["bc"] = time.perf_counter() - start
-        trained.append(TrainedMethods({name: fitted[k] for name, (fitted, _) in
-                                       zip(config.learners, jobs)}, bc, seconds))
+        trained.append(TrainedMethods({name: fitted[name][seed] for name in config.learners},
+                                      bc, seconds))
     return trained
 
 

@@ -353,7 +353,7 @@ class DQN(BaseEstimator):
         q_network = StackedQNetwork(phi.shape[1], self.hidden_sizes, n_actions, generators)
         use_target = bool(self.target_update)
         target_network = copy.deepcopy(q_network)  # frozen between copies (if use_target)
-        optimizer = torch.optim.Adam(q_network.parameters(), lr=self.learning_rate)
+        optimizer = torch.optim.Adam(q_network.parameters(), lr=self.learning_rate, fused=True)
         loss_fn = F.mse_loss if self.loss == "mse" else F.smooth_l1_loss
         memory = ReplayMemory(n_runs, self.buffer_size)
         epsilon = exploration_rates(n_episodes, self.epsilon_min, self.exploration_fraction)

@@ -43,8 +43,8 @@ from .basis import (BASES, basis_table, check_basis, distinct_observations, fit_
                     has_bias, transform)
 from .flat_mdp import FlatMDP, resolve_weights
 
-__all__ = ["ALGORITHM_2", "AUTHORS_CODE", "BASES", "TRUNCATIONS", "epsilon_schedule", "exploration_draws",
-           "QLearningLFA"]
+__all__ = ["ALGORITHM_2", "AUTHORS_CODE", "BASES", "TRUNCATIONS", "epsilon_schedule",
+           "exploration_draws", "QLearningLFA"]
 
 _FORMAT = "uavirl_edu.QLearningLFA"
 _VERSION = 3
@@ -69,7 +69,8 @@ def exploration_draws(rng: np.random.Generator, n_actions: int
                       ) -> Iterator[tuple[float, int]]:
     """Endless ``(u, random action)`` pairs, one per training step: the step explores when
     ``u < epsilon``. Drawn from ``rng`` in blocks of ``_BLOCK_STEPS`` (first the uniforms,
-    then the actions), so the stream does not depend on how long the episodes are."""
+    then the actions), so the stream does not depend on how long the episodes are. Each run
+    of :meth:`QLearningLFA.fit_runs` draws exactly this stream."""
     while True:
         uniforms = rng.random(_BLOCK_STEPS).tolist()
         actions = rng.integers(n_actions, size=_BLOCK_STEPS).tolist()
@@ -125,8 +126,7 @@ class QLearningLFA(BaseEstimator):
     - max_episode_steps = "hop_limit": DIST_LIM of Algorithm 2.
     - truncation = "terminal": the hop count is part of the state, no reward follows the limit.
     - basis = "onehot", learning_rate = 1.0, l2 = 0: tabular Q-learning on the observations
-      (the MDP is deterministic, so the full step is the tabular one), chosen by measurement
-      on the expert's reward (notebook 05).
+      with the full step of a deterministic MDP, chosen by measurement on the expert's reward.
 
     Attributes
     ----------
@@ -382,7 +382,7 @@ class QLearningLFA(BaseEstimator):
                 weights = np.array(data["weights"], dtype=float)
                 observations = np.array(data["basis_observations"], dtype=float)
                 basis = fit_basis(model.basis, observations)
-                n_columns = basis_table(basis, observations[:1]).n_columns
+                n_columns = basis_table(basis, observations[:1], model.basis).n_columns
         except FileNotFoundError:
             raise
         except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile,
