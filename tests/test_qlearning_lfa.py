@@ -124,7 +124,8 @@ def reference_fit(env, w, n_episodes, learning_rate, gamma, seed, l2=0.0, epsilo
 @pytest.mark.parametrize("params", [
     dict(ALGORITHM_2, learning_rate=0.05, gamma=0.9),
     dict(AUTHORS_CODE, gamma=0.9),  # L2 penalty, epsilon floor 0.65, terminal at the limit
-    dict(basis="raw", learning_rate=0.05, l2=0.5, epsilon_min=0.3, truncation="terminal")])
+    dict(basis="raw", learning_rate=0.05, l2=0.5, epsilon_min=0.3, truncation="terminal",
+         eval_every=None)])
 def test_update_rule_matches_a_plain_implementation(env, params):
     model = QLearningLFA(n_episodes=300, random_state=3, **params).fit(env, W)
     p = model.get_params()
@@ -166,7 +167,7 @@ def reference_onehot_fit(env, w, n_episodes, learning_rate, gamma, seed, epsilon
 @pytest.mark.parametrize("learning_rate", [1.0, 0.3])
 def test_onehot_basis_is_tabular_q_learning_on_the_observations(env, learning_rate):
     model = QLearningLFA(n_episodes=300, learning_rate=learning_rate, gamma=0.9,
-                         random_state=3).fit(env, W)
+                         eval_every=None, random_state=3).fit(env, W)
     assert model.basis == "onehot" and model.theta_.shape == (36, 1188)
     expected = reference_onehot_fit(env, W, 300, learning_rate, 0.9, 3, 0.1)
     np.testing.assert_allclose(model.theta_, expected, rtol=1e-9, atol=1e-12)
@@ -512,3 +513,17 @@ def test_bad_callback_every_raises(env, every):
 def test_callback_must_be_callable(env):
     with pytest.raises(ValueError, match=r"callback = 3 is invalid: expected None or a function"):
         QLearningLFA(n_episodes=5).fit(env, W, callback=3)
+
+
+def test_eval_every_returns_the_best_greedy_flight(env):
+    """eval_every: the returned model's greedy flight from the source earns at least as
+    much as that of the model of the last episode."""
+    from uavirl_edu.evaluation import discounted_return
+
+    last = QLearningLFA(n_episodes=400, random_state=2, eval_every=None).fit(env, W)
+    best = QLearningLFA(n_episodes=400, random_state=2, eval_every=10).fit(env, W)
+    assert (discounted_return(env, rollout(env, best), W, 0.99)
+            >= discounted_return(env, rollout(env, last), W, 0.99) - 1e-9)
+    np.testing.assert_array_equal(last.episode_returns_, best.episode_returns_)
+    with pytest.raises(ValueError, match="eval_every = 0 is invalid"):
+        QLearningLFA(n_episodes=5, eval_every=0).fit(env, W)

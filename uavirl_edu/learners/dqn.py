@@ -199,8 +199,8 @@ class DQN(BaseEstimator):
     learning_starts : environment steps before the first gradient step, at most a tenth of
         the NUM_EPS * DIST_LIM steps of the budget; None is the paper's NUM_EPS/10 episodes
         at the hop limit (default 1000 steps).
-    train_frequency : environment steps per gradient step (paper: 1; default 2, between
-        the paper's 1 and Stable-Baselines3's 4).
+    train_frequency : environment steps per gradient step (paper: 1; default 4, as in
+        Stable-Baselines3 and Mnih et al. 2015).
     target_update : None or 0 bootstraps from the network being trained, as the paper does;
         k > 0 bootstraps from a target network copied every k gradient steps (Mnih et al.
         2015; default 250, i.e. every 500 environment steps).

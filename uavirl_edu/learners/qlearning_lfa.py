@@ -56,10 +56,10 @@ TRUNCATIONS = ("bootstrap", "terminal")
 """TD targets of a step that cuts an episode short of the destination."""
 ALGORITHM_2: dict[str, Any] = {"learning_rate": 0.001, "l2": 0.0, "epsilon_min": 0.1,
                                "max_episode_steps": "hop_limit", "truncation": "bootstrap",
-                               "basis": "raw"}
+                               "basis": "raw", "eval_every": None}
 """The paper's Algorithm 2 and Table 2 literally: ``QLearningLFA(**ALGORITHM_2)``."""
 AUTHORS_CODE: dict[str, Any] = {"learning_rate": 0.01, "l2": 1e-4, "epsilon_min": 0.65,
-                                "basis": "raw"}
+                                "basis": "raw", "eval_every": None}
 """The authors' code (``inverserlSGD.py``, ``learner_lfa_ql_unlimited_dist``): 36
 ``SGDRegressor(learning_rate="constant")`` models (eta0 = 0.01, alpha = 1e-4), epsilon lowered
 only to 0.65; their episodes also run past the hop limit (``max_episode_steps=None``)."""
@@ -75,6 +75,22 @@ def exploration_draws(rng: np.random.Generator, n_actions: int
         uniforms = rng.random(_BLOCK_STEPS).tolist()
         actions = rng.integers(n_actions, size=_BLOCK_STEPS).tolist()
         yield from zip(uniforms, actions)
+
+
+def _greedy_returns(theta: NDArray[np.float64], columns: NDArray[np.int64],
+                    values: NDArray[np.float64], mdp: FlatMDP, reward: NDArray[np.float64],
+                    gamma: float, hop_limit: int) -> NDArray[np.float64]:
+    """The discounted return of each run's greedy flight from the source (eq. 24);
+    ``theta`` (n, n_columns + 1, n_actions) and ``reward`` (n, n_states) for n runs."""
+    n = theta.shape[0]
+    runs, s = np.arange(n)[:, None], np.full(n, mdp.start)
+    total, discount = np.zeros(n), np.ones(n)
+    for _ in range(hop_limit):
+        q = (theta[runs, columns[s]] * values[s][:, :, None]).sum(axis=1)
+        s = mdp.next_state[s, q.argmax(axis=1)]
+        total += discount * reward[runs[:, 0], s]
+        discount *= np.where(mdp.done[s], 0.0, gamma)
+    return total
 
 
 def epsilon_schedule(n_episodes: int, epsilon_min: float = 0.1) -> NDArray[np.float64]:
@@ -117,6 +133,9 @@ class QLearningLFA(BaseEstimator):
         (one indicator per distinct observation of the env's feature table), or a
         scikit-learn transformer (cloned, fitted on those distinct observations, ``x = [1,
         transform(phi)]``); see :mod:`~uavirl_edu.learners.basis`.
+    eval_every : None returns the model of the last episode (the paper); k > 0 flies the
+        greedy policy from the source after every k-th episode and after the last, and
+        returns the model whose flight earned the most discounted reward w . phi.
     random_state : seed of the exploration (None, an int or a Generator).
 
     Defaults, one line each (:data:`ALGORITHM_2` is the paper's literal Algorithm 2,
@@ -127,6 +146,8 @@ class QLearningLFA(BaseEstimator):
     - truncation = "terminal": the hop count is part of the state, no reward follows the limit.
     - basis = "onehot", learning_rate = 1.0, l2 = 0: tabular Q-learning on the observations
       with the full step of a deterministic MDP, chosen by measurement on the expert's reward.
+    - eval_every = 20: the best of the greedy flights, as Stable-Baselines3's ``EvalCallback``
+      keeps the best model.
 
     Attributes
     ----------
@@ -146,6 +167,7 @@ class QLearningLFA(BaseEstimator):
                  learning_rate: float = 1.0, l2: float = 0.0, epsilon_min: float = 0.1,
                  max_episode_steps: int | str | None = "hop_limit",
                  truncation: str = "terminal", basis: str | Any = "onehot",
+                 eval_every: int | None = 20,
                  random_state: int | np.random.Generator | None = None) -> None:
         self.n_episodes = n_episodes
         self.gamma = gamma
@@ -155,6 +177,7 @@ class QLearningLFA(BaseEstimator):
         self.max_episode_steps = max_episode_steps
         self.truncation = truncation
         self.basis = basis
+        self.eval_every = eval_every
         self.random_state = random_state
 
     def _check_params(self) -> None:
@@ -183,6 +206,11 @@ class QLearningLFA(BaseEstimator):
             raise ValueError(f"truncation = {self.truncation!r} is invalid: expected one of "
                              f"{list(TRUNCATIONS)}")
         check_basis(self.basis)
+        every = self.eval_every
+        if every is not None and (isinstance(every, bool) or not isinstance(
+                every, (int, np.integer)) or every < 1):
+            raise ValueError(f"eval_every = {every!r} is invalid: expected None or an integer "
+                             ">= 1")
 
     def fit(self, env: UAVEnv, weights: ArrayLike | None = None, *,
             callback: TrainingCallback | None = None,
@@ -261,6 +289,7 @@ class QLearningLFA(BaseEstimator):
         steps = np.zeros(n_runs, dtype=np.int64)
         total = np.zeros(n_runs)
         live = np.arange(n_runs)  # the runs with episodes left
+        best_theta, best_return = theta.copy(), np.full(n_runs, -np.inf)
         reported = 0
         t = 0
         while live.size:
@@ -310,12 +339,23 @@ class QLearningLFA(BaseEstimator):
                 returns[done, episode[done]] = total[done]
                 episode[done] += 1
                 total[done], steps[done] = 0.0, 0
+                if self.eval_every is not None:  # keep each run's best greedy flight
+                    due = done[(episode[done] % self.eval_every == 0)
+                               | (episode[done] == n_episodes)]
+                    if due.size:
+                        flown = _greedy_returns(theta[due], columns, values, mdp,
+                                                reward[due], gamma, hop_limit)
+                        better = due[flown > best_return[due]]
+                        best_return[better] = flown[flown > best_return[due]]
+                        best_theta[better] = theta[better]
                 if (episode[done] == n_episodes).any():
                     live = np.flatnonzero(episode < n_episodes)
                 fewest = int(episode.min())
                 if fewest != reported and fewest in reports:
                     callback(fewest, returns[:, :fewest].copy())
                 reported = fewest
+        if self.eval_every is not None:
+            theta = best_theta
         theta = theta[:, :-1].transpose(0, 2, 1)  # (R, n_actions, n_columns)
         if limit is None:
             visited = visited[:, :, :int((visited >= 0).sum(axis=2).max())]
