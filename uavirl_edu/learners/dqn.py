@@ -85,6 +85,9 @@ class StackedQNetwork(nn.Module):
         for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
             self.weights.append(nn.Parameter(torch.empty(n_runs, fan_in, fan_out)))
             self.biases.append(nn.Parameter(torch.empty(n_runs, 1, fan_out)))
+        # the (weight, bias) pairs as a plain list: indexing a ParameterList costs more than
+        # a small layer's arithmetic
+        self._layers = list(zip(self.weights, self.biases))
         bound = [1.0 / np.sqrt(fan_in) for fan_in in sizes[:-1]]
         with torch.no_grad():
             for run, generator in enumerate(generators):
@@ -93,12 +96,11 @@ class StackedQNetwork(nn.Module):
                     bias[run].uniform_(-bound[layer], bound[layer], generator=generator)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        *hidden, (weight, bias) = self._layers
         h = obs
-        for layer, (weight, bias) in enumerate(zip(self.weights, self.biases)):
-            h = torch.baddbmm(bias, h, weight)
-            if layer < len(self.weights) - 1:
-                h = torch.relu(h)
-        return h
+        for w, b in hidden:
+            h = torch.relu(torch.baddbmm(b, h, w))
+        return torch.baddbmm(bias, h, weight)  # linear output layer
 
     def sequential(self, run: int) -> nn.Sequential:
         """Run ``run``'s network as a plain ``nn.Sequential`` of ``nn.Linear`` and ``nn.ReLU``."""
