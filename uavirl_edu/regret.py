@@ -364,7 +364,8 @@ def regret(policy: Any, env: UAVEnv, weights: ArrayLike | None = None,
 
     Examples
     --------
-    >>> from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, UAVEnv, regret
+    >>> from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, UAVEnv
+    >>> from uavirl_edu.regret import regret
     >>> env = UAVEnv()
     >>> expert = OptimalExpert().fit(env, DEFAULT_EXPERT_WEIGHTS)
     >>> regret(expert, env).source

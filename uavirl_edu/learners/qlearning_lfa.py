@@ -146,6 +146,8 @@ class QLearningLFA(BaseEstimator):
     - truncation = "terminal": the hop count is part of the state, no reward follows the limit.
     - basis = "onehot", learning_rate = 1.0, l2 = 0: tabular Q-learning on the observations
       with the full step of a deterministic MDP, chosen by measurement on the expert's reward.
+      A dense basis needs a step below 2 / ||x||^2 (``basis="raw"`` diverges at 1.0: use
+      :data:`ALGORITHM_2` or :data:`AUTHORS_CODE`, or e.g. ``learning_rate=0.01``).
     - eval_every = 20: the best of the greedy flights, as Stable-Baselines3's ``EvalCallback``
       keeps the best model.
 
