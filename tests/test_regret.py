@@ -11,9 +11,9 @@ import pytest
 from sklearn.exceptions import NotFittedError
 
 from uavirl_edu import (DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Regret, SimConfig, UAVEnv,
-                        regret, rollout)
+                        rollout)
 from uavirl_edu.baselines import ShortestPathPolicy
-from uavirl_edu.regret import policy_actions, policy_values, random_policy_values
+from uavirl_edu.regret import policy_actions, policy_values, random_policy_values, regret
 
 GAMMA = 0.99
 # 3x3 cells, two powers (12 joint actions), hop limit 3: 12**3 = 1728 action sequences per

@@ -145,7 +145,7 @@ class QLearningLFA(BaseEstimator):
     - max_episode_steps = "hop_limit": DIST_LIM of Algorithm 2.
     - truncation = "terminal": the hop count is part of the state, no reward follows the limit.
     - basis = "onehot", learning_rate = 1.0, l2 = 0: tabular Q-learning on the observations
-      with the full step of a deterministic MDP, chosen by measurement on the expert's reward.
+      with the full step of a deterministic MDP (chapter 05 measures the alternatives).
       A dense basis needs a step below 2 / ||x||^2 (``basis="raw"`` diverges at 1.0: use
       :data:`ALGORITHM_2` or :data:`AUTHORS_CODE`, or e.g. ``learning_rate=0.01``).
     - eval_every = 20: the best of the greedy flights, as Stable-Baselines3's ``EvalCallback``
