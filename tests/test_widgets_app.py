@@ -200,18 +200,18 @@ def test_live_training_view_updates_every_n_episodes_and_can_be_switched_off(con
 
 
 def test_the_learner_reports_while_it_trains(controller, monkeypatch):
-    fitting = []  # non-empty while QLearningLFA.fit runs
-    fit = QLearningLFA.fit
+    fitting = []  # non-empty while QLearningLFA trains (fit_runs, inside the IRL loop)
+    fit_runs = QLearningLFA.fit_runs
 
-    @functools.wraps(fit)  # keeps fit's signature, so it still gets the callback
-    def watched_fit(self, *args, **kwargs):
+    @functools.wraps(fit_runs)  # keeps the signature, so it still gets the callback
+    def watched_fit_runs(self, *args, **kwargs):
         fitting.append(True)
         try:
-            return fit(self, *args, **kwargs)
+            return fit_runs(self, *args, **kwargs)
         finally:
             fitting.clear()
 
-    monkeypatch.setattr(QLearningLFA, "fit", watched_fit)
+    monkeypatch.setattr(QLearningLFA, "fit_runs", watched_fit_runs)
     seen = []
     controller.on_training.append(lambda c: seen.append((bool(fitting),
                                                          c.training_returns.copy())))
