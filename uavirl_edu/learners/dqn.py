@@ -205,7 +205,7 @@ class DQN(BaseEstimator):
         Stable-Baselines3 and Mnih et al. 2015).
     target_update : None or 0 bootstraps from the network being trained, as the paper does;
         k > 0 bootstraps from a target network copied every k gradient steps (Mnih et al.
-        2015; default 250, i.e. every 500 environment steps).
+        2015; default 250, i.e. every 1000 environment steps).
     double_q : pick the bootstrap action with the online network and value it with the
         target network (van Hasselt et al. 2016; default True; paper: False).
     loss : ``"mse"`` (eq. 29, the paper) or ``"huber"`` (default; Mnih et al. 2015's
