@@ -10,7 +10,7 @@ from uavirl_edu.widgets.evaluation_controls import EvaluationControls, Evaluatio
 @pytest.fixture(scope="module")
 def result():
     config = ExperimentConfig(n_runs=1, qlfa_episodes=50, dqn_episodes=20, irl_max_iter=1,
-                              n_bc_demos=10)
+                              n_bc_demos=10, paper_methods=("irl_qlearning_paper",))
     return run_experiment(config, progress=False)
 
 
@@ -36,6 +36,16 @@ def test_controller_rejects_bad_selections(result):
         controls.set_methods([])
     with pytest.raises(ValueError, match=r"methods = \['ppo'\] is invalid"):
         controls.set_methods(["ppo"])
+    with pytest.raises(ValueError, match=r"methods = \['irl_dqn_paper'\] is invalid"):
+        controls.set_methods(["irl_dqn_paper"])  # a paper setting this experiment did not run
+
+
+def test_the_paper_settings_that_ran_can_be_picked(result):
+    controls = EvaluationControls(result)
+    controls.set_methods(["irl_qlearning_paper", "expert"])
+    assert controls.methods == ("expert", "irl_qlearning_paper")
+    assert [row[0] for row in controls.rows()] == ["expert (exact optimum)",
+                                                   "IRL + Q-learning (paper's Algorithm 2)"]
 
 
 def test_controller_draws_one_line_per_method_and_summarises(result):

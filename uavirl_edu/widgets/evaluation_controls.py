@@ -51,13 +51,14 @@ class EvaluationControls:
         self.channel = name
 
     def set_methods(self, methods: Sequence[str]) -> None:
-        """A non-empty selection of :data:`~uavirl_edu.evaluation.METHODS` (kept in that
-        order)."""
-        chosen = set(methods)
-        if not chosen or not chosen <= set(METHODS):
+        """A non-empty selection of the methods the experiment flew (``config.methods``:
+        :data:`~uavirl_edu.evaluation.METHODS` and the paper settings that ran), kept in
+        that order."""
+        chosen, flown = set(methods), self.result.config.methods
+        if not chosen or not chosen <= set(flown):
             raise ValueError(f"methods = {list(methods)!r} is invalid: expected a non-empty "
-                             f"selection of {list(METHODS)}")
-        self.methods = tuple(m for m in METHODS if m in chosen)
+                             f"selection of {list(flown)}")
+        self.methods = tuple(m for m in flown if m in chosen)
 
     def draw(self, fig: Figure) -> list:
         """The three per-step panels of the selection on ``fig`` (cleared first)."""
@@ -102,8 +103,9 @@ class EvaluationControlsApp:
                                         description="scenario")
         self.channel = W.ToggleButtons(options=c.channels, value=c.channel,
                                        description="channel")
-        self.methods = W.SelectMultiple(options=[(METHOD_LABELS[m], m) for m in METHODS],
-                                        value=c.methods, rows=len(METHODS),
+        flown = c.result.config.methods
+        self.methods = W.SelectMultiple(options=[(METHOD_LABELS[m], m) for m in flown],
+                                        value=c.methods, rows=len(flown),
                                         description="methods")
         self.image = W.Image(format="png")
         self.table = W.HTML()
