@@ -14,13 +14,6 @@ from .io import atomic_write
 
 __all__ = ["main", "demo", "check_out_dir", "reproduce_command"]
 
-PAPER_DQN_MINUTES = 60
-"""Rough wall time the paper's Algorithm 3 setting adds to ``reproduce`` at the full budget,
-for the ``--paper-dqn`` help: 25 runs x 10 IRL iterations x about 7e4 gradient steps (1e4
-episodes of about 8 steps, one gradient step per step after NUM_EPS/10 episodes) at the
-order of 5e3 run-updates per second of a 25-run batch on one core (``bench``'s
-``dqn_updates_per_s_r25``)."""
-
 
 def demo(out_dir: Path, seed: int = 0) -> list[dict]:
     """Fly the fewest-turn shortest path from the source to the destination on the default
@@ -144,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
                          "budget)")
     p_repro.add_argument("--paper-dqn", action="store_true",
                          help="also train the paper's Algorithm 3 with Table 2's values "
-                         f"(slow: about {PAPER_DQN_MINUTES} min more at the full budget)")
+                         "(slow: a gradient step per move, 4 times the default DQN's steps)")
     p_repro.add_argument("--train-per-channel", action="store_true",
                          help="train the learners again in every channel (default: once per "
                          "run, flown in both channels)")
