@@ -305,6 +305,17 @@ def test_any_trajectory_plays_back():
     assert "100.0" in html  # the interval between frames, in ms
 
 
+def test_playback_loads_nothing_from_the_internet():
+    """Labs are often offline: no stylesheet link, every button shows a glyph, no icon class."""
+    env = UAVEnv()
+    traj = rollout(env, ShortestPathPolicy(env, random_state=1), seed=1)
+    html = trajectory_html(env.world, traj, dpi=30)
+    assert "http://" not in html and "https://" not in html and "<link" not in html
+    assert 'class="fa' not in html
+    buttons = re.findall(r"<button[^>]*>\s*(.*?)</button>", html, flags=re.S)
+    assert len(buttons) == 9 and all(b.strip() for b in buttons)
+
+
 def test_gusts_are_drawn_as_dashed_arrows_after_the_move():
     c = SimulatorController(wind=1.0, random_state=2, policy="expert")
     c.play()

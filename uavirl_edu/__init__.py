@@ -38,6 +38,6 @@ __version__ = "0.1.0"
 
 if "UAVIRL-v0" not in _gym.registry:
     _gym.register(id="UAVIRL-v0", entry_point="uavirl_edu.env:UAVEnv")
-if "UAVIRL-ReferenceCode-v0" not in _gym.registry:  # the authors' code's model (issue 8)
+if "UAVIRL-ReferenceCode-v0" not in _gym.registry:  # the authors' code's model
     _gym.register(id="UAVIRL-ReferenceCode-v0", entry_point="uavirl_edu.env:UAVEnv",
                   kwargs={"config": SimConfig.from_model_preset("reference-code")})

@@ -1,4 +1,4 @@
-"""The authors' public code's model: its channel and its five features (issue 8).
+"""The authors' public code's model: its channel and its five features.
 
 The authors' simulator does not implement the paper's equations exactly. This module holds
 what their code computes, as pure vectorised functions, so that the ``"reference-code"``

@@ -11,6 +11,7 @@ depends on (or changes) the kernel's matplotlib backend.
 from __future__ import annotations
 
 import io
+import re
 from collections.abc import Sequence
 
 import numpy as np
@@ -26,7 +27,8 @@ from ..plots import draw_path, draw_world, power_radius_m
 from ..trajectories import Trajectory
 from ..world import World
 
-__all__ = ["draw_trajectory_frame", "trajectory_animation", "trajectory_html", "figure_png"]
+__all__ = ["draw_trajectory_frame", "trajectory_animation", "trajectory_html", "offline_html",
+           "figure_png"]
 
 
 def _check_frame(trajectory: Trajectory, t: int) -> None:
@@ -124,12 +126,29 @@ def trajectory_animation(world: World, trajectory: Trajectory, *, interval_ms: f
     return FuncAnimation(fig, update, frames=n_frames, interval=interval_ms, repeat=False)
 
 
+_BUTTON_GLYPHS = {"fa-fast-backward": "\u23ee", "fa-step-backward": "\u23f4\u2759",
+                  "fa-play fa-flip-horizontal": "\u25c0", "fa-pause": "\u23f8",
+                  "fa-play": "\u25b6", "fa-step-forward": "\u2759\u23f5",
+                  "fa-fast-forward": "\u23ed", "fa-minus": "\u2212", "fa-plus": "+"}
+"""Unicode glyphs for the Font Awesome icons of matplotlib's player buttons."""
+
+
+def offline_html(html: str) -> str:
+    """``to_jshtml`` output that loads nothing from the internet: the Font Awesome stylesheet
+    link (a CDN) is dropped and each button icon becomes a Unicode glyph."""
+    html = re.sub(r"<link[^>]*font-awesome[^>]*>", "", html)
+    return re.sub(r'<i class="fa ([a-z -]+)"></i>',
+                  lambda m: _BUTTON_GLYPHS.get(m.group(1), m.group(1)), html)
+
+
 def trajectory_html(world: World, trajectory: Trajectory, **kwargs: object) -> str:
-    """Self-contained HTML + JavaScript player of ``trajectory`` (``to_jshtml``, no ffmpeg).
+    """Self-contained HTML + JavaScript player of ``trajectory`` (``to_jshtml``, no ffmpeg,
+    nothing loaded from the internet: :func:`offline_html`).
 
     Keyword arguments go to :func:`trajectory_animation`.
     """
-    return trajectory_animation(world, trajectory, **kwargs).to_jshtml()  # type: ignore[arg-type]
+    animation = trajectory_animation(world, trajectory, **kwargs)  # type: ignore[arg-type]
+    return offline_html(animation.to_jshtml())
 
 
 def figure_png(fig: Figure, dpi: int = 80) -> bytes:
