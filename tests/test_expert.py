@@ -56,7 +56,7 @@ def brute_force_return(tables: MDPTables, weights, gamma: float, start: int,
 
 def brute_force_paper_walks(env: UAVEnv, start: int, alpha: float, beta: float,
                             delta: float) -> float:
-    """Least cost of (13) over every action sequence (walks with revisits and off-grid
+    """Least cost of (10) over every action sequence (walks with revisits and off-grid
     stays allowed) that reaches the destination within the hop limit."""
     tables, radio = env.tables, env.world.tables
     seqs = all_action_sequences(tables.n_actions, tables.hop_limit)
@@ -75,7 +75,7 @@ def brute_force_paper_walks(env: UAVEnv, start: int, alpha: float, beta: float,
 
 def best_simple_path_cost(env: UAVEnv, path: tuple[int, ...], alpha: float, beta: float,
                           delta: float) -> float:
-    """Cost (13) of a simple path with the best admissible power in every cell."""
+    """Cost (10) of a simple path with the best admissible power in every cell."""
     radio = env.world.tables
     step = np.where(radio.meets_threshold, alpha * radio.interference_mw, np.inf).min(axis=1)
     return float(step[list(path[1:])].sum() + (beta + delta) * (len(path) - 1))
@@ -214,7 +214,7 @@ def test_default_expert_reaches_the_destination_from_every_feasible_state(env):
             assert c == env.config.destination_cell, (cell, hops)
 
 
-# -- the paper's objective (13) --------------------------------------------------------------
+# -- the paper's objective (10) --------------------------------------------------------------
 @pytest.mark.parametrize("grid", ["3x3", "4x4"])
 def test_paper_dp_equals_brute_force_over_all_walks(small_envs, grid):
     env = small_envs[grid]
@@ -250,7 +250,7 @@ def test_paper_dp_equals_simple_path_enumeration_on_the_default_grid(threshold):
             pytest.approx(plan.value, rel=1e-12)
         assert all(admissible[c, p] for c, p in zip(plan.cells[1:], plan.power_indices))
         lowest = int(np.argmax(admissible[0]))
-        assert set(plan.power_indices) == {lowest}  # throughput is not in (13): least power
+        assert set(plan.power_indices) == {lowest}  # throughput is not in (10): least power
 
 
 def test_paper_objective_infeasible_states_fall_back_towards_the_destination(env):

@@ -1,9 +1,9 @@
 """Behavioural cloning (paper section 3.4): a gini decision tree from features to actions.
 
-The expert's demonstrations (eq. 27) become a multi-class classification dataset: each step
+The expert's demonstrations (eq. 30) become a multi-class classification dataset: each step
 ``t`` of a trajectory gives one sample ``(phi(s_t), a_t)``. A
 ``sklearn.tree.DecisionTreeClassifier(criterion="gini")`` fitted on it is the policy
-``pi_BC`` of eq. (29). It mimics the expert blindly: where the UAV meets a state the expert
+``pi_BC`` of eq. (31). It mimics the expert blindly: where the UAV meets a state the expert
 never showed it, the tree answers with whatever leaf that feature vector falls into; nothing
 here corrects or patches that answer, which is exactly the weakness section 4 measures.
 """
@@ -109,7 +109,7 @@ class BehavioralCloning(BaseEstimator):
         return self.tree_.predict(np.atleast_2d(np.asarray(obs, dtype=float))).astype(np.int64)
 
     def act(self, obs: ArrayLike, info: dict[str, Any] | None = None) -> int:
-        """``pi_BC`` of eq. (29): the action of the leaf ``phi(s)`` falls into; reads only obs."""
+        """``pi_BC`` of eq. (31): the action of the leaf ``phi(s)`` falls into; reads only obs."""
         return int(self.predict(obs)[0])
 
 

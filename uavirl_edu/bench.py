@@ -183,7 +183,7 @@ def bench_irl_dqn(fast: bool = False) -> dict[str, float]:
 
 
 def bench_expert(fast: bool = False) -> dict[str, float]:
-    """The exact expert: milliseconds per fit (reward and problem (13) objectives) and windy
+    """The exact expert: milliseconds per fit (reward and problem (10) objectives) and windy
     demonstrations per second (p = 0.3), on the default world."""
     from .expert import OptimalExpert, demonstrate
 

@@ -109,7 +109,7 @@ class SimConfig:
     rbs_shared_per_ue: int = 1  # paper eq. (7): "at least one" RB of each neighbour UE is shared
     throughput_threshold_bps: float = 10.0e6
     # ours: T_bar = 10 Mbit/s, below the UAV's rate at every power on the default world, so the
-    # constraint of eq. (13c) is active only when a user lowers the power range or raises T_bar.
+    # constraint of eq. (10d) is active only when a user lowers the power range or raises T_bar.
 
     # --- ground users -----------------------------------------------------------------------
     n_ues: int = 75  # paper Table 2: 75 UEs

@@ -85,7 +85,7 @@ class UAVEnv(gym.Env):
     it is and still uses a step.
 
     ## Observation Space
-    ``Box(0, 1, (5,), float32)``: the features of eq. (10), (distance, hops, success,
+    ``Box(0, 1, (5,), float32)``: the features of eq. (11), (distance, hops, success,
     throughput, interference); see :mod:`uavirl_edu.features`. The bounds are the feature
     table's (``config.feature_model = "reference-code"``: success reaches 5).
 
@@ -95,7 +95,7 @@ class UAVEnv(gym.Env):
     Starting in the destination gives an episode that is already over.
 
     ## Reward
-    ``weights . phi(s')`` of eq. (11) for the state reached; 0 when ``weights`` is None.
+    ``weights . phi(s')`` of eq. (12) for the state reached; 0 when ``weights`` is None.
 
     ## Episode End
     ``terminated`` when the UAV reaches the destination; ``truncated`` when the hop limit is
@@ -128,7 +128,7 @@ class UAVEnv(gym.Env):
         self._cell, self._hops, self._power = self.config.source_cell, 0, 0
 
     def set_weights(self, weights: ArrayLike | None) -> None:
-        """Set the reward weights w of eq. (11) (None: zero reward)."""
+        """Set the reward weights w of eq. (12) (None: zero reward)."""
         if weights is None:
             self.weights = None
             self._reward_table = np.zeros(self.features.values.shape[:3])

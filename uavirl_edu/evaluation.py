@@ -11,7 +11,7 @@ Every method is trained and flown once per *run*; run ``k`` uses seed ``k`` for 
 draws (the learners, the IRL loop, the demonstrations, the baselines' random powers). The
 exact optimum (:class:`~uavirl_edu.expert.OptimalExpert`) is flown beside them as the
 reference, and each method's *optimality gap* is the expert's discounted return minus the
-method's, both scored with the expert's reward weights (``w_E . phi`` of eq. 11).
+method's, both scored with the expert's reward weights (``w_E . phi`` of eq. 12).
 
 Per-step curves have one column per step ``t = 1 .. hop_limit`` (the state after the t-th
 action): throughput and interference are NaN once the episode is over (nothing is
@@ -70,7 +70,7 @@ METHOD_LABELS = {
 }
 
 STEP_METRICS = ("throughput_bps", "interference_mw", "distance_to_destination")
-"""The per-step quantities of Figs. 8-12, as named in the environment's ``info``."""
+"""The per-step quantities of Figs. 9-13, as named in the environment's ``info``."""
 
 _HELD_METRICS = frozenset({"distance_to_destination"})
 
@@ -114,7 +114,7 @@ class Scoring:
 
     ``weights`` and ``gamma``: the expert's reward weights and discount, for its discounted
     return ``sum_t gamma^t w . phi(s_{t+1})`` (eq. 14); ``alpha``, ``beta``, ``delta``: the
-    weights of problem (13) (see :func:`~uavirl_edu.expert.paper_cost`).
+    weights of problem (10) (see :func:`~uavirl_edu.expert.paper_cost`).
     """
 
     weights: NDArray[np.float64]
@@ -125,7 +125,7 @@ class Scoring:
 
     @classmethod
     def of(cls, expert: OptimalExpert, paper_expert: OptimalExpert) -> "Scoring":
-        """The scoring of a fitted reward expert and a fitted problem-(13) expert."""
+        """The scoring of a fitted reward expert and a fitted problem-(10) expert."""
         return cls(np.asarray(expert.weights_, dtype=float), float(expert.gamma),
                    float(paper_expert.alpha), float(paper_expert.beta),
                    float(paper_expert.delta))
@@ -151,9 +151,9 @@ def _states(trajectory: Trajectory) -> tuple[NDArray[np.int64], ...]:
 
 def paper_cost_or_none(env: UAVEnv, cells: Sequence[int], powers: Sequence[int],
                        scoring: Scoring) -> float | None:
-    """Cost of problem (13) of a flown path, or None when the path is not feasible for (13):
+    """Cost of problem (10) of a flown path, or None when the path is not feasible for (10):
     it must end at the destination, visit no cell twice and meet the throughput threshold
-    (13c) in every cell it transmits from. ``powers[t]`` is the power used in ``cells[t]``
+    (10d) in every cell it transmits from. ``powers[t]`` is the power used in ``cells[t]``
     (``powers[0]``, the start, is not a transmission)."""
     meets = env.world.tables.meets_threshold
     feasible = (cells[-1] == env.config.destination_cell and len(set(cells)) == len(cells)
@@ -172,7 +172,7 @@ class Episode:
     value 0); ``steps[metric]`` has ``hop_limit`` entries, one per step (see the module
     docstring); ``arrival_step`` is the step at which the destination was reached (None:
     never); ``expert_return`` is the discounted return under the expert's weights and
-    ``paper_cost`` the cost of problem (13) (None when infeasible).
+    ``paper_cost`` the cost of problem (10) (None when infeasible).
     """
 
     cells: tuple[int, ...]
@@ -436,7 +436,7 @@ def _irl_record(env: UAVEnv, irl: Any) -> IRLRecord:
 @dataclass(frozen=True)
 class ChannelSetup:
     """What every run of one channel shares: the environment, the two exact experts (reward
-    and problem (13)), the demonstrations for IRL and the scoring."""
+    and problem (10)), the demonstrations for IRL and the scoring."""
 
     channel: str
     env: UAVEnv
@@ -592,7 +592,7 @@ class ExperimentResult:
         return [run.episodes[scenario][method] for run in self.runs[channel]]
 
     def step_stats(self, channel: str, scenario: str, method: str, metric: str) -> StepStats:
-        """Mean and std over runs of one per-step metric (Figs. 9, 10 and 12)."""
+        """Mean and std over runs of one per-step metric (Figs. 10, 11 and 13)."""
         if metric not in STEP_METRICS:
             raise ValueError(f"metric = {metric!r} is invalid: expected one of "
                              f"{list(STEP_METRICS)}")
@@ -610,8 +610,8 @@ class ExperimentResult:
                          for o, e in zip(optimum, self.episodes(channel, scenario, method))])
 
     def paper_cost_gaps(self, channel: str, scenario: str, method: str) -> NDArray[np.float64]:
-        """Per run: the method's cost of problem (13) minus the exact optimum of (13) from the
-        same start; NaN when the method's path is infeasible for (13)."""
+        """Per run: the method's cost of problem (10) minus the exact optimum of (10) from the
+        same start; NaN when the method's path is infeasible for (10)."""
         start = make_scenarios(self.config.base_config, self.config.wind_cell)[scenario]
         optimum = self.setups[channel].paper_expert.plan(start.start_cell).value
         return np.array([np.nan if e.paper_cost is None else e.paper_cost - optimum

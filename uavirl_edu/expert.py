@@ -1,7 +1,7 @@
 """The expert of section 3.2: an exact planner over the true state, and its demonstrations.
 
 The paper's expert "has a full understanding and knowledge of the problem" and optimises
-problem (13). Here the environment is deterministic and small (25 cells x 9 hop counts, 36
+problem (10). Here the environment is deterministic and small (25 cells x 9 hop counts, 36
 joint actions), so the expert is *exact*: finite-horizon dynamic programming over the state
 ``(cell, hops used)`` of :class:`~uavirl_edu.env.MDPTables`. The power is part of the action;
 the power of the previous step does not influence what comes next, so ``(cell, hops)`` is a
@@ -9,12 +9,12 @@ sufficient state for planning.
 
 Two objectives:
 
-- ``"reward"``: maximise the discounted return ``sum_t gamma^t w . phi(s_{t+1})`` of eq. (11)
+- ``"reward"``: maximise the discounted return ``sum_t gamma^t w . phi(s_{t+1})`` of eq. (12)
   and (14), the quantity whose feature expectations (eq. 15) apprenticeship learning matches.
   With any weights this is the "perfect learner" every learner is compared to.
-- ``"paper"``: problem (13): minimise ``alpha * sum_l I_l + beta * (moves) + delta *
+- ``"paper"``: problem (10): minimise ``alpha * sum_l I_l + beta * (moves) + delta *
   (BS connections)`` over paths that reach the destination within the hop limit, visit every
-  cell at most once and meet the throughput threshold (13c) at every location.
+  cell at most once and meet the throughput threshold (10d) at every location.
 """
 
 from __future__ import annotations
@@ -65,7 +65,7 @@ class Plan:
     ``cells`` has T+1 entries (start to end); ``moves``, ``power_indices``, ``powers_mw`` and
     ``actions`` have T, the power of step t being the one used in ``cells[t + 1]``. ``value``
     is the optimum of the objective from the start: the discounted return (``"reward"``) or
-    the cost of eq. (13) (``"paper"``; ``inf`` when the problem has no feasible path).
+    the cost of problem (10) (``"paper"``; ``inf`` when the problem has no feasible path).
     """
 
     cells: tuple[int, ...]
@@ -83,12 +83,12 @@ class Plan:
 
 def paper_cost(env: UAVEnv, cells: ArrayLike, power_indices: ArrayLike, *, alpha: float,
                beta: float, delta: float) -> float:
-    """Objective (13) of a path: ``alpha * sum interference (mW) + beta * moves + delta *
+    """Objective (10) of a path: ``alpha * sum interference (mW) + beta * moves + delta *
     connections``.
 
     ``cells`` are the T+1 locations from the start, ``power_indices`` the T powers used in
     ``cells[1:]`` (no power is chosen in the start cell, so it causes no interference). By
-    (13e) each location the UAV flies into gets one serving BS, so a path of T moves makes T
+    (10e) each location the UAV flies into gets one serving BS, so a path of T moves makes T
     BS connections (the start is not flown into).
     """
     cells = np.asarray(cells, dtype=np.int64)
@@ -103,9 +103,9 @@ def paper_cost(env: UAVEnv, cells: ArrayLike, power_indices: ArrayLike, *, alpha
 
 def simple_paths(env: UAVEnv, start: int | None = None,
                  max_moves: int | None = None) -> list[tuple[int, ...]]:
-    """Every simple path (no cell twice, (13f)-(13g)) from ``start`` (default: the source) to
+    """Every simple path (no cell twice, (10f)-(10i)) from ``start`` (default: the source) to
     the destination with at most ``max_moves`` moves (default: the hop limit), by depth-first
-    search in move order. The paths of (13) before choosing powers; used to check the planner
+    search in move order. The paths of (10) before choosing powers; used to check the planner
     by enumeration and to count the problem's size."""
     cfg = env.config
     start = cfg.source_cell if start is None else start
@@ -137,14 +137,14 @@ class OptimalExpert(BaseEstimator):
     weights : five reward weights for ``objective="reward"``; None means
         :data:`DEFAULT_EXPERT_WEIGHTS`. Weights given to :meth:`fit` override these.
     objective : ``"reward"`` (maximise the discounted return of w . phi, eq. 14) or
-        ``"paper"`` (minimise problem (13)).
-    alpha : weight per mW of interference on neighbour UEs in (13). Default 1e3, i.e. one unit
+        ``"paper"`` (minimise problem (10)).
+    alpha : weight per mW of interference on neighbour UEs in (10). Default 1e3, i.e. one unit
         per microwatt: over the default world one step causes 0.16 to 4.7 uW, so interference
         and path length are of the same order and neither swamps the other.
-    beta : weight per move (path length) in (13), default 1.
-    delta : weight per BS connection in (13), default 0. By (13e) each location flown into
+    beta : weight per move (path length) in (10), default 1.
+    delta : weight per BS connection in (10), default 0. By (10e) each location flown into
         gets one serving BS, so a path of T moves makes T connections and delta acts as extra
-        beta; it is kept for fidelity to (13).
+        beta; it is kept for fidelity to (10).
     gamma : discount of the return for ``objective="reward"``, default 0.99 (Table 2), the
         same as the feature expectations of eq. (15).
 
@@ -154,7 +154,7 @@ class OptimalExpert(BaseEstimator):
         action in every non-terminal state; -1 in terminal states (the destination, or no
         hops left).
     value_ : float array of the same shape: the optimal value-to-go (discounted return, or the
-        remaining cost of (13); 0 in terminal states; ``inf`` for (13) where the destination
+        remaining cost of (10); 0 in terminal states; ``inf`` for (10) where the destination
         cannot be reached within the remaining hops, in which states ``policy_`` falls back to
         the admissible action that gets closest to the destination with the least
         interference).
@@ -170,7 +170,7 @@ class OptimalExpert(BaseEstimator):
     every step costs at least ``beta + delta > 0`` and whether a (cell, power) pair is
     admissible does not depend on the hop count, so cutting the loop out of a walk that
     revisits a cell gives a cheaper admissible walk that uses fewer hops: an optimal walk is a
-    simple path, as (13f)-(13g) demand (``tests/test_expert.py`` checks this against brute
+    simple path, as (10f)-(10i) demand (``tests/test_expert.py`` checks this against brute
     force over all walks and all simple paths).
     """
 
@@ -205,7 +205,7 @@ class OptimalExpert(BaseEstimator):
             if weights is not None or self.weights is not None:
                 raise ValueError(f"weights = {weights if weights is not None else self.weights!r}"
                                  " is invalid with objective='paper': expected None (problem "
-                                 "(13) uses alpha, beta and delta)")
+                                 "(10) uses alpha, beta and delta)")
             return None
         chosen = weights if weights is not None else self.weights
         return check_weights(DEFAULT_EXPERT_WEIGHTS if chosen is None else chosen)
@@ -231,7 +231,7 @@ class OptimalExpert(BaseEstimator):
             step_value = np.broadcast_to(cost[:, None, :], (n_cells, horizon + 1, cost.shape[1]))
             discount = 1.0
         # value-to-go; terminal states keep their value: 0 at the destination (the episode is
-        # over), and at the hop limit 0 for the return or inf for (13) (destination missed)
+        # over), and at the hop limit 0 for the return or inf for (10) (destination missed)
         value = np.zeros((n_cells, horizon + 1))
         if not maximise:
             value[:, horizon] = np.inf
@@ -264,7 +264,7 @@ class OptimalExpert(BaseEstimator):
         return self
 
     def _fallback(self, env: UAVEnv, stuck: NDArray[np.bool_]) -> NDArray[np.int64]:
-        """For states where (13) is infeasible: the admissible action that brings the UAV
+        """For states where (10) is infeasible: the admissible action that brings the UAV
         closest to the destination, with the least interference (lowest id on ties)."""
         tables, radio = env.tables, env.world.tables
         nxt, pw = tables.next_cell[stuck], tables.power_of_action[None, :]

@@ -18,13 +18,13 @@ from .world import World
 __all__ = ["FEATURE_NAMES", "N_FEATURES", "FeatureTable", "feature_table", "check_weights"]
 
 FEATURE_NAMES = ("distance", "hops", "success", "throughput", "interference")
-"""phi_1..phi_5 of eq. (10): distance to destination, hop count, success, throughput,
+"""phi_1..phi_5 of eq. (11): distance to destination, hop count, success, throughput,
 interference."""
 N_FEATURES = len(FEATURE_NAMES)
 
 
 def check_weights(weights: ArrayLike) -> NDArray[np.float64]:
-    """Reward weights w of eq. (11) as a float array; ValueError unless 5 finite numbers."""
+    """Reward weights w of eq. (12) as a float array; ValueError unless 5 finite numbers."""
     w = np.asarray(weights, dtype=float)
     if w.shape != (N_FEATURES,) or not np.all(np.isfinite(w)):
         raise ValueError(f"weights = {weights!r} is invalid: expected {N_FEATURES} finite "
@@ -42,7 +42,7 @@ def _min_max(values: NDArray[np.float64]) -> NDArray[np.float64]:
 
 @dataclass(frozen=True)
 class FeatureTable:
-    """``values[cell, hops, power_index]`` is phi(s) of eq. (10), float64 within
+    """``values[cell, hops, power_index]`` is phi(s) of eq. (11), float64 within
     [``low``, ``high``] feature by feature ([0, 1] for the paper's features)."""
 
     values: NDArray[np.float64]
@@ -55,7 +55,7 @@ class FeatureTable:
 
 
 def feature_table(world: World) -> FeatureTable:
-    """Eq. (10) for every (cell, hops, power) of ``world``; bounds derived from the world.
+    """Eq. (11) for every (cell, hops, power) of ``world``; bounds derived from the world.
 
     - phi_1: hop distance to the destination / the largest hop distance on the grid;
     - phi_2: hops used / hop limit;

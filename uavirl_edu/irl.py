@@ -1,4 +1,4 @@
-"""Apprenticeship learning via IRL (paper section 3.1, eq. 15-19, Algorithm 1).
+"""Apprenticeship learning via IRL (paper sections 3.1-3.2, eq. 15-22, Algorithm 1).
 
 The expert's behaviour is summarised by its feature expectation mu_E (eq. 15). Each iteration
 picks reward weights w that separate mu_E from the feature expectations of the policies learned
@@ -8,7 +8,7 @@ D = |w . (mu_E - mu_i)|; the loop stops when D < epsilon_IRL.
 Two ways to pick w (Abbeel and Ng, 2004):
 
 - ``"max-margin"``: the SVM-like QP of eq. (17), solved with cvxopt in the matrix form of
-  eq. (18)-(19): P = 2 I, q = 0, G = [-mu_E; mu_1; ...; mu_n], h = -1;
+  eq. (19)-(22): P = 2 I, q = 0, G = [-mu_E; mu_1; ...; mu_n], h = -1;
 - ``"projection"``: the projection method, which needs no QP solver.
 
 The learner plugs in through the learner contract: a scikit-learn estimator with
@@ -59,7 +59,7 @@ def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99
     """Eq. (15): mu = (1/N) sum_j sum_{t=0}^{T_j - 1} gamma^t phi(s_{t+1}^j).
 
     As in the authors' code, the features summed are those of the states *reached*
-    (``obs[1:]``), which are also the ones the reward w . phi(s') of eq. (11) is paid on, so
+    (``obs[1:]``), which are also the ones the reward w . phi(s') of eq. (12) is paid on, so
     that w . mu is the discounted return of the trajectory.
     """
     if not 0.0 < gamma <= 1.0:
@@ -80,10 +80,10 @@ def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99
     return total / len(trajs)
 
 
-# -- eq. (17)-(19): the max-margin QP -------------------------------------------------------
+# -- eq. (17)-(22): the max-margin QP -------------------------------------------------------
 @dataclass(frozen=True)
 class QPMatrices:
-    """The QP of eq. (18): minimise 1/2 w'Pw + q'w subject to G w <= h (A, b empty)."""
+    """The standard QP form of eq. (20): minimise 1/2 w'Pw + q'w subject to G w <= h (A, b empty)."""
 
     P: NDArray[np.float64]
     q: NDArray[np.float64]
@@ -108,7 +108,7 @@ def _as_mus(mu_expert: ArrayLike, mu_learners: ArrayLike
 
 
 def svm_qp(mu_expert: ArrayLike, mu_learners: ArrayLike) -> QPMatrices:
-    """The matrices of eq. (18)-(19) for the SVM problem (17).
+    """The matrices of eq. (19)-(22) for the SVM problem (17): G of (21), h of (22).
 
     P = 2 I_k and q = 0 make the objective ||w||^2; the first row of G and h is the expert's
     constraint w . mu_E >= 1 written as -mu_E . w <= -1, the other rows are the learners'

@@ -555,11 +555,11 @@ def results_markdown(result: ExperimentResult,
                      if feasible.any() else f"infeasible in all {cost.size} runs")))
             lines += _md_table(("method", "arrival", "mean throughput (Mbit/s)",
                                 "mean interference (uW)", "optimality gap (return)",
-                                "gap on problem (13)"), rows)
+                                "gap on problem (10)"), rows)
     lines += ["", "The optimality gap is the exact expert's discounted return minus the "
               "method's, both scored with the expert's reward weights (0 for the expert); the "
-              "gap on problem (13) is the method's cost minus the exact minimum of (13), over "
-              "the runs whose path is feasible for (13).", ""]
+              "gap on problem (10) is the method's cost minus the exact minimum of (10), over "
+              "the runs whose path is feasible for (10).", ""]
     return "\n".join(lines)
 
 

@@ -183,7 +183,7 @@ class RadioTables:
     interference_mw: NDArray[np.float64]  # eq. (7) summed over neighbour UEs, [cell, power]
     rate_loss_bps: NDArray[np.float64]  # eq. (9) losses summed over neighbour UEs, [cell, power]
     neighbour_ue_counts: NDArray[np.int64]  # UEs served by the neighbour BSs of each cell
-    meets_threshold: NDArray[np.bool_]  # eq. (13c): throughput >= T_bar, [cell, power]
+    meets_threshold: NDArray[np.bool_]  # eq. (10d): throughput >= T_bar, [cell, power]
 
 
 class World:

@@ -1,4 +1,4 @@
-"""Explore the exact expert: change the reward weights or the parameters of problem (13) and
+"""Explore the exact expert: change the reward weights or the parameters of problem (10) and
 watch the optimal plan change (notebook 03).
 
 :class:`ExpertExplorer` is the plain controller (refits :class:`~uavirl_edu.OptimalExpert` on
@@ -77,7 +77,7 @@ class ExpertExplorer:
         return self.set(weights=tuple(weights))
 
     def summary(self) -> dict[str, Any]:
-        """The plan's numbers: moves, cells, powers, its optimal value, its cost under (13)
+        """The plan's numbers: moves, cells, powers, its optimal value, its cost under (10)
         with the current alpha, beta, delta, and its total interference (mW)."""
         plan, p = self.plan, self.params
         interference = self.env.world.tables.interference_mw[list(plan.cells[1:]),
@@ -143,8 +143,8 @@ class ExpertExplorerView:
         draw_plan(self.figure.add_subplot(), e.env.world, e.plan)
         self.image.value = figure_png(self.figure)
         s = e.summary()
-        label = "discounted return" if reward else "cost (13)"
-        self.panel.value = (f"{label}: <b>{s['value']:.4f}</b><br>cost (13) of this plan: "
+        label = "discounted return" if reward else "cost (10)"
+        self.panel.value = (f"{label}: <b>{s['value']:.4f}</b><br>cost (10) of this plan: "
                             f"{s['cost_13']:.3f}<br>interference: "
                             f"{s['interference_mw'] * 1e3:.2f} µW<br>reaches destination: "
                             f"{s['reaches_destination']}")
