@@ -96,26 +96,26 @@ def reference_draws(seed, n_actions):
 
 
 def reference_fit(env, w, n_episodes, learning_rate, gamma, seed, l2=0.0, epsilon_min=0.1,
-                  truncation="bootstrap"):
+                  truncation="bootstrap", x=lambda obs: np.r_[1.0, obs.astype(float)],
+                  n_columns=6):
     """Algorithm 2 written plainly on env.step (episodes cut at the hop limit), with the same
-    random draws."""
+    random draws; ``x(obs)`` is the feature map (default: the raw features with a bias)."""
     draws = reference_draws(seed, env.action_space.n)
-    theta = np.zeros((env.action_space.n, 6))
+    theta = np.zeros((env.action_space.n, n_columns))
     env.set_weights(w)
     for epsilon in epsilon_schedule(n_episodes, epsilon_min):
         obs, _ = env.reset()
         done = False
         while not done:
             u, random_action = next(draws)
-            x = np.r_[1.0, obs.astype(float)]
-            a = int(random_action) if u < epsilon else int(np.argmax(theta @ x))
+            x_here = x(obs)
+            a = int(random_action) if u < epsilon else int(np.argmax(theta @ x_here))
             obs, r, terminated, truncated, _ = env.step(a)
-            x_next = np.r_[1.0, obs.astype(float)]
             final = terminated or (truncated and truncation == "terminal")
-            target = r if final else r + gamma * np.max(theta @ x_next)
-            error = target - theta[a] @ x
+            target = r if final else r + gamma * np.max(theta @ x(obs))
+            error = target - theta[a] @ x_here
             theta[a, 1:] *= 1.0 - learning_rate * l2
-            theta[a] += learning_rate * error * x
+            theta[a] += learning_rate * error * x_here
             done = terminated or truncated
     env.set_weights(None)
     return theta
@@ -142,26 +142,13 @@ def test_truncation_target_matters(env):
 
 
 def reference_onehot_fit(env, w, n_episodes, learning_rate, gamma, seed, epsilon_min):
-    """Tabular Q-learning on the observations, with env.step: one Q row per distinct
-    observation (rows in the order of distinct_observations), the same exploration stream."""
+    """Tabular Q-learning on the observations: Algorithm 2 on env.step with one indicator per
+    distinct observation (in the order of distinct_observations), the same exploration."""
     table = distinct_observations(env.tables.features.values)
     row = {tuple(o.astype(np.float32)): i for i, o in enumerate(table)}
-    q = np.zeros((len(table), env.action_space.n))
-    draws = reference_draws(seed, env.action_space.n)
-    env.set_weights(w)
-    for epsilon in epsilon_schedule(n_episodes, epsilon_min):
-        obs, _ = env.reset()
-        done = False
-        while not done:
-            u, random_action = next(draws)
-            here = row[tuple(obs)]
-            a = int(random_action) if u < epsilon else int(np.argmax(q[here]))
-            obs, r, terminated, truncated, _ = env.step(a)
-            target = r if terminated or truncated else r + gamma * q[row[tuple(obs)]].max()
-            q[here, a] += learning_rate * (target - q[here, a])
-            done = terminated or truncated
-    env.set_weights(None)
-    return q.T
+    return reference_fit(env, w, n_episodes, learning_rate, gamma, seed, epsilon_min=epsilon_min,
+                         truncation="terminal", x=lambda obs: np.eye(len(table))[row[tuple(obs)]],
+                         n_columns=len(table))
 
 
 @pytest.mark.parametrize("learning_rate", [1.0, 0.3])

@@ -535,14 +535,14 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     for (name, chunk), (models, elapsed) in zip(tasks, done):
         fitted[name].update(zip(chunk, models))
         seconds_of[name] += elapsed
+    per_run = {name: value / len(seeds) for name, value in seconds_of.items()}
     trained = []
     for seed in seeds:
         start = time.perf_counter()
         demos = demonstrate(setup.env, setup.expert, config.n_bc_demos,
                             np.random.default_rng(seed), wind=config.bc_wind)
         bc = BehavioralCloning(random_state=seed).fit(demos)
-        seconds = {name: value / len(seeds) for name, value in seconds_of.items()}
-        seconds["bc"] = time.perf_counter() - start
+        seconds = {**per_run, "bc": time.perf_counter() - start}
         trained.append(TrainedMethods({name: fitted[name][seed] for name in config.learners},
                                       bc, seconds))
     return trained

@@ -44,7 +44,7 @@ from torch import nn
 from .._callback import TrainingCallback, callback_points
 from ..env import UAVEnv
 from ..io import atomic_write
-from .flat_mdp import FlatMDP, resolve_weights
+from .flat_mdp import FlatMDP, greedy_returns, resolve_weights
 from .qlearning_lfa import TRUNCATIONS, epsilon_schedule
 
 __all__ = ["DQN", "PAPER_DQN", "LOSSES", "StackedQNetwork", "ReplayMemory",
@@ -427,7 +427,10 @@ class DQN(BaseEstimator):
             due = [run for run in ended if self.eval_every is not None and (
                 episode[run] % self.eval_every == 0 or episode[run] == n_episodes)]
             if due:  # fly the greedy policies; keep each run's best network so far
-                flown = _greedy_returns(q_network, phi, mdp, reward, self.gamma, hop_limit)
+                with torch.no_grad():
+                    flown = greedy_returns(mdp, reward, lambda states: q_network(
+                        phi[states][:, None, :])[:, 0].argmax(dim=1).numpy(), self.gamma,
+                        hop_limit)
                 for run in due:
                     if flown[run] > best_return[run]:
                         best_return[run], best_episode[run] = flown[run], episode[run] - 1
@@ -572,22 +575,6 @@ class DQN(BaseEstimator):
 def _run_state(network: StackedQNetwork, run: int) -> dict[str, torch.Tensor]:
     """A copy of run ``run``'s parameters (its slice of every stacked tensor)."""
     return {name: p[run].detach().clone() for name, p in network.state_dict().items()}
-
-
-@torch.no_grad()
-def _greedy_returns(network: StackedQNetwork, phi: torch.Tensor, mdp: FlatMDP,
-                    reward: NDArray[np.float32], gamma: float, hop_limit: int
-                    ) -> NDArray[np.float64]:
-    """The discounted return of every run's greedy flight from the source."""
-    n_runs = reward.shape[0]
-    s, runs = np.full(n_runs, mdp.start), np.arange(n_runs)
-    total, discount = np.zeros(n_runs), np.ones(n_runs)
-    for _ in range(hop_limit):
-        a = network(phi[s][:, None, :])[:, 0].argmax(dim=1).numpy()
-        s = mdp.next_state[s, a]
-        total += discount * reward[runs, s]
-        discount *= np.where(mdp.done[s], 0.0, gamma)
-    return total
 
 
 def _digest(payload: dict[str, Any]) -> str:

@@ -9,6 +9,7 @@ reached, and the episode ends at the destination or when ``hops + 1`` reaches th
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..env import UAVEnv
 from ..features import N_FEATURES, check_weights
 
-__all__ = ["FlatMDP", "resolve_weights"]
+__all__ = ["FlatMDP", "greedy_returns", "resolve_weights"]
 
 
 def resolve_weights(env: UAVEnv, weights: ArrayLike | None) -> NDArray[np.float64]:
@@ -67,3 +68,22 @@ class FlatMDP:
         return cls(phi=phi, next_state=next_state.astype(np.int64),
                    reward=phi @ np.asarray(weights, dtype=float), at_destination=at_destination,
                    done=at_destination | (hops == tables.hop_limit), start=int(start))
+
+
+def greedy_returns(mdp: FlatMDP, reward: NDArray[np.floating],
+                   greedy_actions: Callable[[NDArray[np.int64]], NDArray[np.int64]],
+                   gamma: float, hop_limit: int) -> NDArray[np.float64]:
+    """The discounted return of each of n runs' greedy flights from the source.
+
+    ``reward`` is (n, n_states), run r's ``w_r . phi``; ``greedy_actions(states)`` maps the
+    n runs' current states to their greedy actions (eq. 24). Every step uses one hop, so
+    ``hop_limit`` steps end every flight.
+    """
+    n_runs = reward.shape[0]
+    s, runs = np.full(n_runs, mdp.start), np.arange(n_runs)
+    total, discount = np.zeros(n_runs), np.ones(n_runs)
+    for _ in range(hop_limit):
+        s = mdp.next_state[s, greedy_actions(s)]
+        total += discount * reward[runs, s]
+        discount *= np.where(mdp.done[s], 0.0, gamma)
+    return total

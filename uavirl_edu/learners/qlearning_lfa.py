@@ -41,7 +41,7 @@ from ..features import N_FEATURES, check_weights
 from ..io import atomic_write
 from .basis import (BASES, basis_table, check_basis, distinct_observations, fit_basis,
                     has_bias, transform)
-from .flat_mdp import FlatMDP, resolve_weights
+from .flat_mdp import FlatMDP, greedy_returns, resolve_weights
 
 __all__ = ["ALGORITHM_2", "AUTHORS_CODE", "BASES", "TRUNCATIONS", "epsilon_schedule",
            "exploration_draws", "QLearningLFA"]
@@ -75,22 +75,6 @@ def exploration_draws(rng: np.random.Generator, n_actions: int
         uniforms = rng.random(_BLOCK_STEPS).tolist()
         actions = rng.integers(n_actions, size=_BLOCK_STEPS).tolist()
         yield from zip(uniforms, actions)
-
-
-def _greedy_returns(theta: NDArray[np.float64], columns: NDArray[np.int64],
-                    values: NDArray[np.float64], mdp: FlatMDP, reward: NDArray[np.float64],
-                    gamma: float, hop_limit: int) -> NDArray[np.float64]:
-    """The discounted return of each run's greedy flight from the source (eq. 24);
-    ``theta`` (n, n_columns + 1, n_actions) and ``reward`` (n, n_states) for n runs."""
-    n = theta.shape[0]
-    runs, s = np.arange(n)[:, None], np.full(n, mdp.start)
-    total, discount = np.zeros(n), np.ones(n)
-    for _ in range(hop_limit):
-        q = (theta[runs, columns[s]] * values[s][:, :, None]).sum(axis=1)
-        s = mdp.next_state[s, q.argmax(axis=1)]
-        total += discount * reward[runs[:, 0], s]
-        discount *= np.where(mdp.done[s], 0.0, gamma)
-    return total
 
 
 def epsilon_schedule(n_episodes: int, epsilon_min: float = 0.1) -> NDArray[np.float64]:
@@ -345,8 +329,11 @@ class QLearningLFA(BaseEstimator):
                     due = done[(episode[done] % self.eval_every == 0)
                                | (episode[done] == n_episodes)]
                     if due.size:
-                        flown = _greedy_returns(theta[due], columns, values, mdp,
-                                                reward[due], gamma, hop_limit)
+                        flown = greedy_returns(
+                            mdp, reward[due], lambda states: (
+                                theta[due[:, None], columns[states]]
+                                * values[states][:, :, None]).sum(axis=1).argmax(axis=1),
+                            gamma, hop_limit)
                         better = due[flown > best_return[due]]
                         best_return[better] = flown[flown > best_return[due]]
                         best_theta[better] = theta[better]
