@@ -42,6 +42,9 @@ def test_spaces_and_action_encoding():
     (lambda: encode_action(0, 2, n_powers=2), r"power_index = 2 .*0\.\.1"),
     (lambda: decode_action(36), r"action = 36 is invalid: .*0\.\.35"),
     (lambda: decode_action(-1), r"action = -1 is invalid"),
+    (lambda: decode_action(True), r"action = True is invalid"),
+    (lambda: encode_action(True, 0), r"move = True is invalid"),
+    (lambda: encode_action(0, np.bool_(True)), r"power_index = (np\.)?True is invalid"),
 ])
 def test_encoding_errors(call, match):
     with pytest.raises(ValueError, match=match):
@@ -117,7 +120,7 @@ def test_off_grid_move_stays_and_uses_a_step():
 def test_invalid_action_and_step_after_end():
     env = UAVEnv()
     env.reset(seed=0)
-    for bad in (36, -1, 2.0, "N", None):
+    for bad in (36, -1, 2.0, "N", None, True, np.bool_(False)):
         with pytest.raises(ValueError, match="action = .* is invalid: expected an integer in "
                                              r"0\.\.35"):
             env.step(bad)
@@ -139,9 +142,26 @@ def test_start_cell_option():
     env.reset(options={"start_cell": 24})  # already at the destination: nothing to do
     with pytest.raises(RuntimeError, match="after the episode ended"):
         env.step(0)
-    for bad in (25, -1, 1.5, "0"):
+    for bad in (25, -1, 1.5, "0", True):
         with pytest.raises(ValueError, match=r"options\['start_cell'\] = .* 0\.\.24"):
             env.reset(options={"start_cell": bad})
+
+
+def test_a_rejected_action_leaves_the_world_unchanged():
+    # with moving UEs a step moves them: a rejected step must not
+    env = UAVEnv(SimConfig(ue_mobility=True))
+    env.reset(seed=0)
+    before = env.world.ue_positions_m.copy()
+    with pytest.raises(ValueError, match="action = True is invalid"):
+        env.step(True)
+    np.testing.assert_array_equal(env.world.ue_positions_m, before)
+    assert env.state == (0, 0, 0)
+
+
+@pytest.mark.parametrize("config", ["paper", {"n_rows": 5}, 5])
+def test_config_must_be_a_simconfig(config):
+    with pytest.raises(ValueError, match=r"config = .* is invalid: expected None .* SimConfig"):
+        UAVEnv(config=config)
 
 
 def test_info_keys_and_values_match_the_world():

@@ -127,18 +127,18 @@ def test_max_margin_is_quiet_and_leaves_cvxopt_options_alone(capsys):
 
 def test_infeasible_drops_the_oldest_learner_row(caplog):
     # mu_1 = 2 mu_E cannot be separated from mu_E through the origin; mu_2 can
-    with caplog.at_level(logging.WARNING, logger="uavirl_edu.irl"):
+    with caplog.at_level(logging.DEBUG, logger="uavirl_edu.irl"):
         sol = solve_max_margin([1.0, 1.0], [[2.0, 2.0], [0.0, 1.0]])
     assert sol.n_dropped == 1
     np.testing.assert_array_equal(sol.qp.G, [[-1.0, -1.0], [0.0, 1.0]])
     # w1 + w2 >= 1, w2 <= -1: smallest w is (2, -1)
     np.testing.assert_allclose(sol.weights, np.array([2.0, -1.0]) / np.sqrt(5), atol=1e-6)
-    assert [r.levelno for r in caplog.records] == [logging.WARNING]
+    assert [r.levelno for r in caplog.records] == [logging.DEBUG]  # quiet: debug level only
     assert "dropping the oldest learner row" in caplog.text
 
 
 def test_infeasible_newest_row_falls_back_to_the_expert_alone(caplog):
-    with caplog.at_level(logging.WARNING, logger="uavirl_edu.irl"):
+    with caplog.at_level(logging.DEBUG, logger="uavirl_edu.irl"):
         sol = solve_max_margin([1.0, 3.0], [[0.0, 1.0], [2.0, 6.0]])
     assert sol.n_dropped == 2 and len(caplog.records) == 2
     np.testing.assert_allclose(sol.weights, np.array([1.0, 3.0]) / np.sqrt(10), atol=1e-6)
@@ -158,6 +158,27 @@ def test_max_margin_rejects_bad_input():
 
 def test_no_learner_rows_gives_the_expert_direction():
     np.testing.assert_allclose(max_margin_weights([3.0, 4.0], []), [0.6, 0.8], atol=1e-6)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([-300, -170, -20, 20, 170, 300]))
+def test_max_margin_direction_is_scale_free(seed, exponent):
+    # the constraints are homogeneous: scaling every mu by c leaves the unit-norm w unchanged
+    rng = np.random.default_rng(seed)
+    mu_e, mus = rng.uniform(0.5, 3, 5), rng.uniform(-3, 3, (3, 5))
+    reference = solve_max_margin(mu_e, mus)
+    scaled = solve_max_margin(mu_e * 10.0 ** exponent, mus * 10.0 ** exponent)
+    assert np.all(np.isfinite(scaled.weights)) and np.all(np.isfinite(scaled.raw_weights))
+    assert scaled.n_dropped == reference.n_dropped
+    np.testing.assert_allclose(scaled.weights, reference.weights, atol=1e-4)  # solver tol.
+    np.testing.assert_allclose(scaled.raw_weights * 10.0 ** exponent, reference.raw_weights,
+                               rtol=1e-3, atol=1e-6)
+
+
+def test_max_margin_of_a_tiny_expert_alone_is_its_direction():
+    mu_e = np.array([1.0, 2.0, 2.0, 0.0, 4.0]) * 1e-170  # mu_E . mu_E underflows to 0
+    np.testing.assert_allclose(max_margin_weights(mu_e, []), mu_e / np.linalg.norm(mu_e / 1e-170)
+                               / 1e-170, atol=1e-12)
 
 
 # -- the projection method --------------------------------------------------------------------
@@ -192,6 +213,17 @@ def test_perfect_rl_converges_in_a_few_iterations(env, demos):
     assert al.history_[-1].trajectory.terminal
     final = rollout(env, al)  # policy_: the iteration closest to the expert
     assert final.terminal and len(final) <= env.config.hop_limit
+
+
+def test_a_fit_logs_the_dropped_qp_rows_in_one_line(env, demos, caplog):
+    # far past convergence the learners' mus crowd mu_E and the QP keeps dropping rows
+    with caplog.at_level(logging.WARNING, logger="uavirl_edu.irl"):
+        al = ApprenticeshipLearning(OptimalExpert(), epsilon=1e-12, max_iter=30,
+                                    random_state=1, progress=False).fit(demos, env)
+    dropped = sum(record.n_dropped for record in al.history_)
+    assert dropped > 0
+    assert len(caplog.records) == 1
+    assert f"{dropped} oldest learner rows dropped over 1 of 1 runs" in caplog.text
 
 
 def test_perfect_rl_projection_distance_never_increases(env, demos):

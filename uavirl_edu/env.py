@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
+from .checks import is_integer
 from .config import SimConfig
 from .features import FeatureTable, check_weights, feature_table
 from .world import MOVE_NAMES, World
@@ -21,17 +22,17 @@ N_MOVES = len(MOVE_NAMES)
 
 def encode_action(move: int, power_index: int, n_powers: int = 6) -> int:
     """Joint action id ``power_index * 6 + move`` (the authors' encoding)."""
-    if not 0 <= move < N_MOVES:
+    if not (is_integer(move) and 0 <= move < N_MOVES):
         raise ValueError(f"move = {move!r} is invalid: expected 0..{N_MOVES - 1} "
                          f"({', '.join(MOVE_NAMES)})")
-    if not 0 <= power_index < n_powers:
+    if not (is_integer(power_index) and 0 <= power_index < n_powers):
         raise ValueError(f"power_index = {power_index!r} is invalid: expected 0..{n_powers - 1}")
     return int(power_index) * N_MOVES + int(move)
 
 
 def decode_action(action: int, n_powers: int = 6) -> tuple[int, int]:
     """Inverse of :func:`encode_action`: ``(move, power_index)``."""
-    if not 0 <= action < N_MOVES * n_powers:
+    if not (is_integer(action) and 0 <= action < N_MOVES * n_powers):
         raise ValueError(f"action = {action!r} is invalid: expected an integer in "
                          f"0..{N_MOVES * n_powers - 1}")
     power_index, move = divmod(int(action), N_MOVES)
@@ -113,6 +114,9 @@ class UAVEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r} is invalid: expected None or "
                              "'rgb_array'")
+        if config is not None and not isinstance(config, SimConfig):
+            raise ValueError(f"config = {config!r} is invalid: expected None (the paper's "
+                             "world) or a SimConfig, e.g. SimConfig.from_model_preset('paper')")
         self.config = config if config is not None else SimConfig()
         self.render_mode = render_mode
         self.world = World(self.config)
@@ -143,7 +147,7 @@ class UAVEnv(gym.Env):
         start = self.config.source_cell
         if options and "start_cell" in options:
             start = options["start_cell"]
-            if not (isinstance(start, (int, np.integer)) and 0 <= start < self.config.n_cells):
+            if not (is_integer(start) and 0 <= start < self.config.n_cells):
                 raise ValueError(f"options['start_cell'] = {start!r} is invalid: expected a "
                                  f"cell id in 0..{self.config.n_cells - 1}")
             start = int(start)
@@ -156,7 +160,7 @@ class UAVEnv(gym.Env):
         return self._observation(), self._info()
 
     def step(self, action: int) -> tuple[NDArray[np.float32], float, bool, bool, dict]:
-        if not (isinstance(action, (int, np.integer)) and 0 <= action < self.tables.n_actions):
+        if not (is_integer(action) and 0 <= action < self.tables.n_actions):
             raise ValueError(f"action = {action!r} is invalid: expected an integer in "
                              f"0..{self.tables.n_actions - 1}")
         if self._done:
@@ -181,7 +185,7 @@ class UAVEnv(gym.Env):
         the UAV was pushed into (``terminated`` if that is the destination). Used by
         :func:`uavirl_edu.expert.demonstrate` for windy demonstrations.
         """
-        if not (isinstance(cell, (int, np.integer)) and 0 <= cell < self.config.n_cells):
+        if not (is_integer(cell) and 0 <= cell < self.config.n_cells):
             raise ValueError(f"cell = {cell!r} is invalid: expected a cell id in "
                              f"0..{self.config.n_cells - 1}")
         if self._done:

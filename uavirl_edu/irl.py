@@ -49,6 +49,9 @@ _QP_OPTIONS = {"show_progress": False}
 """cvxopt options passed to each call (never written into the global ``solvers.options``)."""
 _FEASIBILITY_TOL = 1e-6
 """Largest violation of G w <= h (relative to |h| = 1) accepted from the solver."""
+_WELL_SCALED = (1e-6, 1e6)
+"""Range of max |mu_E| in which the QP is handed to cvxopt as it is; outside it the feature
+expectations are divided by max |mu_E| first (w scales by the inverse, its direction not)."""
 IRLCallback = Callable[[int, int, NDArray[np.float64]], None]
 """``callback(iteration, episodes_done, returns_so_far)`` of :meth:`ApprenticeshipLearning.fit`."""
 
@@ -161,25 +164,36 @@ def solve_max_margin(mu_expert: ArrayLike, mu_learners: ArrayLike) -> MaxMarginS
     lies in the cone of the learners' mus, which happens as the learners approach the expert),
     cvxopt stops with status ``"unknown"`` or raises a "domain error"; it may do the same on a
     barely separable set (margin ~1e-3). Then, as the authors' code does, the oldest learner
-    row is dropped and the QP solved again, until it is feasible; each drop is logged as a
-    warning on the ``uavirl_edu.irl`` logger and counted in ``n_dropped``. With no learner
-    row left only the expert's constraint remains, whose answer is w = mu_E / ||mu_E||^2 in
-    closed form, so this never fails for a nonzero mu_E. A solver's answer is accepted only
-    with status ``"optimal"`` and every constraint met, never silently.
+    row is dropped and the QP solved again, until it is feasible; each drop is logged at
+    debug level on the ``uavirl_edu.irl`` logger and counted in ``n_dropped``. With no
+    learner row left only the expert's constraint remains, whose answer is
+    w = mu_E / ||mu_E||^2 in closed form, so this never fails for a nonzero finite mu_E. A
+    solver's answer is accepted only with status ``"optimal"`` and every constraint met,
+    never silently.
+
+    **Scale.** The constraints are homogeneous: dividing every mu by s divides nothing but
+    multiplies w by s. When max |mu_E| is far from 1 (:data:`_WELL_SCALED`) the QP is solved
+    on mu / s with s = max |mu_E| and w is rescaled, so the unit-norm weights stay exact for
+    feature expectations as small as 1e-300 or as large as 1e300.
     """
     mu_e, mus = _as_mus(mu_expert, mu_learners)
     if not np.any(mu_e):
         raise ValueError("mu_expert is all zeros: expected a nonzero feature expectation "
                          "(w . mu_E >= 1 cannot hold)")
+    scale = float(np.max(np.abs(mu_e)))
+    if _WELL_SCALED[0] <= scale <= _WELL_SCALED[1]:
+        scale = 1.0
     for n_dropped in range(mus.shape[0]):
-        qp = svm_qp(mu_e, mus[n_dropped:])
-        w = _solve_qp(qp)
+        w = _solve_qp(svm_qp(mu_e / scale, mus[n_dropped:] / scale))
         if w is not None:
-            return MaxMarginSolution(w / np.linalg.norm(w), w, qp, n_dropped)
-        logger.warning("max-margin QP infeasible with %d learner rows: dropping the oldest "
-                       "learner row and solving again", mus.shape[0] - n_dropped)
-    w = mu_e / (mu_e @ mu_e)  # the expert's constraint alone: min ||w|| on w . mu_E = 1
-    return MaxMarginSolution(w / np.linalg.norm(w), w, svm_qp(mu_e, mus[:0]), mus.shape[0])
+            return MaxMarginSolution(w / np.linalg.norm(w), w / scale,
+                                     svm_qp(mu_e, mus[n_dropped:]), n_dropped)
+        logger.debug("max-margin QP infeasible with %d learner rows: dropping the oldest "
+                     "learner row and solving again", mus.shape[0] - n_dropped)
+    # the expert's constraint alone: min ||w|| on w . mu_E = 1, i.e. w = mu_E / ||mu_E||^2
+    w = (mu_e / scale) / ((mu_e / scale) @ (mu_e / scale))
+    return MaxMarginSolution(w / np.linalg.norm(w), w / scale, svm_qp(mu_e, mus[:0]),
+                             mus.shape[0])
 
 
 def max_margin_weights(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[np.float64]:
@@ -389,6 +403,11 @@ class ApprenticeshipLearning(BaseEstimator):
                     going.remove(run)
             bar.set_postfix(going=len(going), D=f"{min(h[-1].hyper_distance for h in history):.4f}")
         bar.close()
+        drops = [sum(record.n_dropped for record in run_history) for run_history in history]
+        if any(drops):
+            logger.warning("max-margin QP infeasible: %d oldest learner rows dropped over %d "
+                           "of %d runs to keep it feasible (IRLIteration.n_dropped)",
+                           sum(drops), sum(d > 0 for d in drops), n_runs)
         fitted = []
         for run in range(n_runs):
             model = clone(self).set_params(random_state=random_states[run])
