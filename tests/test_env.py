@@ -44,7 +44,7 @@ def test_spaces_and_action_encoding():
     (lambda: decode_action(-1), r"action = -1 is invalid"),
     (lambda: decode_action(True), r"action = True is invalid"),
     (lambda: encode_action(True, 0), r"move = True is invalid"),
-    (lambda: encode_action(0, np.bool_(True)), r"power_index = (np\.)?True is invalid"),
+    (lambda: encode_action(0, np.bool_(True)), r"power_index = np\.True_ is invalid"),
 ])
 def test_encoding_errors(call, match):
     with pytest.raises(ValueError, match=match):
