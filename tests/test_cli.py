@@ -2,8 +2,11 @@
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
+from types import SimpleNamespace
 
 import pytest
 
@@ -121,7 +124,7 @@ def test_ctrl_c_exits_130_with_one_line(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(reproduce_module, "run_experiment", interrupted)
     assert main(["reproduce", "--fast", "--quiet", "--out", str(tmp_path / "out")]) == 130
     line = _one_line_error(capsys)
-    assert line.startswith("interrupted: the files already in ") and "complete" in line
+    assert line.startswith("interrupted: ") and "is as it was" in line
     assert seen["config"].paper_methods == ("irl_qlearning_paper",)
     assert not (tmp_path / "out").exists()
 
@@ -148,3 +151,91 @@ def test_reproduce_help_names_the_budgets():
     text = " ".join(done.stdout.split())
     assert "DQN episodes per IRL iteration (default 1e4, the paper's budget)" in text
     assert "--paper-dqn" in text and "Algorithm 3 with Table 2's values" in text
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["demo", "--seed", "-5"], "argument --seed: '-5' is invalid: expected an integer >= 0"),
+    (["demo", "--seed", "x"], "argument --seed: 'x' is invalid: expected an integer >= 0"),
+    (["reproduce", "--runs", "two"], "argument --runs: 'two' is invalid: expected an integer >= 1"),
+    (["fly"], "argument command: invalid choice: 'fly'"),
+])
+def test_bad_arguments_are_one_line_and_exit_2(argv, expected, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(argv)
+    assert stop.value.code == 2
+    line = _one_line_error(capsys)
+    assert line.startswith("python -m uavirl_edu") and expected in line
+
+
+def test_demo_out_that_is_a_file_is_one_line(tmp_path, capsys):
+    target = tmp_path / "taken"
+    target.write_text("keep me")
+    assert main(["demo", "--out", str(target)]) == 2
+    line = _one_line_error(capsys)
+    assert line.startswith("python -m uavirl_edu demo: error: --out = ") and "existing file" in line
+    assert target.read_text() == "keep me"
+
+
+def test_an_unexpected_value_error_is_one_line_unless_debug(tmp_path, capsys, monkeypatch):
+    from uavirl_edu import cli
+
+    def broken(out_dir, seed=0):
+        raise ValueError("SimConfig.hop_limit = 0 is invalid: expected an integer >= 1")
+    monkeypatch.setattr(cli, "demo", broken)
+    assert main(["demo", "--out", str(tmp_path)]) == 2
+    assert _one_line_error(capsys) == ("python -m uavirl_edu demo: error: SimConfig.hop_limit = 0 "
+                                       "is invalid: expected an integer >= 1")
+    with pytest.raises(ValueError, match="hop_limit"):
+        main(["demo", "--debug", "--out", str(tmp_path)])
+
+
+def test_ctrl_c_outside_reproduce_is_one_line_and_exits_130(tmp_path, capsys, monkeypatch):
+    from uavirl_edu import cli
+
+    def interrupted(out_dir, seed=0):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(cli, "demo", interrupted)
+    assert main(["demo", "--out", str(tmp_path)]) == 130
+    assert _one_line_error(capsys) == "python -m uavirl_edu demo: interrupted"
+
+
+def test_an_interrupted_reproduce_leaves_out_as_it_was(tmp_path, capsys, monkeypatch):
+    # the experiment is done and half the files are written when the process is stopped
+    out = tmp_path / "figures"
+    out.mkdir()
+    (out / "results.json").write_text("the previous run")
+
+    def write_then_stop(result, out_dir, command=""):
+        (out_dir / "results.json").write_text("half of a new run")
+        raise SystemExit(128 + 15)  # what SIGTERM raises inside exit_on_sigterm
+    monkeypatch.setattr(reproduce_module, "write_results", write_then_stop)
+    monkeypatch.setattr(reproduce_module, "run_experiment",
+                        lambda config, progress=True: SimpleNamespace(seconds={}))
+    with pytest.raises(SystemExit) as stop:
+        main(["reproduce", "--fast", "--quiet", "--out", str(out)])
+    assert stop.value.code == 143
+    assert capsys.readouterr().err.strip() == "python -m uavirl_edu reproduce: terminated"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]  # no temp folder left
+    assert sorted(p.name for p in out.iterdir()) == ["results.json"]
+    assert (out / "results.json").read_text() == "the previous run"
+
+
+def test_sigterm_stops_a_real_reproduce_cleanly(tmp_path):
+    out = tmp_path / "figures"
+    out.mkdir()
+    (out / "results.md").write_text("the previous run")
+    env = {**os.environ, "UAVIRL_FAST": "1"}
+    process = subprocess.Popen([sys.executable, "-m", "uavirl_edu", "reproduce", "--out",
+                                str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, env=env)
+    try:
+        time.sleep(4)  # importing and training
+        process.send_signal(signal.SIGTERM)
+        _, err = process.communicate(timeout=30)
+    finally:
+        process.kill()
+    assert process.returncode == 143
+    assert err.strip().splitlines()[-1] == "python -m uavirl_edu reproduce: terminated"
+    assert "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]
+    assert (out / "results.md").read_text() == "the previous run"

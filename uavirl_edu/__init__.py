@@ -4,22 +4,12 @@ Reproduces "Joint Path Planning and Power Allocation of a Cellular-Connected UAV
 Apprenticeship Learning via Deep Inverse Reinforcement Learning" as a tested package.
 """
 
-import gymnasium as _gym
+from __future__ import annotations
 
-from ._fast import fast_mode
-from .baselines import RandomPolicy, ShortestPathPolicy
-from .bc import BehavioralCloning
-from .config import (CHANNELS, MODEL_PRESETS, PRESETS, RADIO_MODELS, EnvironmentPreset,
-                     SimConfig)
-from .env import MDPTables, UAVEnv, decode_action, encode_action
-from .evaluation import ExperimentConfig, ExperimentResult, run_experiment
-from .expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Plan, demonstrate, paper_cost
-from .features import FEATURE_NAMES, FeatureTable, feature_table
-from .irl import ApprenticeshipLearning, feature_expectation, max_margin_weights, projection_weights
-from .policies import Policy
-from .regret import Regret
-from .trajectories import Trajectory, load_trajectories, rollout, save_trajectories
-from .world import MOVE_NAMES, MOVES, UAV, BaseStation, HexGrid, UserEquipment, World
+import importlib
+from typing import Any
+
+import gymnasium as _gym
 
 __all__ = [
     "CHANNELS", "PRESETS", "EnvironmentPreset", "SimConfig", "MODEL_PRESETS", "RADIO_MODELS",
@@ -36,8 +26,73 @@ __all__ = [
 ]
 __version__ = "0.1.0"
 
+_EXPORTS = {
+    "fast_mode": "_fast",
+    "RandomPolicy": "baselines",
+    "ShortestPathPolicy": "baselines",
+    "BehavioralCloning": "bc",
+    "CHANNELS": "config",
+    "MODEL_PRESETS": "config",
+    "PRESETS": "config",
+    "RADIO_MODELS": "config",
+    "EnvironmentPreset": "config",
+    "SimConfig": "config",
+    "MDPTables": "env",
+    "UAVEnv": "env",
+    "decode_action": "env",
+    "encode_action": "env",
+    "ExperimentConfig": "evaluation",
+    "ExperimentResult": "evaluation",
+    "run_experiment": "evaluation",
+    "DEFAULT_EXPERT_WEIGHTS": "expert",
+    "OptimalExpert": "expert",
+    "Plan": "expert",
+    "demonstrate": "expert",
+    "paper_cost": "expert",
+    "FEATURE_NAMES": "features",
+    "FeatureTable": "features",
+    "feature_table": "features",
+    "ApprenticeshipLearning": "irl",
+    "feature_expectation": "irl",
+    "max_margin_weights": "irl",
+    "projection_weights": "irl",
+    "Policy": "policies",
+    "Regret": "regret",
+    "Trajectory": "trajectories",
+    "load_trajectories": "trajectories",
+    "rollout": "trajectories",
+    "save_trajectories": "trajectories",
+    "MOVE_NAMES": "world",
+    "MOVES": "world",
+    "UAV": "world",
+    "BaseStation": "world",
+    "HexGrid": "world",
+    "UserEquipment": "world",
+    "World": "world",
+}
+"""Where each name of ``__all__`` lives: imported on first use (PEP 562), so that
+``import uavirl_edu`` stays light (the command line answers a bad argument at once)."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    else:
+        try:
+            value = importlib.import_module(f".{name}", __name__)  # a submodule
+        except ModuleNotFoundError as error:
+            if error.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
+
 if "UAVIRL-v0" not in _gym.registry:
     _gym.register(id="UAVIRL-v0", entry_point="uavirl_edu.env:UAVEnv")
 if "UAVIRL-ReferenceCode-v0" not in _gym.registry:  # the authors' code's model
-    _gym.register(id="UAVIRL-ReferenceCode-v0", entry_point="uavirl_edu.env:UAVEnv",
-                  kwargs={"config": SimConfig.from_model_preset("reference-code")})
+    _gym.register(id="UAVIRL-ReferenceCode-v0", entry_point="uavirl_edu.env:reference_code_env")

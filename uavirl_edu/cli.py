@@ -1,18 +1,24 @@
-"""Command line: ``python -m uavirl_edu {demo,bench,reproduce}``."""
+"""Command line: ``python -m uavirl_edu {demo,bench,reproduce}``.
+
+Expected failures speak in one line on stderr, naming the problem: a bad value or an unusable
+path exits with status 2, Ctrl-C with 130, SIGTERM with 143. ``--debug`` shows the traceback
+instead.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import signal
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import NoReturn
 
-from .baselines import ShortestPathPolicy
-from .env import UAVEnv
-from .io import atomic_write
+from .io import atomic_write, exit_on_sigterm
 
-__all__ = ["main", "demo", "check_out_dir", "reproduce_command"]
+__all__ = ["main", "demo", "check_out_dir", "reproduce_command", "CommandError"]
 
 
 def demo(out_dir: Path, seed: int = 0) -> list[dict]:
@@ -20,6 +26,8 @@ def demo(out_dir: Path, seed: int = 0) -> list[dict]:
     world, print a per-step table and write ``demo_map.png``. Returns the per-step rows."""
     from matplotlib.figure import Figure
 
+    from .baselines import ShortestPathPolicy
+    from .env import UAVEnv
     from .plots import draw_path, draw_world
 
     env = UAVEnv()
@@ -48,11 +56,22 @@ def demo(out_dir: Path, seed: int = 0) -> list[dict]:
     return rows
 
 
-def _positive(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is invalid: expected an integer >= 1")
-    return value
+def _integer_at_least(minimum: int) -> Callable[[str], int]:
+    """An argparse type: an integer >= ``minimum``."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = minimum - 1
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{text!r} is invalid: expected an integer >= "
+                                             f"{minimum}")
+        return value
+    return parse
+
+
+_positive = _integer_at_least(1)
+_seed = _integer_at_least(0)
 
 
 def check_out_dir(out: Path) -> str | None:
@@ -82,16 +101,13 @@ def check_out_dir(out: Path) -> str | None:
 def reproduce_command(args: argparse.Namespace) -> int:
     """``reproduce``: run section 4 and print where the files went and the claims' verdicts.
 
-    Returns the exit code: 0 done, 2 a bad ``--out`` (checked before any training), 130
-    interrupted (Ctrl-C; every file already in ``--out`` is complete, as each is written
-    atomically)."""
-    from ._fast import fast_mode
-    from .reproduce import claims, reproduce
-
+    Returns the exit code: 0 done, 130 interrupted by Ctrl-C (``--out`` is then as it was);
+    a bad ``--out`` raises :class:`CommandError` before any training."""
     problem = check_out_dir(args.out)
     if problem is not None:
-        print(f"python -m uavirl_edu reproduce: error: {problem}", file=sys.stderr)
-        return 2
+        raise CommandError(problem)
+    from ._fast import fast_mode  # the experiment's modules: only once the arguments are good
+    from .reproduce import claims, reproduce
     budget = {name: value for name, value in (("qlfa_episodes", args.qlfa_episodes),
                                               ("dqn_episodes", args.dqn_episodes))
               if value is not None}
@@ -102,8 +118,8 @@ def reproduce_command(args: argparse.Namespace) -> int:
                            paper_dqn=args.paper_dqn, progress=not args.quiet, **budget)
         rows = claims(result)
     except KeyboardInterrupt:
-        print(f"interrupted: the files already in {args.out}/ are complete (each is written "
-              "atomically); the rest were not written", file=sys.stderr)
+        print(f"interrupted: {args.out}/ is as it was (the new files are written into a "
+              "temporary folder that replaces it only when complete)", file=sys.stderr)
         return 130
     print(f"wrote the figures, results.json and results.md into {args.out}/ in "
           f"{sum(result.seconds[k] for k in ('experiment_s', 'writing_s')):.0f} s")
@@ -113,16 +129,75 @@ def reproduce_command(args: argparse.Namespace) -> int:
     return 0
 
 
+class CommandError(Exception):
+    """An expected failure of a command: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a usage error as one line (``--help`` shows the usage)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m uavirl_edu", description=__doc__)
+    """Run a command; returns its exit status (see the module docstring)."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        with exit_on_sigterm():
+            return _run(args)
+    except (CommandError, ValueError, OSError) as error:
+        if args.debug:
+            raise
+        print(f"{parser.prog} {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        print(f"{parser.prog} {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except SystemExit as stop:  # SIGTERM (exit_on_sigterm)
+        if stop.code == 128 + signal.SIGTERM and not args.debug:
+            print(f"{parser.prog} {args.command}: terminated", file=sys.stderr)
+        raise
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.command == "demo":
+        problem = check_out_dir(args.out)
+        if problem is not None:
+            raise CommandError(problem)
+        demo(args.out, args.seed)
+    elif args.command == "reproduce":
+        return reproduce_command(args)
+    elif args.command == "bench":
+        from .bench import run_benchmarks
+
+        results = run_benchmarks(fast=args.fast)
+        if args.json:
+            print(json.dumps(results))
+        else:
+            for key, value in results.items():
+                print(f"{key:>32}: {value:,.3f}")
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="python -m uavirl_edu", description=__doc__)
+    common = _Parser(add_help=False)
+    common.add_argument("--debug", action="store_true",
+                        help="show the traceback of an error instead of one line")
     sub = parser.add_subparsers(dest="command", required=True)
-    p_demo = sub.add_parser("demo", help="fly the shortest path and draw the map")
+    p_demo = sub.add_parser("demo", parents=[common],
+                            help="fly the shortest path and draw the map")
     p_demo.add_argument("--out", type=Path, default=Path("figures"), help="output folder")
-    p_demo.add_argument("--seed", type=int, default=0, help="seed of the random powers")
-    p_bench = sub.add_parser("bench", help="speed benchmarks")
+    p_demo.add_argument("--seed", type=_seed, default=0,
+                        help="seed of the random powers (an integer >= 0)")
+    p_bench = sub.add_parser("bench", parents=[common], help="speed benchmarks")
     p_bench.add_argument("--json", action="store_true", help="print one JSON object")
     p_bench.add_argument("--fast", action="store_true", help="shrink every budget")
-    p_repro = sub.add_parser("reproduce", help="regenerate the figures and numbers of the "
+    p_repro = sub.add_parser("reproduce", parents=[common], help="regenerate the figures and numbers of the "
                              "paper's section 4 (results.json, results.md, PNGs)")
     p_repro.add_argument("--fast", action="store_true",
                          help="3 runs and tiny training budgets (also when UAVIRL_FAST=1)")
@@ -142,18 +217,4 @@ def main(argv: list[str] | None = None) -> int:
                          help="train the learners again in every channel (default: once per "
                          "run, flown in both channels)")
     p_repro.add_argument("--quiet", action="store_true", help="no progress bar")
-    args = parser.parse_args(argv)
-    if args.command == "demo":
-        demo(args.out, args.seed)
-    elif args.command == "reproduce":
-        return reproduce_command(args)
-    elif args.command == "bench":
-        from .bench import run_benchmarks
-
-        results = run_benchmarks(fast=args.fast)
-        if args.json:
-            print(json.dumps(results))
-        else:
-            for key, value in results.items():
-                print(f"{key:>32}: {value:,.3f}")
-    return 0
+    return parser

@@ -15,7 +15,7 @@ from .config import SimConfig
 from .features import FeatureTable, check_weights, feature_table
 from .world import MOVE_NAMES, World
 
-__all__ = ["N_MOVES", "encode_action", "decode_action", "MDPTables", "UAVEnv"]
+__all__ = ["N_MOVES", "encode_action", "decode_action", "MDPTables", "UAVEnv", "reference_code_env"]
 
 N_MOVES = len(MOVE_NAMES)
 
@@ -246,3 +246,9 @@ class UAVEnv(gym.Env):
             "distance_to_destination": int(self.world.hop_distance_to_destination[c]),
             "neighbour_ues": int(t.neighbour_ue_counts[c]),
         }
+
+
+def reference_code_env(**kwargs: Any) -> UAVEnv:
+    """The environment of the authors' code's model (``SimConfig.from_model_preset(
+    "reference-code")``), Gymnasium's ``"UAVIRL-ReferenceCode-v0"``."""
+    return UAVEnv(SimConfig.from_model_preset("reference-code"), **kwargs)

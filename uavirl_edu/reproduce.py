@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentConfig,
                          ExperimentResult, channel_feature_gap, make_scenarios, run_experiment,
                          step_statistics)
-from .io import atomic_write
+from .io import atomic_folder, atomic_write
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
            "count_text", "arrival_summary", "claims", "claims_markdown", "results_dict",
@@ -902,7 +902,12 @@ def write_results(result: ExperimentResult, out_dir: str | Path,
 def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: int | None = None,
               paper_dqn: bool = False, progress: bool = True, **budget: Any) -> ExperimentResult:
     """Run the section-4 experiment (:func:`reproduce_config`) and write its files, then
-    ``timings.json`` (the seconds of each phase)."""
+    ``timings.json`` (the seconds of each phase).
+
+    The files are written into a temporary folder beside ``out_dir`` that replaces it only
+    once all are complete (:func:`~uavirl_edu.io.atomic_folder`; files of ``out_dir`` that
+    this run does not write are kept): interrupted, ``out_dir`` stays as it was and no
+    temporary folder is left behind."""
     config = reproduce_config(fast, n_runs, paper_dqn=paper_dqn, **budget)
     start = time.perf_counter()
     result = run_experiment(config, progress=progress)
@@ -911,8 +916,9 @@ def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: in
         f" --runs {n_runs}" if n_runs is not None else "") + (
         " --paper-dqn" if paper_dqn else "")
     start = time.perf_counter()
-    write_results(result, out_dir, command)
-    result.seconds["writing_s"] = time.perf_counter() - start
-    timings = json.dumps(_clean(result.seconds, 4), indent=1, sort_keys=True) + "\n"
-    atomic_write(Path(out_dir) / "timings.json", lambda h: h.write(timings.encode()))
+    with atomic_folder(out_dir) as staging:
+        write_results(result, staging, command)
+        result.seconds["writing_s"] = time.perf_counter() - start
+        timings = json.dumps(_clean(result.seconds, 4), indent=1, sort_keys=True) + "\n"
+        atomic_write(staging / "timings.json", lambda h: h.write(timings.encode()))
     return result
