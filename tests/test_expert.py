@@ -385,3 +385,23 @@ def test_demonstrate_checks_its_arguments(env, kwargs, match):
     args = {"n": 2, "rng": np.random.default_rng(0), "wind": 0.1, **kwargs}
     with pytest.raises(ValueError, match=match):
         demonstrate(env, OptimalExpert().fit(env), **args)
+
+
+def test_the_default_weights_follow_the_feature_model():
+    from uavirl_edu.expert import (DEFAULT_EXPERT_WEIGHTS, REFERENCE_CODE_EXPERT_WEIGHTS,
+                                   default_expert_weights)
+    from uavirl_edu.features import FEATURE_NAMES
+    from uavirl_edu.reference_code import FEATURE_NAMES as CODE_FEATURE_NAMES
+
+    paper = dict(zip(FEATURE_NAMES, DEFAULT_EXPERT_WEIGHTS))
+    code = dict(zip(CODE_FEATURE_NAMES, REFERENCE_CODE_EXPERT_WEIGHTS))
+    assert all(code[name] == paper[name] for name in set(paper) & set(code))  # same by name
+    config = SimConfig.from_model_preset("reference-code")
+    assert default_expert_weights(config) == REFERENCE_CODE_EXPERT_WEIGHTS
+    assert default_expert_weights(SimConfig()) == DEFAULT_EXPERT_WEIGHTS
+    env = UAVEnv(config)
+    expert = OptimalExpert().fit(env)
+    np.testing.assert_array_equal(expert.weights_, REFERENCE_CODE_EXPERT_WEIGHTS)
+    assert rollout(env, expert).terminal  # the paper's weights in this order hover instead
+    paper_order = OptimalExpert(weights=DEFAULT_EXPERT_WEIGHTS).fit(env)
+    assert not rollout(env, paper_order).terminal

@@ -250,6 +250,16 @@ def test_model_preset_switches_between_the_paper_and_the_reference_code(controll
     assert controller.config == SimConfig(channel="los")
 
 
+def test_each_model_s_expert_reaches_the_destination(controller):
+    # each model's default expert weights belong to its own features
+    controller.set_policy("expert")
+    for model in ("reference-code", "paper"):
+        controller.set_model(model)
+        controller.play()
+        assert controller.trajectory.terminal, model
+        assert controller.trajectory.cells[-1] == controller.config.destination_cell
+
+
 @pytest.mark.parametrize("method, value, match", [
     ("reset", 25, r"start_cell = 25 is invalid: expected a cell id in 0\.\.24"),
     ("set_channel", "rayleigh", r"channel = 'rayleigh' is invalid"),

@@ -26,11 +26,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator
 
+from .config import SimConfig
 from .env import UAVEnv
 from .features import check_weights
 from .trajectories import Trajectory
 
-__all__ = ["DEFAULT_EXPERT_WEIGHTS", "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
+__all__ = ["DEFAULT_EXPERT_WEIGHTS", "REFERENCE_CODE_EXPERT_WEIGHTS", "default_expert_weights",
+           "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
            "simple_paths", "demonstrate"]
 
 DEFAULT_EXPERT_WEIGHTS: tuple[float, ...] = (-0.1, -0.1, 0.5, 0.2, -0.6)
@@ -51,6 +53,20 @@ Why these values (checked by ``tests/test_expert.py``, shown in notebook 03):
   of the best 6-move path: a cheap detour. A two-hop detour is not worth it, and with
   hop weight -0.2 the expert keeps to the 6-move path at lower power.
 """
+
+REFERENCE_CODE_EXPERT_WEIGHTS: tuple[float, ...] = (-0.1, 0.5, -0.1, 0.2, -0.6)
+"""The default expert's weights for the authors' code's features (distance, success,
+neighbour_ues, throughput, interference; :data:`~uavirl_edu.reference_code.FEATURE_NAMES`):
+:data:`DEFAULT_EXPERT_WEIGHTS` placed by feature name, the code's UE-density feature (which
+the paper lacks) taking the hop count's -0.1."""
+
+
+def default_expert_weights(config: SimConfig) -> tuple[float, ...]:
+    """The default expert's reward weights for ``config``'s feature model."""
+    if config.feature_model == "reference-code":
+        return REFERENCE_CODE_EXPERT_WEIGHTS
+    return DEFAULT_EXPERT_WEIGHTS
+
 
 OBJECTIVES = ("reward", "paper")
 
@@ -134,8 +150,10 @@ class OptimalExpert(BaseEstimator):
 
     Parameters
     ----------
-    weights : five reward weights for ``objective="reward"``; None means
-        :data:`DEFAULT_EXPERT_WEIGHTS`. Weights given to :meth:`fit` override these.
+    weights : five reward weights for ``objective="reward"``; None means the default expert's
+        weights for the environment's feature model (:func:`default_expert_weights`:
+        :data:`DEFAULT_EXPERT_WEIGHTS` for the paper's features). Weights given to
+        :meth:`fit` override these.
     objective : ``"reward"`` (maximise the discounted return of w . phi, eq. 14) or
         ``"paper"`` (minimise problem (10)).
     alpha : weight per mW of interference on neighbour UEs in (10). Default 1e3, i.e. one unit
@@ -200,7 +218,8 @@ class OptimalExpert(BaseEstimator):
         if not (isinstance(self.gamma, (int, float)) and 0 < self.gamma <= 1):
             raise ValueError(f"gamma = {self.gamma!r} is invalid: expected 0 < gamma <= 1")
 
-    def _resolve_weights(self, weights: ArrayLike | None) -> NDArray[np.float64] | None:
+    def _resolve_weights(self, weights: ArrayLike | None, config: SimConfig
+                         ) -> NDArray[np.float64] | None:
         if self.objective == "paper":
             if weights is not None or self.weights is not None:
                 raise ValueError(f"weights = {weights if weights is not None else self.weights!r}"
@@ -208,12 +227,12 @@ class OptimalExpert(BaseEstimator):
                                  "(10) uses alpha, beta and delta)")
             return None
         chosen = weights if weights is not None else self.weights
-        return check_weights(DEFAULT_EXPERT_WEIGHTS if chosen is None else chosen)
+        return check_weights(default_expert_weights(config) if chosen is None else chosen)
 
     def fit(self, env: UAVEnv, weights: ArrayLike | None = None) -> "OptimalExpert":
         """Solve the MDP of ``env`` (its tables at call time) exactly by backward induction."""
         self._check_params()
-        self.weights_ = self._resolve_weights(weights)
+        self.weights_ = self._resolve_weights(weights, env.config)
         tables = env.tables
         n_cells, horizon = tables.next_cell.shape[0], tables.hop_limit
         nxt, pw = tables.next_cell, tables.power_of_action  # [cell, action], [action]
