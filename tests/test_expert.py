@@ -324,6 +324,15 @@ def test_bad_calls_raise(env):
         expert.action(0, 8)
     with pytest.raises(ValueError, match="cell = -1 is invalid"):
         expert.action(-1, 0)
+    # booleans are not cells, hop counts or counts
+    with pytest.raises(ValueError, match="start_cell = True is invalid"):
+        expert.plan(True)
+    with pytest.raises(ValueError, match="hops = False is invalid"):
+        expert.action(0, False)
+    with pytest.raises(ValueError, match="n = True is invalid"):
+        demonstrate(env, expert, True, np.random.default_rng(0))
+    with pytest.raises(ValueError, match="wind = True is invalid"):
+        demonstrate(env, expert, 2, np.random.default_rng(0), wind=True)
 
 
 # -- demonstrations and wind -----------------------------------------------------------------

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .checks import is_integer
 from .baselines import RandomPolicy, ShortestPathPolicy
 from .config import CHANNELS, SimConfig
 from .env import UAVEnv
@@ -286,16 +287,16 @@ class ExperimentConfig:
             raise ValueError(f"ExperimentConfig.paper_methods = {self.paper_methods!r} is "
                              f"invalid: expected distinct names from {list(PAPER_METHODS)}")
         object.__setattr__(self, "paper_methods", paper)
-        if isinstance(self.n_jobs, bool) or not isinstance(self.n_jobs, (int, np.integer)) \
+        if not is_integer(self.n_jobs) \
                 or self.n_jobs < 1:
             raise ValueError(f"ExperimentConfig.n_jobs = {self.n_jobs!r} is invalid: expected "
                              "a positive integer (processes training the learners)")
         for name in ("n_runs", "irl_max_iter", "qlfa_episodes", "dqn_episodes", "n_bc_demos"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            if not is_integer(value) or value < 1:
                 raise ValueError(f"ExperimentConfig.{name} = {value!r} is invalid: expected a "
                                  "positive integer")
-        if not isinstance(self.first_seed, (int, np.integer)) or self.first_seed < 0:
+        if not is_integer(self.first_seed) or self.first_seed < 0:
             raise ValueError(f"ExperimentConfig.first_seed = {self.first_seed!r} is invalid: "
                              "expected an integer >= 0")
         channels = tuple(self.channels)

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator
 
+from .checks import is_integer, is_number
 from .config import SimConfig
 from .env import UAVEnv
 from .features import check_weights
@@ -126,10 +127,10 @@ def simple_paths(env: UAVEnv, start: int | None = None,
     cfg = env.config
     start = cfg.source_cell if start is None else start
     limit = cfg.hop_limit if max_moves is None else max_moves
-    if not (isinstance(start, (int, np.integer)) and 0 <= start < cfg.n_cells):
+    if not (is_integer(start) and 0 <= start < cfg.n_cells):
         raise ValueError(f"start = {start!r} is invalid: expected a cell id in "
                          f"0..{cfg.n_cells - 1}")
-    if not (isinstance(limit, (int, np.integer)) and limit >= 0):
+    if not (is_integer(limit) and limit >= 0):
         raise ValueError(f"max_moves = {max_moves!r} is invalid: expected an integer >= 0")
     table, goal = env.world.grid.neighbour_table, cfg.destination_cell
     found: list[tuple[int, ...]] = []
@@ -209,13 +210,13 @@ class OptimalExpert(BaseEstimator):
                              f"{list(OBJECTIVES)}")
         for name in ("alpha", "beta", "delta"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and np.isfinite(value) and value >= 0):
+            if not (is_number(value) and np.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} = {value!r} is invalid: expected a finite number >= 0")
         if self.beta + self.delta <= 0:
             raise ValueError(f"beta = {self.beta!r} and delta = {self.delta!r} are invalid: "
                              "expected beta + delta > 0 (every move must cost something, "
                              "or the optimal path need not be simple)")
-        if not (isinstance(self.gamma, (int, float)) and 0 < self.gamma <= 1):
+        if not (is_number(self.gamma) and 0 < self.gamma <= 1):
             raise ValueError(f"gamma = {self.gamma!r} is invalid: expected 0 < gamma <= 1")
 
     def _resolve_weights(self, weights: ArrayLike | None, config: SimConfig
@@ -302,9 +303,9 @@ class OptimalExpert(BaseEstimator):
     def action(self, cell: int, hops: int) -> int:
         """The optimal joint action in state ``(cell, hops)``."""
         self._check_fitted()
-        if not (isinstance(cell, (int, np.integer)) and 0 <= cell < self.n_cells_):
+        if not (is_integer(cell) and 0 <= cell < self.n_cells_):
             raise ValueError(f"cell = {cell!r} is invalid: expected 0..{self.n_cells_ - 1}")
-        if not (isinstance(hops, (int, np.integer)) and 0 <= hops < self.hop_limit_):
+        if not (is_integer(hops) and 0 <= hops < self.hop_limit_):
             raise ValueError(f"hops = {hops!r} is invalid: expected 0..{self.hop_limit_ - 1} "
                              "(no action is left at the hop limit)")
         if cell == self.destination_cell_:
@@ -320,7 +321,7 @@ class OptimalExpert(BaseEstimator):
         """Follow the policy table from ``start_cell`` (default: the source) at zero hops."""
         self._check_fitted()
         start = self.source_cell_ if start_cell is None else start_cell
-        if not (isinstance(start, (int, np.integer)) and 0 <= start < self.n_cells_):
+        if not (is_integer(start) and 0 <= start < self.n_cells_):
             raise ValueError(f"start_cell = {start_cell!r} is invalid: expected a cell id in "
                              f"0..{self.n_cells_ - 1}")
         cells, actions = [int(start)], []
@@ -352,9 +353,9 @@ def demonstrate(env: UAVEnv, expert: OptimalExpert, n: int, rng: np.random.Gener
     optimal trajectory: ``n`` identical copies are returned (so feature expectations and
     datasets keep the weight of ``n`` demonstrations).
     """
-    if not (isinstance(n, (int, np.integer)) and n >= 1):
+    if not (is_integer(n) and n >= 1):
         raise ValueError(f"n = {n!r} is invalid: expected an integer >= 1")
-    if not (isinstance(wind, (int, float)) and 0.0 <= wind <= 1.0):
+    if not (is_number(wind) and 0.0 <= wind <= 1.0):
         raise ValueError(f"wind = {wind!r} is invalid: expected a probability in [0, 1]")
     if not isinstance(rng, np.random.Generator):
         raise ValueError(f"rng = {rng!r} is invalid: expected a numpy.random.Generator "

@@ -37,6 +37,7 @@ from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError
 from sklearn.utils.validation import check_is_fitted
 
+from .checks import is_integer
 from .env import UAVEnv
 from .expert import OptimalExpert
 from .features import N_FEATURES, check_weights
@@ -255,7 +256,7 @@ def policy_actions(policy: Any, env: UAVEnv) -> NDArray[np.int64]:
     for s in np.flatnonzero(live):
         cell, hops, power = (int(i) for i in np.unravel_index(s, (n_cells, n_hops, n_powers)))
         action = _call(policy, "act", observations[s], _state_info(env, cell, hops, power))
-        if not (isinstance(action, (int, np.integer)) and 0 <= action < n_actions):
+        if not (is_integer(action) and 0 <= action < n_actions):
             raise ValueError(f"{name}.act returned {action!r} in state (cell={cell}, "
                              f"hops={hops}, power_index={power}): expected an integer in "
                              f"0..{n_actions - 1}")

@@ -36,6 +36,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 from numpy.typing import NDArray
 
+from .checks import is_integer, is_number
 from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentConfig,
                          ExperimentResult, channel_feature_gap, make_scenarios, run_experiment,
                          step_statistics)
@@ -109,11 +110,11 @@ def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     to [0, 1]; unlike the normal approximation it stays informative at k = 0 and k = n
     (0/25 gives (0, 0.133)).
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+    if not is_integer(n) or n < 1:
         raise ValueError(f"n = {n!r} is invalid: expected a positive integer (runs)")
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k <= n:
+    if not is_integer(k) or not 0 <= k <= n:
         raise ValueError(f"k = {k!r} is invalid: expected an integer with 0 <= k <= n = {n}")
-    if not (isinstance(z, (int, float, np.floating)) and math.isfinite(z) and z > 0):
+    if not (is_number(z) and math.isfinite(z) and z > 0):
         raise ValueError(f"z = {z!r} is invalid: expected a positive finite number")
     p, z2 = k / n, z * z
     denominator = 1.0 + z2 / n
@@ -365,7 +366,7 @@ def _clean(value: Any, digits: int = 6) -> Any:
         return _clean(value.tolist(), digits)
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
-    if isinstance(value, (int, np.integer)):
+    if is_integer(value):
         return int(value)
     if isinstance(value, (float, np.floating)):
         return float(f"{value:.{digits}g}") if math.isfinite(value) else None

@@ -27,6 +27,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
+from ..checks import is_integer, is_number
 from .._fast import fast_mode
 from ..baselines import RandomPolicy, ShortestPathPolicy
 from ..bc import BehavioralCloning
@@ -78,7 +79,7 @@ class TrainingBudget:
     def __post_init__(self) -> None:
         for name in ("demonstrations", "qlearning_episodes", "dqn_episodes", "irl_iterations"):
             value = getattr(self, name)
-            if not isinstance(value, int) or value < 1:
+            if not is_integer(value) or value < 1:
                 raise ValueError(f"TrainingBudget.{name} = {value!r} is invalid: expected a "
                                  "positive integer")
         if not 0.0 <= self.demo_wind <= 1.0:
@@ -173,7 +174,7 @@ class SimulatorController:
     # -- validation ---------------------------------------------------------------------------
     def _check_cell(self, cell: object) -> None:
         n = self.config.n_cells
-        if not (isinstance(cell, (int, np.integer)) and 0 <= cell < n):
+        if not (is_integer(cell) and 0 <= cell < n):
             raise ValueError(f"start_cell = {cell!r} is invalid: expected a cell id in "
                              f"0..{n - 1}")
 
@@ -227,7 +228,7 @@ class SimulatorController:
     def play(self, n: int | None = None, *, paced: bool = False) -> int:
         """Up to ``n`` steps (None: to the end of the episode); ``paced`` waits 1/speed s
         between steps so a view can show them. Returns the number of steps taken."""
-        if n is not None and not (isinstance(n, (int, np.integer)) and n >= 0):
+        if n is not None and not (is_integer(n) and n >= 0):
             raise ValueError(f"n = {n!r} is invalid: expected None or an integer >= 0")
         taken = 0
         while (n is None or taken < n) and self.step():
@@ -304,7 +305,7 @@ class SimulatorController:
 
     def set_wind(self, wind: float, *, notify: bool = True) -> None:
         """Probability per step that a gust pushes the UAV into a random neighbouring cell."""
-        if not (isinstance(wind, (int, float)) and 0.0 <= wind <= 1.0):
+        if not (is_number(wind) and 0.0 <= wind <= 1.0):
             raise ValueError(f"wind = {wind!r} is invalid: expected a probability in [0, 1]")
         self.wind = float(wind)
         if notify:
@@ -312,7 +313,7 @@ class SimulatorController:
 
     def set_speed(self, speed: float) -> None:
         """Steps per second when playing paced, and frames per second of the playback."""
-        if not (isinstance(speed, (int, float)) and 0.0 < speed <= 50.0):
+        if not (is_number(speed) and 0.0 < speed <= 50.0):
             raise ValueError(f"speed = {speed!r} is invalid: expected steps per second in "
                              "(0, 50]")
         self.speed = float(speed)
@@ -323,7 +324,7 @@ class SimulatorController:
         if not isinstance(on, (bool, np.bool_)):
             raise ValueError(f"live_training = {on!r} is invalid: expected True or False")
         if every is not None:
-            if not (isinstance(every, (int, np.integer)) and every >= 1):
+            if not (is_integer(every) and every >= 1):
                 raise ValueError(f"train_every = {every!r} is invalid: expected an integer "
                                  ">= 1")
             self.train_every = int(every)

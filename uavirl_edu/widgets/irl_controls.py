@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 from numpy.typing import ArrayLike
 
+from ..checks import is_number
 from .._fast import fast_mode
 from ..env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
@@ -113,7 +114,7 @@ class IRLRunner:
 
     def set_epsilon(self, epsilon: float) -> None:
         """epsilon_IRL, the stopping threshold of the hyper distance."""
-        if not (isinstance(epsilon, (int, float)) and epsilon > 0):
+        if not (is_number(epsilon) and epsilon > 0):
             raise ValueError(f"epsilon = {epsilon!r} is invalid: expected a number > 0")
         self.epsilon = float(epsilon)
 

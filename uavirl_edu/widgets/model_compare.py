@@ -16,6 +16,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
+from ..checks import is_number
 from .. import reference_code as rc
 from ..config import FEATURE_MODELS, RADIO_MODELS, SimConfig
 from ..env import UAVEnv
@@ -57,7 +58,7 @@ class ModelComparison:
 
     def set_gamma(self, gamma: float) -> None:
         """The discount of the feature expectation, in (0, 1]."""
-        if not (isinstance(gamma, (int, float)) and 0.0 < gamma <= 1.0):
+        if not (is_number(gamma) and 0.0 < gamma <= 1.0):
             raise ValueError(f"gamma = {gamma!r} is invalid: expected a discount in (0, 1]")
         self.gamma = float(gamma)
 

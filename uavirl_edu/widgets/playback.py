@@ -23,6 +23,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch
 from numpy.typing import ArrayLike
 
+from ..checks import is_integer, is_number
 from ..plots import draw_path, draw_world, power_radius_m
 from ..trajectories import Trajectory
 from ..world import World
@@ -35,7 +36,7 @@ def _check_frame(trajectory: Trajectory, t: int) -> None:
     if not trajectory.infos:
         raise ValueError("trajectory has no infos: its cells and powers are unknown, so it "
                          "cannot be drawn (roll it out with uavirl_edu.rollout)")
-    if not (isinstance(t, (int, np.integer)) and 0 <= t <= len(trajectory)):
+    if not (is_integer(t) and 0 <= t <= len(trajectory)):
         raise ValueError(f"t = {t!r} is invalid: expected a step in 0..{len(trajectory)}")
 
 
@@ -103,7 +104,7 @@ def trajectory_animation(world: World, trajectory: Trajectory, *, interval_ms: f
     :func:`draw_trajectory_frame`.
     """
     _check_frame(trajectory, 0)
-    if not (isinstance(interval_ms, (int, float)) and interval_ms > 0):
+    if not (is_number(interval_ms) and interval_ms > 0):
         raise ValueError(f"interval_ms = {interval_ms!r} is invalid: expected a number > 0")
     n_frames = len(trajectory) + 1
     per_state = {}

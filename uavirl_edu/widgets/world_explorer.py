@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..checks import is_integer, is_number
 from ..config import CHANNELS, PRESETS, SimConfig
 from ..env import UAVEnv, encode_action
 from ..plots import (draw_path, draw_world, plot_los_probability, plot_path_loss,
@@ -87,7 +88,7 @@ class WorldExplorer:
     def set_power(self, power_index: int) -> None:
         """Transmit power (index into ``config.powers_mw``) used by the next moves."""
         n = self.config.n_powers
-        if not (isinstance(power_index, (int, np.integer)) and 0 <= power_index < n):
+        if not (is_integer(power_index) and 0 <= power_index < n):
             raise ValueError(f"power_index = {power_index!r} is invalid: expected 0..{n - 1}")
         self.power_index = int(power_index)
         self._notify()
@@ -234,7 +235,7 @@ class ChannelExplorer:
         self._set(altitude_m=altitude_m)
 
     def set_power(self, power_mw: float) -> None:
-        if not (isinstance(power_mw, (int, float)) and math.isfinite(power_mw) and power_mw > 0):
+        if not (is_number(power_mw) and math.isfinite(power_mw) and power_mw > 0):
             raise ValueError(f"power_mw = {power_mw!r} is invalid: expected a finite power > 0 mW")
         self._set(powers_mw=(power_mw,))
 
