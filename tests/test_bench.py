@@ -8,7 +8,8 @@ import pytest
 from uavirl_edu import bench
 
 RATES_AND_TIMES = (
-    "env_steps_per_s", "qlfa_env_steps_per_s_r1", "qlfa_env_steps_per_s_r25",
+    "env_steps_per_s", "world_build_100x100_s", "world_build_100x100_mib",
+    "qlfa_env_steps_per_s_r1", "qlfa_env_steps_per_s_r25",
     "qlfa_batch_speedup", "dqn_updates_per_s_r1", "dqn_updates_per_s_r25", "dqn_batch_speedup",
     "irl_qlfa_s", "irl_dqn_s", "expert_fit_reward_ms", "expert_fit_paper_ms",
     "expert_windy_demos_per_s", "reproduce_5_runs_s", "reproduce_paper_s_extrapolated",

@@ -6,6 +6,9 @@ import numpy as np
 import pytest
 
 from uavirl_edu import MOVE_NAMES, MOVES, UAV, HexGrid, SimConfig, World, channel
+from uavirl_edu import config as config_module
+from uavirl_edu import reference_code as rc
+from uavirl_edu import world as world_module
 
 GRID_SHAPES = [(5, 5), (3, 4), (4, 3), (1, 6), (6, 1), (2, 7)]
 
@@ -202,3 +205,145 @@ def test_ue_mobility_is_seeded_and_updates_tables():
     lo = a.grid.centres_m.min(axis=0) - a.grid.radius_m
     hi = a.grid.centres_m.max(axis=0) + a.grid.radius_m
     assert np.all((a.ue_positions_m >= lo) & (a.ue_positions_m <= hi))
+
+
+# -- worlds that grow linearly with the grid ------------------------------------------------
+
+def brute_force_neighbour_table(grid: HexGrid) -> np.ndarray:
+    """Move m from c reaches the cell whose centre lies sqrt(3) R away in the move's direction."""
+    angles = np.radians([90.0, 30.0, -30.0, -90.0, -150.0, 150.0])  # N, NE, SE, S, SW, NW
+    table = np.full((grid.n_cells, 6), -1)
+    for m, angle in enumerate(angles):
+        targets = grid.centres_m + math.sqrt(3) * grid.radius_m * np.array(
+            [math.cos(angle), math.sin(angle)])
+        gaps = np.linalg.norm(targets[:, None] - grid.centres_m[None], axis=2)
+        hit = gaps.min(axis=1) < 1e-6 * grid.radius_m
+        table[hit, m] = gaps.argmin(axis=1)[hit]
+    return table
+
+
+def block_of(table: np.ndarray, grid: HexGrid, col0: int, row0: int, rows: int,
+             cols: int) -> np.ndarray:
+    """The neighbour table of the rows x cols block of ``grid`` from (col0, row0), in the
+    block's own cell ids (targets outside the block are -1)."""
+    cells = np.array([grid.cell_of(col0 + c, row0 + r) for c in range(cols) for r in range(rows)])
+    col, row = np.divmod(table[cells], grid.n_rows)
+    inside = ((table[cells] >= 0) & (col >= col0) & (col < col0 + cols)
+              & (row >= row0) & (row < row0 + rows))
+    return np.where(inside, rows * (col - col0) + (row - row0), -1)
+
+
+@pytest.mark.parametrize("rows, cols", GRID_SHAPES + [(9, 8), (8, 9)])
+def test_neighbour_table_matches_brute_force(rows, cols):
+    grid = HexGrid(rows, cols, 7.0)
+    np.testing.assert_array_equal(grid.neighbour_table, brute_force_neighbour_table(grid))
+
+
+@pytest.mark.parametrize("col0, row0", [(0, 0), (0, 93), (50, 37), (92, 0), (92, 93)])
+def test_100x100_neighbour_table_equals_brute_force_on_its_blocks(col0, row0):
+    """A block starting at an even column is a small grid of its own (same column parity)."""
+    big = HexGrid(100, 100, 10.0)
+    small = HexGrid(7, 8, 10.0)
+    np.testing.assert_array_equal(block_of(big.neighbour_table, big, col0, row0, 7, 8),
+                                  brute_force_neighbour_table(small))
+
+
+def test_60x60_env_builds_with_consistent_tables():
+    from uavirl_edu import UAVEnv
+
+    cfg = SimConfig(n_rows=60, n_cols=60, destination_cell=3599, ue_layout="random",
+                    n_ues=3 * 3600, hop_limit=12)
+    env = UAVEnv(cfg)
+    world, table = env.world, env.world.grid.neighbour_table
+    assert env.features.values.shape == (3600, 13, 6, 5)
+    assert env.tables.next_cell.shape == (3600, 36)
+    for name in ("snr_db", "throughput_bps", "interference_mw", "rate_loss_bps"):
+        assert np.all(np.isfinite(getattr(world.tables, name))), name
+    # hop distances are shortest paths: 0 at the target, else 1 + the nearest neighbour's
+    dist = world.hop_distance_to_destination
+    assert dist[3599] == 0 and np.all(dist >= 0)
+    nearest = np.where(table >= 0, dist[np.maximum(table, 0)], np.iinfo(np.int64).max).min(axis=1)
+    others = np.arange(3600) != 3599
+    np.testing.assert_array_equal(dist[others], nearest[others] + 1)
+    # every UE counts once for each cell next to its BS
+    ue_cells = world.ue_cells
+    assert world.tables.neighbour_ue_counts.sum() == (table[ue_cells] >= 0).sum()
+
+
+def test_nearest_cell_matches_brute_force_for_points_anywhere():
+    grid = HexGrid(20, 25, 10.0)
+    rng = np.random.default_rng(0)
+    lo, hi = grid.centres_m.min(axis=0), grid.centres_m.max(axis=0)
+    inside = rng.uniform(lo - 15.0, hi + 15.0, (1000, 2))
+    far = rng.uniform(lo - 2000.0, hi + 2000.0, (300, 2))
+    a, b = rng.integers(grid.n_cells, size=(2, 300))
+    midpoints = (grid.centres_m[a] + grid.centres_m[b]) / 2  # ties between two centres
+    edges = (grid.centres_m + grid.centres_m[np.maximum(grid.neighbour_table[:, 1], 0)]) / 2
+    points = np.vstack([inside, far, midpoints, edges, grid.centres_m])
+    gaps = np.linalg.norm(points[:, None] - grid.centres_m[None], axis=2)
+    np.testing.assert_array_equal(grid.nearest_cell(points), gaps.argmin(axis=1))
+    with pytest.raises(ValueError, match="points_m"):
+        grid.nearest_cell([[0.0, np.nan]])
+
+
+@pytest.mark.parametrize("radio_model", ["paper", "reference-code"])
+def test_radio_tables_match_the_dense_computation(radio_model):
+    """Per-neighbour tables equal the all-cells x all-UEs sums on an uneven 8x7 world."""
+    cfg = random_config(6, 300, n_rows=8, n_cols=7, destination_cell=55,
+                        radio_model=radio_model)
+    world = World(cfg)
+    centres, ue_cells = world.grid.centres_m, world.ue_cells
+    on_neighbour = world.adjacency[:, ue_cells]  # [cell, ue]
+    powers = np.asarray(cfg.powers_mw)
+    np.testing.assert_array_equal(world.tables.neighbour_ue_counts, on_neighbour.sum(axis=1))
+    if radio_model == "paper":
+        gain = np.where(on_neighbour, world.link_gain[:, ue_cells], 0.0)
+        expected = gain.sum(axis=1)[:, None] * powers / cfg.n_resource_blocks
+    else:
+        gaps = np.linalg.norm(centres[:, None] - world.ue_positions_m[None], axis=2)
+        gain = rc.channel_gain(np.hypot(cfg.altitude_m, gaps), cfg.antenna_gain)
+        expected = np.where(on_neighbour, gain, 0.0).sum(axis=1)[:, None] * powers
+    np.testing.assert_allclose(world.tables.interference_mw, expected, rtol=1e-12)
+
+
+def test_link_gains_are_the_dense_matrix_on_and_next_to_the_diagonal():
+    world = World()
+    dense, table = world.link_gain, world.grid.neighbour_table
+    np.testing.assert_array_equal(world.serving_link_gain, np.diag(dense))
+    cell, move = np.nonzero(table >= 0)
+    np.testing.assert_array_equal(world.neighbour_link_gain[cell, move],
+                                  dense[cell, table[cell, move]])
+    assert np.all(world.neighbour_link_gain[table < 0] == 0.0)
+
+
+@pytest.mark.parametrize("cfg", [SimConfig(), SimConfig.from_model_preset("reference-code"),
+                                 random_config(3, 60, ue_mobility=True)])
+def test_building_and_stepping_never_uses_the_dense_matrices(cfg, monkeypatch):
+    from uavirl_edu import UAVEnv
+
+    def refuse(*args):
+        raise AssertionError("a dense n_cells x n_cells matrix was built")
+    monkeypatch.setattr(HexGrid, "adjacency", refuse)
+    monkeypatch.setattr(World, "link_gain", property(refuse))
+    env = UAVEnv(cfg)
+    env.reset(seed=0)
+    env.step(0)
+
+
+def test_dense_conveniences_refuse_grids_beyond_the_memory_bound(monkeypatch):
+    with pytest.raises(ValueError, match=r"HexGrid.adjacency\(\) would need 7.5 GiB.*"
+                                         "MAX_TABLE_BYTES = 2.0 GiB"):
+        HexGrid(300, 300, 10.0).adjacency()
+    monkeypatch.setattr(world_module, "MAX_TABLE_BYTES", 25 * 25 * 8 - 1)
+    world = World()
+    assert world.adjacency.shape == (25, 25)  # 625 bytes of bools still fit
+    with pytest.raises(ValueError, match=r"World.link_gain would need 4.9 KiB"):
+        world.link_gain
+
+
+def test_non_finite_radio_tables_name_the_fields(monkeypatch):
+    """Outside PHYSICAL_RANGES (widened here) the world itself refuses inf or NaN tables."""
+    monkeypatch.setitem(config_module.PHYSICAL_RANGES, "noise_dbm",
+                        config_module.PhysicalRange(-200.0, 1e7, "dBm", "widened"))
+    with pytest.raises(ValueError, match=r"noise_dbm = 1000000.0.*World.tables.snr_db finite"):
+        World(SimConfig(noise_dbm=1e6))

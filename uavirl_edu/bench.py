@@ -8,6 +8,11 @@ every budget to seconds (for smoke tests; its numbers say little).
 The keys:
 
 - ``env_steps_per_s``: :class:`~uavirl_edu.env.UAVEnv` steps per second, random actions.
+- ``world_build_100x100_s``, ``world_build_100x100_mib``: seconds to build a
+  :class:`~uavirl_edu.env.UAVEnv` on a 100x100 grid (source 0, destination 9999, a random
+  layout of 3 UEs per cell as in the paper's 75 UEs on 25 cells, other fields at their
+  defaults), the fastest of three builds (one with ``fast``), and the peak memory that build
+  allocates, traced by :mod:`tracemalloc` in one more build.
 - ``qlfa_env_steps_per_s_r1`` / ``_r25``: environment steps per second of Algorithm 2
   (:class:`~uavirl_edu.learners.QLearningLFA`) training 1 and 25 runs as one batch
   (``fit_runs``), counted over all runs; ``qlfa_batch_speedup`` = r25 / r1.
@@ -41,21 +46,25 @@ from __future__ import annotations
 import resource
 import sys
 import time
+import tracemalloc
 from collections.abc import Callable
 
 import numpy as np
 
+from .config import SimConfig
 from .env import UAVEnv
 
-__all__ = ["BENCHMARKS", "BATCH_RUNS", "bench_env_steps", "bench_qlfa_batch",
-           "bench_dqn_batch", "bench_dqn_regret", "bench_irl_qlfa", "bench_irl_dqn",
-           "bench_expert", "bench_reproduce", "run_benchmarks"]
+__all__ = ["BENCHMARKS", "BATCH_RUNS", "bench_env_steps", "bench_world_build",
+           "bench_qlfa_batch", "bench_dqn_batch", "bench_dqn_regret", "bench_irl_qlfa",
+           "bench_irl_dqn", "bench_expert", "bench_reproduce", "run_benchmarks"]
 
 BATCH_RUNS = (1, 25)
 """The batch sizes (runs trained together) of the throughput benchmarks."""
 
 _REPRODUCE_RUNS = 5
 _PAPER_RUNS = 25
+_BUILD_GRID = 100  # rows and columns of the world-build benchmark
+_UES_PER_CELL = 3  # the paper's 75 UEs on 25 cells
 
 
 def bench_env_steps(fast: bool = False) -> dict[str, float]:
@@ -72,6 +81,30 @@ def bench_env_steps(fast: bool = False) -> dict[str, float]:
             env.reset()
     elapsed = time.perf_counter() - start
     return {"env_steps_per_s": n_steps / elapsed}
+
+
+def bench_world_build(fast: bool = False) -> dict[str, float]:
+    """Seconds and peak traced MiB of building ``UAVEnv`` on a 100x100 grid: the fastest of
+    three untraced builds (one with ``fast``), then one build under :mod:`tracemalloc`."""
+    n = _BUILD_GRID
+    config = SimConfig(n_rows=n, n_cols=n, destination_cell=n * n - 1, ue_layout="random",
+                       n_ues=_UES_PER_CELL * n * n)
+    seconds = []
+    for _ in range(1 if fast else 3):
+        start = time.perf_counter()
+        UAVEnv(config)
+        seconds.append(time.perf_counter() - start)
+    tracing_before = tracemalloc.is_tracing()
+    if not tracing_before:
+        tracemalloc.start()
+    tracemalloc.reset_peak()
+    base = tracemalloc.get_traced_memory()[0]
+    UAVEnv(config)
+    peak = tracemalloc.get_traced_memory()[1] - base
+    if not tracing_before:
+        tracemalloc.stop()
+    return {f"world_build_{n}x{n}_s": min(seconds),
+            f"world_build_{n}x{n}_mib": peak / 2 ** 20}
 
 
 def _expert_weights(n_runs: int) -> np.ndarray:
@@ -222,8 +255,8 @@ def bench_reproduce(fast: bool = False) -> dict[str, float]:
 
 
 BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [
-    bench_env_steps, bench_qlfa_batch, bench_dqn_batch, bench_dqn_regret, bench_irl_qlfa,
-    bench_irl_dqn, bench_expert, bench_reproduce]
+    bench_env_steps, bench_world_build, bench_qlfa_batch, bench_dqn_batch, bench_dqn_regret,
+    bench_irl_qlfa, bench_irl_dqn, bench_expert, bench_reproduce]
 
 
 def _peak_memory_mib() -> float:

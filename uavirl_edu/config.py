@@ -12,14 +12,17 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from . import reference_code
 
 __all__ = ["EnvironmentPreset", "PRESETS", "CHANNELS", "RADIO_MODELS", "UE_LAYOUTS",
-           "FEATURE_MODELS", "MODEL_PRESETS", "SimConfig"]
+           "FEATURE_MODELS", "MODEL_PRESETS", "PhysicalRange", "PHYSICAL_RANGES",
+           "MAX_TABLE_BYTES", "SimConfig"]
 
 
 @dataclass(frozen=True)
@@ -73,15 +76,77 @@ numbers. Select one with :meth:`SimConfig.from_model_preset` (``preset`` is the 
 environment of the channel, a different thing)."""
 
 
+class PhysicalRange(NamedTuple):
+    """The closed range ``[low, high]`` (in ``unit``) a physical field of :class:`SimConfig`
+    may take, and what its ends stand for."""
+
+    low: float
+    high: float
+    unit: str
+    meaning: str
+
+    def __str__(self) -> str:
+        return f"a value in [{self.low:g}, {self.high:g}] {self.unit} ({self.meaning})"
+
+
+PHYSICAL_RANGES: dict[str, PhysicalRange] = {
+    "cell_radius_m": PhysicalRange(1.0, 1e5, "m", "from a 1 m pico cell to a 100 km macro cell"),
+    "altitude_m": PhysicalRange(1.0, 2e4, "m", "from 1 m up to a high-altitude platform"),
+    "antenna_gain": PhysicalRange(1e-3, 1e6, "(linear)", "-30 dBi to +60 dBi"),
+    "frequency_hz": PhysicalRange(1e6, 3e11, "Hz", "radio, 1 MHz to 300 GHz"),
+    "noise_dbm": PhysicalRange(-200.0, 30.0, "dBm", "noise power per resource block"),
+    "rb_bandwidth_hz": PhysicalRange(1.0, 1e9, "Hz", "1 Hz to 1 GHz per resource block"),
+    "ue_power_mw": PhysicalRange(1e-6, 1e4, "mW", "-60 dBm to 40 dBm"),
+    "powers_mw": PhysicalRange(1e-6, 1e4, "mW", "each power, -60 dBm to 40 dBm"),
+    "n_resource_blocks": PhysicalRange(1, 10_000, "RBs", "a carrier has at most a few hundred"),
+}
+"""The physical fields' ranges (for ``powers_mw``, of each power): within them every radio
+table of the world is finite (the world still checks its tables and names the fields if one is
+not)."""
+
+MAX_TABLE_BYTES = 2 * 1024 ** 3
+"""Largest :meth:`SimConfig.table_bytes` a config may have (2 GiB); larger worlds are refused
+before anything is allocated. The estimate covers one environment's tables; learners may hold
+a copy per worker process, and 2 GiB keeps a few copies within a laptop's memory while still
+admitting a 300x300 grid at the default hop limit and powers."""
+
+# sizes the table estimate uses (config cannot import world or features, which import it)
+_ENTRY_BYTES = 8  # float64 and int64 entries
+_N_FEATURES = 5  # features.N_FEATURES
+_N_MOVES = 6  # len(world.MOVE_NAMES)
+
+
 def _fail(field_name: str, value: object, allowed: str) -> None:
     raise ValueError(f"SimConfig.{field_name} = {value!r} is invalid: expected {allowed}")
+
+
+def _fail_together(fields: Mapping[str, object], allowed: str) -> None:
+    """Reject a combination of fields: ``SimConfig.a = 1, b = 2 are invalid together: ...``."""
+    values = ", ".join(f"{name} = {value!r}" for name, value in fields.items())
+    raise ValueError(f"SimConfig.{values} are invalid together: expected {allowed}")
+
+
+def _check_choice(field_name: str, value: object, choices: Sequence[str]) -> None:
+    """Reject ``value`` unless it is a string among ``choices``."""
+    if not isinstance(value, str) or value not in choices:
+        _fail(field_name, value, f"a string, one of {list(choices)}")
+
+
+def _format_bytes(n_bytes: float) -> str:
+    """``n_bytes`` in the largest of KiB, MiB and GiB it reaches, one decimal (``"1.5 GiB"``)."""
+    for unit, size in (("GiB", 1024 ** 3), ("MiB", 1024 ** 2)):
+        if n_bytes >= size:
+            return f"{n_bytes / size:.1f} {unit}"
+    return f"{n_bytes / 1024:.1f} KiB"
 
 
 @dataclass(frozen=True)
 class SimConfig:
     """All parameters of the simulated world; the defaults reproduce the paper's setting.
 
-    Invalid values raise ``ValueError`` naming the field, the value and what is allowed.
+    Invalid values raise ``ValueError`` naming the field, the value and what is allowed:
+    physical fields must lie in their :data:`PHYSICAL_RANGES`, and the world's tables
+    (:meth:`table_bytes`) within :data:`MAX_TABLE_BYTES`.
     Use :meth:`replace` to derive a variant (``cfg.replace(channel="los")``).
     """
 
@@ -155,24 +220,22 @@ class SimConfig:
         if list(powers) != sorted(set(powers)):
             _fail("powers_mw", self.powers_mw, "distinct powers in increasing order")
         object.__setattr__(self, "powers_mw", powers)
-        if self.preset not in PRESETS:
-            _fail("preset", self.preset, f"one of {sorted(PRESETS)}")
-        if self.channel not in CHANNELS:
-            _fail("channel", self.channel, f"one of {list(CHANNELS)}")
+        _check_choice("preset", self.preset, sorted(PRESETS))
+        _check_choice("channel", self.channel, CHANNELS)
         for name in ("n_resource_blocks", "rbs_shared_per_ue"):
             if getattr(self, name) < 1:
                 _fail(name, getattr(self, name), "a positive integer")
         if self.rbs_shared_per_ue > self.n_resource_blocks:
             _fail("rbs_shared_per_ue", self.rbs_shared_per_ue,
                   f"at most n_resource_blocks = {self.n_resource_blocks}")
+        self._check_physical_ranges()
         for name in ("throughput_threshold_bps", "ue_step_m"):
             if getattr(self, name) < 0:
                 _fail(name, getattr(self, name), "a finite number >= 0")
         for name in ("n_ues", "ue_seed"):
             if getattr(self, name) < 0:
                 _fail(name, getattr(self, name), "an integer >= 0")
-        if self.ue_layout not in UE_LAYOUTS:
-            _fail("ue_layout", self.ue_layout, f"one of {list(UE_LAYOUTS)}")
+        _check_choice("ue_layout", self.ue_layout, UE_LAYOUTS)
         if self.ue_layout == "reference" and (n_cells != 25 or self.n_ues != 75
                                               or self.cell_radius_m != 10.0):
             _fail("ue_layout", self.ue_layout, "'random' unless the grid is 5x5 with radius "
@@ -180,10 +243,47 @@ class SimConfig:
         if not isinstance(self.ue_mobility, (bool, np.bool_)):
             _fail("ue_mobility", self.ue_mobility, "True or False")
         object.__setattr__(self, "ue_mobility", bool(self.ue_mobility))
-        if self.radio_model not in RADIO_MODELS:
-            _fail("radio_model", self.radio_model, f"one of {list(RADIO_MODELS)}")
-        if self.feature_model not in FEATURE_MODELS:
-            _fail("feature_model", self.feature_model, f"one of {list(FEATURE_MODELS)}")
+        _check_choice("radio_model", self.radio_model, RADIO_MODELS)
+        _check_choice("feature_model", self.feature_model, FEATURE_MODELS)
+        self._check_table_bytes()
+
+    def _check_physical_ranges(self) -> None:
+        """Reject a physical field (each power of ``powers_mw``) outside its
+        :data:`PHYSICAL_RANGES` entry."""
+        for name, allowed in PHYSICAL_RANGES.items():
+            value = getattr(self, name)
+            values = value if isinstance(value, tuple) else (value,)
+            if not all(allowed.low <= v <= allowed.high for v in values):
+                _fail(name, value, str(allowed))
+
+    def _check_table_bytes(self) -> None:
+        """Reject a world whose :meth:`table_bytes` exceed :data:`MAX_TABLE_BYTES`."""
+        needed = self.table_bytes()
+        if needed > MAX_TABLE_BYTES:
+            n_states = self.n_cells * (self.hop_limit + 1) * self.n_powers
+            _fail_together(
+                {name: getattr(self, name)
+                 for name in ("n_rows", "n_cols", "hop_limit", "powers_mw", "n_ues")},
+                f"tables of at most MAX_TABLE_BYTES = {_format_bytes(MAX_TABLE_BYTES)}; these "
+                f"need {_format_bytes(needed)} (n_rows * n_cols * (hop_limit + 1) * "
+                f"len(powers_mw) = {n_states} states, {_N_MOVES * self.n_powers} actions)")
+
+    def table_bytes(self) -> int:
+        """Estimated bytes of the tables one environment of this config holds.
+
+        Counted in 8-byte entries: per state (``n_cells * (hop_limit + 1) * n_powers`` of
+        them) the features, the reward and the successor of every action (the flat MDP of the
+        learners); per cell the neighbours, their gains and hop distances, the successor of
+        every action and the radio tables; per UE its position and cell, and for each of its
+        neighbour cells the UAV's interference and the UE's rate loss at every power.
+        """
+        n_actions = _N_MOVES * self.n_powers
+        n_states = self.n_cells * (self.hop_limit + 1) * self.n_powers
+        per_state = _N_FEATURES + 1 + n_actions
+        per_cell = 3 * _N_MOVES + n_actions + 5 * self.n_powers
+        per_ue = 3 + _N_MOVES * (3 + 2 * self.n_powers)
+        return _ENTRY_BYTES * (n_states * per_state + self.n_cells * per_cell
+                               + self.n_ues * per_ue)
 
     def _normalise_numbers(self) -> None:
         """Store integer fields as ``int`` and real fields as ``float`` (numpy scalars are

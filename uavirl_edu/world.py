@@ -10,15 +10,14 @@ from __future__ import annotations
 
 import csv
 import math
-from collections import deque
 from dataclasses import dataclass, field
 from importlib import resources
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from . import channel, reference_code
-from .config import SimConfig
+from .config import MAX_TABLE_BYTES, SimConfig, _fail_together, _format_bytes
 
 __all__ = ["MOVES", "MOVE_NAMES", "HexGrid", "BaseStation", "UserEquipment", "UAV",
            "RadioTables", "World", "reference_ue_positions"]
@@ -26,7 +25,23 @@ __all__ = ["MOVES", "MOVE_NAMES", "HexGrid", "BaseStation", "UserEquipment", "UA
 MOVE_NAMES = ("N", "NE", "SE", "S", "SW", "NW")
 """The six moves of section 2, in the order of the action encoding (move index 0..5)."""
 MOVES = {name: index for index, name in enumerate(MOVE_NAMES)}
-_MOVE_ANGLES_DEG = (90.0, 30.0, -30.0, -90.0, -150.0, 150.0)
+_MOVE_OFFSETS = np.array([  # (column step, row step from an even column, from an odd column)
+    (0, 1, 1), (1, 1, 0), (1, 0, -1), (0, -1, -1), (-1, 0, -1), (-1, 1, 0)])
+"""The offset-coordinate step of each move of :data:`MOVE_NAMES` (odd columns sit half a
+cell lower, so a diagonal move changes the row by 1 or 0 depending on the column's parity)."""
+_OPPOSITE_MOVE = (np.arange(len(MOVE_NAMES)) + len(MOVE_NAMES) // 2) % len(MOVE_NAMES)
+"""``_OPPOSITE_MOVE[m]``: the move that undoes move ``m`` (N and S, NE and SW, SE and NW)."""
+_OVERFLOW_REPORTED_BY_CHECK = {"over": "ignore", "divide": "ignore", "invalid": "ignore"}
+"""``np.errstate`` of the radio computations: a non-finite table raises a ``ValueError`` naming
+the config fields (:func:`_check_finite`) instead of numpy warnings."""
+
+
+def _check_dense_size(what: str, n_bytes: int, instead: str) -> None:
+    """Refuse a dense convenience matrix larger than :data:`MAX_TABLE_BYTES`."""
+    if n_bytes > MAX_TABLE_BYTES:
+        raise ValueError(f"{what} would need {_format_bytes(n_bytes)}, more than "
+                         f"MAX_TABLE_BYTES = {_format_bytes(MAX_TABLE_BYTES)}: it is for small "
+                         f"grids; use {instead} instead")
 
 
 class HexGrid:
@@ -49,19 +64,19 @@ class HexGrid:
             1.5 * radius_m * col,
             math.sqrt(3) * radius_m * row - (col % 2) * math.sqrt(3) / 2 * radius_m,
         ])
-        self.neighbour_table: NDArray[np.int64] = self._build_neighbour_table()
+        self.neighbour_table: NDArray[np.int64] = self._build_neighbour_table(col, row)
         """``neighbour_table[c, m]``: the cell reached by move ``m`` from ``c``, -1 off the grid."""
 
-    def _build_neighbour_table(self) -> NDArray[np.int64]:
-        step = math.sqrt(3) * self.radius_m
-        table = np.full((self.n_cells, len(MOVE_NAMES)), -1, dtype=np.int64)
-        for m, angle in enumerate(np.radians(_MOVE_ANGLES_DEG)):
-            targets = self.centres_m + step * np.array([math.cos(angle), math.sin(angle)])
-            gaps = np.linalg.norm(targets[:, None, :] - self.centres_m[None, :, :], axis=2)
-            nearest = gaps.argmin(axis=1)
-            hit = gaps[np.arange(self.n_cells), nearest] < 1e-6 * self.radius_m
-            table[hit, m] = nearest[hit]
-        return table
+    def _build_neighbour_table(self, col: NDArray[np.int64],
+                               row: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Every move's target from the offset coordinates (column, row) of every cell."""
+        d_col, d_row_even, d_row_odd = _MOVE_OFFSETS.T
+        odd = (col % 2 == 1)[:, None]
+        target_col = col[:, None] + d_col[None, :]
+        target_row = row[:, None] + np.where(odd, d_row_odd[None, :], d_row_even[None, :])
+        inside = ((target_col >= 0) & (target_col < self.n_cols)
+                  & (target_row >= 0) & (target_row < self.n_rows))
+        return np.where(inside, self.n_rows * target_col + target_row, -1)
 
     def cell_of(self, col: int, row: int) -> int:
         """Cell id of an offset coordinate."""
@@ -77,30 +92,55 @@ class HexGrid:
         return {MOVE_NAMES[m]: int(c) for m, c in enumerate(self.neighbour_table[cell]) if c >= 0}
 
     def adjacency(self) -> NDArray[np.bool_]:
-        """``adjacency()[a, b]`` is True when cells ``a`` and ``b`` share an edge."""
+        """``adjacency()[a, b]`` is True when cells ``a`` and ``b`` share an edge.
+
+        A dense ``n_cells x n_cells`` matrix, for inspecting small grids (``ValueError`` above
+        :data:`~uavirl_edu.config.MAX_TABLE_BYTES`); the world itself uses
+        :attr:`neighbour_table`.
+        """
+        _check_dense_size("HexGrid.adjacency()", self.n_cells ** 2, "HexGrid.neighbour_table")
         adj = np.zeros((self.n_cells, self.n_cells), dtype=bool)
         rows, moves = np.nonzero(self.neighbour_table >= 0)
         adj[rows, self.neighbour_table[rows, moves]] = True
         return adj
 
     def hop_distances(self, target: int) -> NDArray[np.int64]:
-        """Fewest moves from every cell to ``target`` (breadth-first search)."""
+        """Fewest moves from every cell to ``target`` (breadth-first search, one ring of cells
+        per round); -1 for cells that cannot reach it."""
         dist = np.full(self.n_cells, -1, dtype=np.int64)
         dist[target] = 0
-        queue = deque([target])
-        while queue:
-            cell = queue.popleft()
-            for nxt in self.neighbour_table[cell]:
-                if nxt >= 0 and dist[nxt] < 0:
-                    dist[nxt] = dist[cell] + 1
-                    queue.append(int(nxt))
+        frontier = np.array([target], dtype=np.int64)
+        hops = 0
+        while frontier.size:
+            hops += 1
+            reached = self.neighbour_table[frontier].ravel()
+            reached = reached[reached >= 0]
+            frontier = np.unique(reached[dist[reached] < 0])
+            dist[frontier] = hops
         return dist
 
-    def nearest_cell(self, points_m: NDArray[np.float64]) -> NDArray[np.int64]:
-        """The cell whose centre (BS) is nearest to each point (rows of x, y)."""
+    def nearest_cell(self, points_m: ArrayLike) -> NDArray[np.int64]:
+        """The cell whose centre (BS) is nearest to each point (rows of x, y); on a tie the
+        lowest cell id.
+
+        Only a 3x3 window of cells can hold the nearest centre: the columns next to the
+        point's rounded column (any other column has a same-parity column in the window that
+        is strictly nearer) and, in each, the rows next to the point's rounded row.
+        """
         pts = np.asarray(points_m, dtype=float).reshape(-1, 2)
-        gaps = np.linalg.norm(pts[:, None, :] - self.centres_m[None, :, :], axis=2)
-        return gaps.argmin(axis=1)
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("points_m is invalid: expected finite coordinates (metres)")
+        window = np.arange(-1, 2)
+        guess_col = np.clip(np.rint(pts[:, 0] / (1.5 * self.radius_m)), 0, self.n_cols - 1)
+        cols = np.clip(guess_col.astype(np.int64)[:, None] + window, 0, self.n_cols - 1)
+        row_of_y = (pts[:, 1:] + (cols % 2) * (math.sqrt(3) / 2 * self.radius_m)) / (
+            math.sqrt(3) * self.radius_m)
+        guess_row = np.clip(np.rint(row_of_y), 0, self.n_rows - 1).astype(np.int64)
+        rows = np.clip(guess_row[:, :, None] + window, 0, self.n_rows - 1)
+        candidates = (self.n_rows * cols[:, :, None] + rows).reshape(len(pts), window.size ** 2)
+        gaps = np.linalg.norm(pts[:, None, :] - self.centres_m[candidates], axis=2)
+        nearest = gaps == gaps.min(axis=1, keepdims=True)
+        return np.where(nearest, candidates, self.n_cells).min(axis=1)
 
 
 @dataclass
@@ -157,8 +197,7 @@ def _random_ue_positions(grid: HexGrid, cfg: SimConfig,
     The source and destination cells hold no UE (as in the authors' code). Gamma(0.6) weights
     give a few dense cells and many sparse ones, the "uneven density" of section 4.1.
     """
-    allowed = np.array([c for c in range(grid.n_cells)
-                        if c not in (cfg.source_cell, cfg.destination_cell)])
+    allowed = np.setdiff1d(np.arange(grid.n_cells), [cfg.source_cell, cfg.destination_cell])
     if allowed.size == 0 or cfg.n_ues == 0:
         return np.zeros((0, 2))
     weights = rng.gamma(0.6, size=allowed.size) + 1e-9
@@ -190,14 +229,14 @@ class World:
     """The grid, its BSs and UEs, and the UAV (section 2); one BS per cell.
 
     The main BS is the BS of the UAV's current cell; the neighbour BSs are those of the
-    adjacent cells, and the UEs they serve are the ones the UAV interferes with.
+    adjacent cells, and the UEs they serve are the ones the UAV interferes with. Every table
+    is per cell, per (cell, move) or per (UE, neighbour cell of its BS), so the world grows
+    linearly with the grid.
     """
 
     def __init__(self, config: SimConfig | None = None) -> None:
         self.config = cfg = config if config is not None else SimConfig()
         self.grid = HexGrid(cfg.n_rows, cfg.n_cols, cfg.cell_radius_m)
-        self.base_stations = [BaseStation(c, (float(x), float(y)))
-                              for c, (x, y) in enumerate(self.grid.centres_m)]
         if cfg.ue_layout == "reference":
             positions = reference_ue_positions()
         else:
@@ -205,22 +244,60 @@ class World:
         self.ue_positions_m: NDArray[np.float64] = positions
         self.uav = UAV(cfg.source_cell, cfg.altitude_m)
         self.uav.reset(cfg.source_cell)
-        self.adjacency = self.grid.adjacency()
         self.hop_distance_to_destination = self.grid.hop_distances(cfg.destination_cell)
-        # gain from a UAV above cell a to the BS of cell b (eq. 4 and section 2.1)
-        horizontal = np.linalg.norm(self.grid.centres_m[:, None] - self.grid.centres_m[None],
+        table = self.grid.neighbour_table
+        on_grid = table >= 0
+        neighbour = np.where(on_grid, table, np.arange(self.grid.n_cells)[:, None])
+        horizontal = np.linalg.norm(self.grid.centres_m[:, None] - self.grid.centres_m[neighbour],
                                     axis=2)
-        env = cfg.environment
-        self.link_gain: NDArray[np.float64]
-        if cfg.radio_model == "reference-code":  # the authors' code's |h|^2 = 2 G^2 / d^4
-            self.link_gain = reference_code.channel_gain(np.hypot(cfg.altitude_m, horizontal),
-                                                         cfg.antenna_gain)
-        else:
-            self.link_gain = channel.channel_gain(
-                channel.path_loss_db(cfg.altitude_m, horizontal, cfg.frequency_hz, env.c1,
-                                     env.c2, env.eta_los_db, env.eta_nlos_db, cfg.channel),
-                cfg.antenna_gain)
+        with np.errstate(**_OVERFLOW_REPORTED_BY_CHECK):
+            self.serving_link_gain: NDArray[np.float64] = self.link_gain_at(
+                np.zeros(self.grid.n_cells))
+            """Gain from a UAV above each cell to the BS of that cell (straight below)."""
+            self.neighbour_link_gain: NDArray[np.float64] = np.where(
+                on_grid, self.link_gain_at(horizontal), 0.0)
+            """``neighbour_link_gain[c, m]``: gain from a UAV above cell ``c`` to the BS of the
+            cell that move ``m`` reaches (0 where the move leaves the grid)."""
         self.tables = self._radio_tables()
+
+    @property
+    def adjacency(self) -> NDArray[np.bool_]:
+        """Dense cell adjacency (:meth:`HexGrid.adjacency`), for inspecting small grids."""
+        return self.grid.adjacency()
+
+    @property
+    def link_gain(self) -> NDArray[np.float64]:
+        """``link_gain[a, b]``: gain from a UAV above cell ``a`` to the BS of cell ``b``.
+
+        A dense ``n_cells x n_cells`` matrix, for inspecting small grids (``ValueError`` above
+        :data:`~uavirl_edu.config.MAX_TABLE_BYTES`); the radio tables use
+        :attr:`serving_link_gain` and :attr:`neighbour_link_gain`.
+        """
+        _check_dense_size("World.link_gain", 8 * self.grid.n_cells ** 2,
+                          "World.serving_link_gain and World.neighbour_link_gain")
+        centres = self.grid.centres_m
+        return self.link_gain_at(np.linalg.norm(centres[:, None] - centres[None], axis=2))
+
+    def link_gain_at(self, horizontal_m: ArrayLike) -> NDArray[np.float64]:
+        """Gain from the UAV (at the configured altitude) to a BS ``horizontal_m`` away: eq. (4)
+        and section 2.1, or the authors' ``2 G^2 / d^4`` under ``radio_model="reference-code"``.
+        """
+        cfg = self.config
+        horizontal = np.asarray(horizontal_m, dtype=float)
+        if cfg.radio_model == "reference-code":
+            return reference_code.channel_gain(np.hypot(cfg.altitude_m, horizontal),
+                                               cfg.antenna_gain)
+        env = cfg.environment
+        return channel.channel_gain(
+            channel.path_loss_db(cfg.altitude_m, horizontal, cfg.frequency_hz, env.c1, env.c2,
+                                 env.eta_los_db, env.eta_nlos_db, cfg.channel),
+            cfg.antenna_gain)
+
+    @property
+    def base_stations(self) -> list[BaseStation]:
+        """One BS per cell, at the cell's centre."""
+        return [BaseStation(c, (float(x), float(y)))
+                for c, (x, y) in enumerate(self.grid.centres_m)]
 
     # -- UEs -------------------------------------------------------------------------------
     @property
@@ -251,39 +328,59 @@ class World:
         self.tables = self._radio_tables()
 
     # -- radio -----------------------------------------------------------------------------
+    def _neighbour_ue_pairs(self, ue_cells: NDArray[np.int64]) -> _NeighbourUEPairs:
+        """Every (UAV cell, UE) pair where the UE's BS is adjacent to the cell, UE by UE."""
+        table = self.grid.neighbour_table[ue_cells]  # [ue, move]: cells next to the UE's BS
+        ue, move = np.nonzero(table >= 0)
+        cell = table[ue, move]
+        # the UAV above `cell` reaches the UE's BS by the opposite move
+        return _NeighbourUEPairs(cell, ue, self.neighbour_link_gain[cell, _OPPOSITE_MOVE[move]])
+
+    def _neighbour_ue_counts(self, ue_cells: NDArray[np.int64]) -> NDArray[np.int64]:
+        """UEs served by the BSs adjacent to each cell."""
+        counts = np.bincount(ue_cells, minlength=self.grid.n_cells)
+        table = self.grid.neighbour_table
+        return np.where(table >= 0, counts[table], 0).sum(axis=1)
+
     def _radio_tables(self) -> RadioTables:
+        """The tables of the configured radio model; ``ValueError`` naming the config fields
+        if one of them is not finite (an overflow is reported by that error, not a warning)."""
         cfg = self.config
-        if cfg.radio_model == "reference-code":
-            return self._reference_code_tables()
+        with np.errstate(**_OVERFLOW_REPORTED_BY_CHECK):
+            tables = (self._reference_code_tables() if cfg.radio_model == "reference-code"
+                      else self._paper_tables())
+        _check_finite(tables, cfg)
+        return tables
+
+    def _paper_tables(self) -> RadioTables:
+        """Eq. (5)-(9): SNR and throughput to the BS below, interference at the neighbour BSs
+        and the rate their UEs lose."""
+        cfg = self.config
         env = cfg.environment
         powers = np.asarray(cfg.powers_mw)
-        serving_gain = np.diag(self.link_gain).copy()
+        serving_gain = self.serving_link_gain.copy()
         snr = channel.snr_per_rb(powers[None, :], serving_gain[:, None], cfg.noise_dbm,
                                  cfg.n_resource_blocks)
         throughput = channel.throughput_bps(snr, cfg.rb_bandwidth_hz, cfg.n_resource_blocks)
         ue_cells = self.ue_cells
-        counts = np.bincount(ue_cells, minlength=self.grid.n_cells)
-        neighbour_counts = self.adjacency.astype(np.int64) @ counts
-        # per-UE interference at its BS from a UAV above each cell: [cell, ue, power]
-        on_neighbour = self.adjacency[:, ue_cells]
-        gain_to_ue_bs = np.where(on_neighbour, self.link_gain[:, ue_cells], 0.0)
-        per_ue = channel.interference_per_ue_mw(powers[None, None, :], gain_to_ue_bs[:, :, None],
-                                                cfg.n_resource_blocks, cfg.rbs_shared_per_ue)
-        interference = per_ue.sum(axis=1)
+        pairs = self._neighbour_ue_pairs(ue_cells)
+        # interference of a UAV above pairs.cell on the uplink of UE pairs.ue: [pair, power]
+        per_pair = channel.interference_per_ue_mw(powers[None, :], pairs.gain[:, None],
+                                                  cfg.n_resource_blocks, cfg.rbs_shared_per_ue)
         ue_distance = np.linalg.norm(self.ue_positions_m - self.grid.centres_m[ue_cells], axis=1)
         ue_gain = channel.channel_gain(
             channel.path_loss_db(0.0, np.maximum(ue_distance, 1.0), cfg.frequency_hz, env.c1,
                                  env.c2, env.eta_los_db, env.eta_nlos_db, cfg.channel), 1.0)
-        rate_loss = channel.ue_rate_loss_bps(cfg.ue_power_mw, ue_gain[None, :, None], per_ue,
-                                             cfg.noise_dbm,
+        rate_loss = channel.ue_rate_loss_bps(cfg.ue_power_mw, ue_gain[pairs.ue][:, None],
+                                             per_pair, cfg.noise_dbm,
                                              cfg.rb_bandwidth_hz * cfg.rbs_shared_per_ue)
         return RadioTables(
             serving_gain=serving_gain,
             snr_db=10.0 * np.log10(snr),
             throughput_bps=throughput,
-            interference_mw=interference,
-            rate_loss_bps=rate_loss.sum(axis=1),
-            neighbour_ue_counts=neighbour_counts,
+            interference_mw=pairs.sum_by_cell(per_pair, self.grid.n_cells),
+            rate_loss_bps=pairs.sum_by_cell(rate_loss, self.grid.n_cells),
+            neighbour_ue_counts=self._neighbour_ue_counts(ue_cells),
             meets_threshold=throughput >= cfg.throughput_threshold_bps,
         )
 
@@ -293,24 +390,71 @@ class World:
         UE rates, so ``rate_loss_bps`` is 0."""
         cfg = self.config
         powers = np.asarray(cfg.powers_mw)
-        serving_gain = np.diag(self.link_gain).copy()
+        serving_gain = self.serving_link_gain.copy()
         throughput = reference_code.throughput(powers[None, :], serving_gain[:, None])
         ue_cells = self.ue_cells
-        horizontal = np.linalg.norm(self.grid.centres_m[:, None] - self.ue_positions_m[None],
-                                    axis=2)
+        pairs = self._neighbour_ue_pairs(ue_cells)
+        horizontal = np.linalg.norm(self.grid.centres_m[pairs.cell]
+                                    - self.ue_positions_m[pairs.ue], axis=1)
         gain_to_ues = reference_code.channel_gain(np.hypot(cfg.altitude_m, horizontal),
                                                   cfg.antenna_gain)
+        # reference_code.interference_mw sums the gains of a [cell, ue] matrix and scales them by
+        # the power; given the per-cell sums as a one-column matrix it only scales them
+        summed_gain = pairs.sum_by_cell(gain_to_ues[:, None], self.grid.n_cells)
         return RadioTables(
             serving_gain=serving_gain,
             snr_db=10.0 * np.log10(powers[None, :] * serving_gain[:, None]),
             throughput_bps=throughput,
-            interference_mw=reference_code.interference_mw(powers, gain_to_ues,
-                                                           self.adjacency[:, ue_cells]),
+            interference_mw=reference_code.interference_mw(powers, summed_gain,
+                                                           np.ones_like(summed_gain, bool)),
             rate_loss_bps=np.zeros_like(throughput),
-            neighbour_ue_counts=self.adjacency.astype(np.int64) @ self.ue_counts(),
+            neighbour_ue_counts=self._neighbour_ue_counts(ue_cells),
             meets_threshold=throughput >= cfg.throughput_threshold_bps,
         )
 
     def neighbour_ue_count(self, cell: int) -> int:
         """UEs served by the BSs adjacent to ``cell`` (the ones the UAV interferes with)."""
         return int(self.tables.neighbour_ue_counts[cell])
+
+
+@dataclass(frozen=True)
+class _NeighbourUEPairs:
+    """The (UAV cell, UE) pairs of :meth:`World._neighbour_ue_pairs`, ordered by UE."""
+
+    cell: NDArray[np.int64]  # the cell below the UAV
+    ue: NDArray[np.int64]  # a UE served by a BS adjacent to that cell
+    gain: NDArray[np.float64]  # gain from the UAV above `cell` to the UE's BS
+
+    def sum_by_cell(self, values: NDArray[np.float64], n_cells: int) -> NDArray[np.float64]:
+        """``values[pair, k]`` summed over each cell's pairs in UE order: ``[cell, k]``."""
+        return np.column_stack([np.bincount(self.cell, weights=values[:, k], minlength=n_cells)
+                                for k in range(values.shape[1])])
+
+
+_TABLE_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
+    # radio model -> radio table -> the config fields it depends on
+    "paper": {
+        "snr_db": ("powers_mw", "altitude_m", "antenna_gain", "frequency_hz", "noise_dbm",
+                   "n_resource_blocks"),
+        "throughput_bps": ("powers_mw", "altitude_m", "antenna_gain", "frequency_hz",
+                           "noise_dbm", "n_resource_blocks", "rb_bandwidth_hz"),
+        "interference_mw": ("powers_mw", "altitude_m", "antenna_gain", "frequency_hz",
+                            "cell_radius_m", "n_resource_blocks", "rbs_shared_per_ue"),
+        "rate_loss_bps": ("powers_mw", "altitude_m", "antenna_gain", "frequency_hz",
+                          "noise_dbm", "cell_radius_m", "n_resource_blocks",
+                          "rbs_shared_per_ue", "ue_power_mw", "rb_bandwidth_hz"),
+    },
+    "reference-code": {
+        "snr_db": ("powers_mw", "altitude_m", "antenna_gain"),
+        "throughput_bps": ("powers_mw", "altitude_m", "antenna_gain"),
+        "interference_mw": ("powers_mw", "altitude_m", "antenna_gain", "cell_radius_m"),
+    },
+}
+
+
+def _check_finite(tables: RadioTables, cfg: SimConfig) -> None:
+    """Reject a config whose radio tables hold inf or NaN, naming the fields they depend on."""
+    for name, fields in _TABLE_FIELDS[cfg.radio_model].items():
+        if not np.all(np.isfinite(getattr(tables, name))):
+            _fail_together({f: getattr(cfg, f) for f in fields},
+                           f"values that keep World.tables.{name} finite (it holds inf or NaN)")
