@@ -137,7 +137,9 @@ def test_results_json_has_every_learner_with_regrets_and_counts(out_dir):
     assert "n_jobs" not in data["config"]
     for channel in ("probabilistic", "los"):
         irl = data["channels"][channel]["irl"]
-        assert set(irl) == {"irl_qlearning", "irl_dqn", "irl_qlearning_paper"}
+        assert set(irl) == {"irl_qlearning", "irl_dqn", "irl_planner", "irl_qlearning_paper"}
+        assert irl["irl_planner"]["episodes_per_iteration"] == 0
+        assert all(r == 0.0 for runs in irl["irl_planner"]["regrets"] for r in runs)
         scenarios = data["channels"][channel]["scenarios"]
         for learner, entry in irl.items():
             assert len(entry["regrets"]) == 2 and len(entry["mean_regrets"]) == 2
@@ -183,8 +185,8 @@ def test_results_md_has_the_learner_table_and_the_settings(out_dir):
     for learner, entry in data["channels"]["probabilistic"]["irl"].items():
         stopped = count_text(entry["stopped"]["k"], 2)
         nominal = count_text(entry["arrivals"]["nominal"]["k"], 2)
-        assert f"| {entry['label']} | 300 | {stopped} | {nominal} |" in text or \
-            f"| {entry['label']} | 100 | {stopped} | {nominal} |" in text
+        assert any(f"| {entry['label']} | {episodes} | {stopped} | {nominal} |" in text
+                   for episodes in (0, 100, 300))
     assert "IRL + Q-learning (paper's Algorithm 2) (Table 2's values)" in text
     assert "IRL + DQN (paper's Algorithm 3): not run; add --paper-dqn." in text
     assert "| IRL + Q-learning (paper's Algorithm 2) |" in text  # also in the method tables

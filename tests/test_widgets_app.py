@@ -109,6 +109,17 @@ def test_the_expert_flies_its_optimal_plan(controller):
     assert tuple(controller.trajectory.acts) == plan.actions
 
 
+def test_irl_with_the_exact_planner_flies_the_recovered_reward_over_the_true_state():
+    c = SimulatorController(budget=TINY, random_state=0, wind=1.0)  # the gust, every time
+    c.set_policy("IRL + exact planner")
+    irl = c.policy
+    assert isinstance(irl, ApprenticeshipLearning) and isinstance(irl.learner, OptimalExpert)
+    assert all(len(record.episode_returns) == 0 for record in irl.history_)  # no training
+    assert c.training_returns.size == 0
+    c.play()
+    assert c.trajectory.terminal  # it plans from wherever the gust put it
+
+
 def test_learned_policies_come_from_the_paper_s_methods_with_the_budget(controller):
     controller.set_policy("behavioural cloning")
     assert isinstance(controller.policy, BehavioralCloning) and 0 < controller.policy.accuracy_

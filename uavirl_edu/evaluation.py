@@ -49,20 +49,24 @@ __all__ = [
 SCENARIOS = ("nominal", "wind")
 """The two scenarios of section 4: start in the source cell, or pushed by wind into cell 5."""
 
-METHODS = ("expert", "irl_qlearning", "irl_dqn", "bc", "shortest_path", "random")
+METHODS = ("expert", "irl_qlearning", "irl_dqn", "irl_planner", "bc", "shortest_path", "random")
 """Every way to fly that the evaluation compares, the exact optimum first."""
 
 PAPER_METHODS = ("irl_qlearning_paper", "irl_dqn_paper")
 """The IRL learners with the paper's own settings (Algorithm 2 and Algorithm 3 with Table 2's
 values, the raw features), run beside the package's defaults when asked for."""
 
-IRL_LEARNERS = ("irl_qlearning", "irl_dqn", *PAPER_METHODS)
-"""Every apprenticeship learner the experiment can train."""
+IRL_LEARNERS = ("irl_qlearning", "irl_dqn", "irl_planner", *PAPER_METHODS)
+"""Every apprenticeship learner the experiment can train. ``"irl_planner"`` is Algorithm 1 with
+the exact planner (:class:`~uavirl_edu.expert.OptimalExpert`) as its RL step: the recovered
+reward planned over the true state (cell, hops), not over the five features alone, which
+separates a wrong reward from a learner that cannot see where it is."""
 
 METHOD_LABELS = {
     "expert": "expert (exact optimum)",
     "irl_qlearning": "IRL + Q-learning",
     "irl_dqn": "IRL + DQN",
+    "irl_planner": "IRL + exact planner",
     "bc": "behavioural cloning",
     "shortest_path": "shortest path",
     "random": "random",
@@ -326,7 +330,7 @@ class ExperimentConfig:
     @property
     def learners(self) -> tuple[str, ...]:
         """The apprenticeship learners this experiment trains."""
-        return ("irl_qlearning", "irl_dqn", *self.paper_methods)
+        return ("irl_qlearning", "irl_dqn", "irl_planner", *self.paper_methods)
 
     @property
     def methods(self) -> tuple[str, ...]:
@@ -487,6 +491,8 @@ def make_learner(name: str, config: ExperimentConfig) -> Any:
         return DQN(n_episodes=config.dqn_episodes, gamma=config.gamma)
     if name == "irl_dqn_paper":
         return DQN.paper(n_episodes=config.dqn_episodes, gamma=config.gamma)
+    if name == "irl_planner":
+        return OptimalExpert(gamma=config.gamma)
     raise ValueError(f"learner = {name!r} is invalid: expected one of {list(IRL_LEARNERS)}")
 
 

@@ -180,7 +180,8 @@ class OptimalExpert(BaseEstimator):
     q_ : float array ``[cell, hops, action]``: the action values the policy maximises (for
         ``"reward"``) or minimises (``"paper"``).
     weights_ : the reward weights used (``"reward"`` only, else None).
-    episode_returns_ : empty array (the planner runs no training episodes).
+    episode_returns_ : empty array (the planner runs no training episodes);
+        ``episode_cells_`` and ``episode_powers_`` likewise, of shape (0, hop_limit + 1).
 
     Tie-breaking: among actions within a relative 1e-9 of the best value the lowest action id
     wins, so the plan is deterministic.
@@ -281,6 +282,8 @@ class OptimalExpert(BaseEstimator):
         self.power_of_action_ = pw.copy()
         self.next_cell_ = nxt.copy()
         self.episode_returns_ = np.zeros(0)
+        self.episode_cells_ = np.zeros((0, tables.hop_limit + 1), dtype=np.int64)
+        self.episode_powers_ = np.zeros((0, tables.hop_limit + 1), dtype=np.int64)
         return self
 
     def _fallback(self, env: UAVEnv, stuck: NDArray[np.bool_]) -> NDArray[np.int64]:

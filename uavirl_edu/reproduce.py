@@ -60,7 +60,8 @@ _METRIC_SCALE = {"throughput_bps": 1e-6, "interference_mw": 1e3, "distance_to_de
 _SHORT = {"throughput_bps": "throughput", "interference_mw": "interference",
           "distance_to_destination": "distance"}
 CHANNEL_LABELS = {"probabilistic": "probabilistic channel", "los": "LoS channel"}
-_COLOURS = {"expert": "k", "irl_qlearning": "tab:blue", "irl_dqn": "tab:red", "bc": "tab:green",
+_COLOURS = {"expert": "k", "irl_qlearning": "tab:blue", "irl_dqn": "tab:red",
+            "irl_planner": "tab:purple", "bc": "tab:green",
             "shortest_path": "tab:orange", "random": "tab:gray",
             "irl_qlearning_paper": "tab:cyan", "irl_dqn_paper": "tab:pink"}
 """One colour per method of :data:`~uavirl_edu.evaluation.METHOD_LABELS`."""
@@ -135,6 +136,9 @@ def _count(k: int, n: int) -> dict[str, Any]:
 
 
 def _episodes_per_iteration(config: ExperimentConfig, learner: str) -> int:
+    """Training episodes per IRL iteration (0 for the exact planner, which trains none)."""
+    if learner == "irl_planner":
+        return 0
     return config.qlfa_episodes if learner.startswith("irl_qlearning") else config.dqn_episodes
 
 
@@ -376,6 +380,8 @@ def _clean(value: Any, digits: int = 6) -> Any:
 def _binned(values: NDArray[np.float64], n_bins: int = 100) -> NDArray[np.float64]:
     """Means of ``n_bins`` consecutive blocks of a per-episode curve (fewer if it is short)."""
     values = np.asarray(values, dtype=float)
+    if values.size == 0:  # a learner that trains no episodes (the exact planner)
+        return values
     return np.array([b.mean() for b in np.array_split(values, min(n_bins, values.size))])
 
 
@@ -384,6 +390,11 @@ def _stats(values: NDArray[np.float64]) -> dict[str, Any]:
     return {"mean": float(finite.mean()) if finite.size else None,
             "std": float(finite.std()) if finite.size else None,
             "n": int(finite.size), "per_run": values}
+
+
+def _trained_learners(config: ExperimentConfig) -> list[str]:
+    """The apprenticeship learners that train episodes (all but the exact planner)."""
+    return [name for name in config.learners if _episodes_per_iteration(config, name) > 0]
 
 
 def _training_curves(result: ExperimentResult, channel: str, learner: str
@@ -705,7 +716,7 @@ def plot_training_metric(ax: Axes, result: ExperimentResult, channel: str, metri
     (in 100 blocks of episodes) with a one-std band, for every learner of the experiment,
     against the share of the training done (the learners' budgets differ)."""
     artists = []
-    for learner in result.config.learners:
+    for learner in _trained_learners(result.config):
         curves = _training_curves(result, channel, learner)[metric]
         mean, std = curves["mean"] * _METRIC_SCALE[metric], curves["std"] * _METRIC_SCALE[metric]
         x = (np.arange(mean.size) + 0.5) * 100.0 / mean.size  # learners' budgets differ
@@ -776,7 +787,7 @@ FIGURES = (
 """The PNG files :func:`reproduce` writes (the paper's figure numbers; the last two are
 ours)."""
 
-_WIND_METHODS = ("expert", "irl_qlearning", "irl_dqn", "bc", "shortest_path")
+_WIND_METHODS = ("expert", "irl_qlearning", "irl_dqn", "irl_planner", "bc", "shortest_path")
 
 
 def make_figures(result: ExperimentResult) -> dict[str, Figure]:
@@ -826,11 +837,11 @@ def make_figures(result: ExperimentResult) -> dict[str, Figure]:
     _legend_below(fig, axes[0, 0])
     figs["fig11_nominal_distance"] = fig
 
-    fig, axes = _figure(1, 3, f"Fig. 12: paths after a gust pushes the UAV from cell "
+    fig, axes = _figure(1, 4, f"Fig. 12: paths after a gust pushes the UAV from cell "
                         f"{result.config.base_config.source_cell} into cell "
                         f"{result.config.wind_cell} ({CHANNEL_LABELS[main]}, {n} runs)",
                         size=(4.6, 4.6))
-    for ax, method in zip(axes[0], ("bc", "irl_qlearning", "irl_dqn")):
+    for ax, method in zip(axes[0], ("bc", "irl_qlearning", "irl_dqn", "irl_planner")):
         plot_paths(ax, result, main, "wind", method)
     figs["fig12_wind_paths"] = fig
 

@@ -43,10 +43,10 @@ from .playback import draw_trajectory_frame, figure_png, trajectory_html
 __all__ = ["POLICIES", "METRICS", "TrainingBudget", "HumanPolicy", "SimulatorController",
            "draw_app_figure", "draw_training_curve", "SimulatorApp"]
 
-POLICIES = ("expert", "behavioural cloning", "Q-learning", "DQN", "shortest path", "random",
-            "human")
+POLICIES = ("expert", "behavioural cloning", "Q-learning", "DQN", "IRL + exact planner",
+            "shortest path", "random", "human")
 """Policy names the app offers, in the order of its menu."""
-LEARNED_POLICIES = ("behavioural cloning", "Q-learning", "DQN")
+LEARNED_POLICIES = ("behavioural cloning", "Q-learning", "DQN", "IRL + exact planner")
 
 METRICS: dict[str, tuple[str, float]] = {
     "throughput_bps": ("throughput (Mbit/s)", 1e-6),  # eq. (6)
@@ -360,7 +360,8 @@ class SimulatorController:
         The expert is the exact planner (:class:`~uavirl_edu.expert.OptimalExpert`);
         behavioural cloning is fitted on windy expert demonstrations (section 3.4); Q-learning
         and the DQN are the policies that apprenticeship learning (Algorithm 1) returns from
-        the expert's demonstration, as in the paper.
+        the expert's demonstration, as in the paper; "IRL + exact planner" is Algorithm 1 with
+        the exact planner as its RL step (the recovered reward planned over the true state).
         """
         env = UAVEnv(self._training_config())
         expert = OptimalExpert().fit(env)
@@ -375,7 +376,9 @@ class SimulatorController:
         # needs only once a learner is picked
         from ..learners import DQN, QLearningLFA
 
-        if name == "DQN":
+        if name == "IRL + exact planner":
+            learner: Any = OptimalExpert()
+        elif name == "DQN":
             learner = DQN(n_episodes=self.budget.dqn_episodes, random_state=self.random_state)
         else:
             learner = QLearningLFA(n_episodes=self.budget.qlearning_episodes,
@@ -408,7 +411,8 @@ class SimulatorController:
 
         irl = ApprenticeshipLearning(learner, max_iter=self.budget.irl_iterations,
                                      random_state=self.random_state, progress=self.progress)
-        every = max(self.train_every, -(-learner.n_episodes // MAX_TRAINING_UPDATES))
+        episodes = getattr(learner, "n_episodes", 0)  # the exact planner trains no episodes
+        every = max(self.train_every, -(-episodes // MAX_TRAINING_UPDATES))
         irl.fit(demonstrations, env, callback=show if self.live_training else None,
                 callback_every=every)
         self._set_training_returns([record.episode_returns for record in irl.history_])
