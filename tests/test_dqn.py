@@ -12,7 +12,8 @@ from sklearn.exceptions import NotFittedError
 
 from uavirl_edu import SimConfig, UAVEnv, rollout
 from uavirl_edu.learners import DQN
-from uavirl_edu.learners.dqn import (PAPER_DQN, ReplayMemory, StackedQNetwork,
+from uavirl_edu.loading import FileCheck, digest
+from uavirl_edu.learners.dqn import (PAPER_DQN, ReplayMemory, StackedQNetwork, _as_arrays,
                                      exploration_rates)
 from uavirl_edu.learners.qlearning_lfa import epsilon_schedule
 
@@ -411,3 +412,126 @@ def test_callback_reports_every_n_episodes_without_changing_the_training(tiny_en
 def test_bad_callback_every_raises(tiny_env, every):
     with pytest.raises(ValueError, match=r"callback_every = .* is invalid: expected an integer"):
         DQN(n_episodes=5).fit(tiny_env, callback=print, callback_every=every)
+
+
+# -- crafted files ---------------------------------------------------------------------------
+def signed(path, payload: dict) -> dict:
+    """``payload`` with a checksum recomputed over it where its tensors allow (a crafted file
+    that passes the checksum, so the field checks must catch it)."""
+    payload = dict(payload)
+    try:
+        payload["sha256"] = digest(_as_arrays(FileCheck(path, "DQN"), payload))
+    except ValueError:
+        pass  # not tensors where tensors belong: rejected before the checksum
+    return payload
+
+
+def with_state(payload: dict, name: str, value) -> dict:
+    return {**payload, "state_dict": {**payload["state_dict"], name: value}}
+
+
+def with_params(payload: dict, **changes) -> dict:
+    return {**payload, "params": {**payload["params"], **changes}}
+
+
+CRAFTED = [
+    (lambda p: [p], r"holds a list: not a DQN file"),
+    (lambda p: {**p, "params": [1, 2]}, r"field 'params' is a list, expected a dict"),
+    (lambda p: with_params(p, gamma=5.0), r"field 'params' holds an invalid parameter: gamma = "
+     r"5.0 is invalid"),
+    (lambda p: with_params(p, hidden_sizes=(30, 0)), r"field 'params' holds an invalid "
+     r"parameter: hidden_sizes = \(30, 0\)"),
+    (lambda p: with_params(p, double_q=1), r"field 'params' holds double_q = 1: expected True "
+     "or False"),
+    (lambda p: with_params(p, gamma=torch.tensor(0.5)), r"field 'params' holds gamma = "
+     r"tensor\(0.5000\): expected None, a number"),
+    (lambda p: with_params(p, random_state=1.5), r"field 'params' holds random_state = 1.5"),
+    (lambda p: with_params(p, n_episodes=10**9), r"field 'episode_returns' has shape \(600,\), "
+     r"expected \(1000000000,\)"),
+    (lambda p: {**p, "params": {k: v for k, v in p["params"].items() if k != "loss"}},
+     r"field 'params' missing parameters \['loss'\]"),
+    (lambda p: {**p, "state_dict": [1]}, r"field 'state_dict' is a list, expected a non-empty "
+     "dict"),
+    (lambda p: with_state(p, "0.weight", [[0.0] * 5] * 30), r"field 'state_dict\[0.weight\]' "
+     "is a list, expected a tensor"),
+    (lambda p: with_state(p, "0.weight", torch.zeros(30, 4)), r"field 'state_dict\[0.weight\]' "
+     r"has shape \(30, 4\), expected \(30, 5\)"),
+    (lambda p: with_state(p, "2.bias", torch.zeros(31)), r"field 'state_dict\[2.bias\]' has "
+     r"shape \(31,\), expected \(30,\)"),
+    (lambda p: with_state(p, "4.weight", torch.zeros(35, 30)), r"field 'state_dict\[4.weight\]' "
+     r"has shape \(35, 30\), expected \(n_actions, 30\) with n_actions a positive multiple of 6"),
+    (lambda p: with_state(p, "0.weight", torch.zeros(30, 5, dtype=torch.float64)),
+     r"field 'state_dict\[0.weight\]' has dtype float64, expected floating-point numbers "
+     r"\(float32\)"),
+    (lambda p: with_state(p, "0.bias", torch.full((30,), float("nan"))),
+     r"field 'state_dict\[0.bias\]' holds nan at \(0,\), expected finite numbers"),
+    (lambda p: with_state(p, "0.bias", torch.zeros(30, dtype=torch.bfloat16)),
+     r"field 'state_dict\[0.bias\]' is a torch.bfloat16 torch.strided tensor NumPy cannot hold"),
+    (lambda p: with_state(p, "6.weight", torch.zeros(36, 30)), r"field 'state_dict' unexpected "
+     r"tensors \['6.weight'\]"),
+    (lambda p: {**p, "reward_weights": torch.zeros(4, dtype=torch.float64)},
+     r"field 'reward_weights' has shape \(4,\), expected \(5,\)"),
+    (lambda p: {**p, "reward_weights": torch.full((5,), float("nan"), dtype=torch.float64)},
+     r"field 'reward_weights' holds nan at \(0,\), expected finite numbers"),
+    (lambda p: {**p, "reward_weights": [0.0] * 5}, r"field 'reward_weights' is a list, expected "
+     "a tensor"),
+    (lambda p: {**p, "episode_returns": p["episode_returns"].long()},
+     r"field 'episode_returns' has dtype int64, expected floating-point"),
+    (lambda p: {**p, "episode_losses": p["episode_losses"].to(torch.complex128)},
+     r"field 'episode_losses' has dtype complex128"),
+    (lambda p: {**p, "episode_losses": torch.full((600,), -1.0, dtype=torch.float64)},
+     r"field 'episode_losses' holds -1.0 at \(0,\), expected values >= 0.0"),
+    (lambda p: {**p, "episode_losses": torch.full((600,), float("inf"), dtype=torch.float64)},
+     r"field 'episode_losses' holds inf at \(0,\), expected finite numbers \(or NaN\)"),
+    (lambda p: {**p, "n_gradient_steps": -1}, r"field 'n_gradient_steps' = -1 is invalid: "
+     r"expected an integer in 0..inf"),
+    (lambda p: {**p, "n_gradient_steps": "many"}, r"field 'n_gradient_steps' = 'many' is "
+     "invalid: expected an integer"),
+    (lambda p: {**p, "best_episode": 600}, r"field 'best_episode' = 600 is invalid: expected an "
+     r"integer in 0..599"),
+    (lambda p: {**p, "best_episode": True}, r"field 'best_episode' = True is invalid"),
+    (lambda p: {**p, "version": torch.tensor([2, 2])}, r"field 'version' says DQN file version "
+     r"tensor\(\[2, 2\]\), which is not supported"),
+    (lambda p: {**p, "format": ["uavirl_edu.DQN"]}, r"field 'format' = \['uavirl_edu.DQN'\]: "
+     "not a DQN file"),
+    (lambda p: {**p, "notes": "hello"}, r"unexpected fields \['notes'\]"),
+    (lambda p: {k: v for k, v in p.items() if k != "best_episode"},
+     r"missing fields \['best_episode'\]"),
+]
+
+
+@pytest.mark.parametrize("craft, message", CRAFTED)
+def test_crafted_payloads_are_rejected_naming_file_and_field(fitted, tmp_path, craft, message):
+    path = fitted.save(tmp_path / "dqn.pt")
+    payload = torch.load(path, weights_only=True)
+    crafted = craft(payload)
+    torch.save(signed(path, crafted) if isinstance(crafted, dict) else crafted, path)
+    with pytest.raises(ValueError, match=f"dqn.pt' is not a valid DQN file: {message}"):
+        DQN.load(path)
+
+
+def test_a_signed_copy_of_the_payload_loads_equal(fitted, tmp_path):
+    path = fitted.save(tmp_path / "dqn.pt")
+    torch.save(signed(path, torch.load(path, weights_only=True)), path)
+    assert torch.equal(flat(DQN.load(path)), flat(fitted))
+
+
+def test_save_returns_the_path_and_the_checksum_covers_the_payload(fitted, tmp_path):
+    path = fitted.save(tmp_path / "sub" / "dqn.pt")
+    assert path == tmp_path / "sub" / "dqn.pt"
+    payload = torch.load(path, weights_only=True)
+    assert payload["sha256"] == digest(_as_arrays(FileCheck(path, "DQN"), payload))
+    torch.save({**payload, "sha256": 7}, path)
+    with pytest.raises(ValueError, match="dqn.pt' is not a valid DQN file: field 'sha256' = 7 "
+                       "is invalid: expected a text"):
+        DQN.load(path)
+    payload["episode_returns"][3] += 1.0
+    torch.save(payload, path)
+    with pytest.raises(ValueError, match="dqn.pt' is not a valid DQN file: field 'sha256' "
+                       "checksum mismatch"):
+        DQN.load(path)
+
+
+def test_a_directory_is_not_a_dqn_file(tmp_path):
+    with pytest.raises(IsADirectoryError, match="is a directory, not a DQN file"):
+        DQN.load(tmp_path)

@@ -3,6 +3,7 @@ rule against plain env-driven re-implementations (raw features and the one-hot b
 lockstep against runs alone, the optimal policy of a tiny grid, seeds, bases and files."""
 
 import itertools
+import json
 
 import numpy as np
 import pytest
@@ -17,8 +18,9 @@ from uavirl_edu.irl import feature_expectation
 from uavirl_edu.learners import QLearningLFA
 from uavirl_edu.learners.flat_mdp import FlatMDP
 from uavirl_edu.learners.basis import distinct_observations
-from uavirl_edu.learners.qlearning_lfa import (_BLOCK_STEPS, ALGORITHM_2, AUTHORS_CODE,
-                                              TRUNCATIONS, epsilon_schedule,
+from uavirl_edu.loading import digest
+from uavirl_edu.learners.qlearning_lfa import (_BLOCK_STEPS, _VERSION, ALGORITHM_2,
+                                              AUTHORS_CODE, TRUNCATIONS, epsilon_schedule,
                                               exploration_draws)
 
 W = np.array([-0.5, -0.2, 1.0, 0.3, 0.0])  # shortest path at full power is optimal
@@ -448,13 +450,15 @@ def test_load_rejects_bad_files(env, tmp_path):
     wrong_kind = tmp_path / "dqn.npz"
     np.savez(wrong_kind, **{**fields, "format": np.array("uavirl_edu.DQN")})
     bad_shape = tmp_path / "shape.npz"
-    np.savez(bad_shape, **{**fields, "theta": np.zeros((36, 3))})
+    reshaped = {**fields, "theta": np.zeros((36, 3))}
+    np.savez(bad_shape, **{**reshaped, "sha256": np.array(digest(reshaped))})
     for path, message in [(truncated, "truncated.npz' is not a valid QLearningLFA file"),
                           (garbage, "garbage.npz' is not a valid QLearningLFA file"),
                           (other, "other.npz' is not a valid QLearningLFA file"),
-                          (wrong_version, "format version 99, expected 3"),
+                          (wrong_version, "format version 99, which is not supported: this "
+                           f"version of uavirl_edu reads version {_VERSION}"),
                           (wrong_kind, "holds 'uavirl_edu.DQN'"),
-                          (bad_shape, r"theta has shape \(36, 3\)")]:
+                          (bad_shape, r"field 'theta' has shape \(36, 3\), expected \(n, 1188\)")]:
         with pytest.raises(ValueError, match=message):
             QLearningLFA.load(path)
     with pytest.raises(FileNotFoundError):
@@ -514,3 +518,137 @@ def test_eval_every_returns_the_best_greedy_flight(env):
     np.testing.assert_array_equal(last.episode_returns_, best.episode_returns_)
     with pytest.raises(ValueError, match="eval_every = 0 is invalid"):
         QLearningLFA(n_episodes=5, eval_every=0).fit(env, W)
+
+
+# -- crafted files ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def saved(tiny, tmp_path_factory):
+    """A small fitted model and its file's arrays."""
+    model = QLearningLFA(n_episodes=20, random_state=0).fit(tiny, W)
+    path = model.save(tmp_path_factory.mktemp("saved") / "q.npz")
+    with np.load(path, allow_pickle=False) as data:
+        return model, {name: data[name] for name in data.files}
+
+
+def write_signed(path, fields, **changes) -> None:
+    """Write ``fields`` with ``changes`` and a checksum recomputed over them (a crafted file
+    that passes the checksum, so the field checks must catch it)."""
+    fields = {**fields, **changes}
+    np.savez(path, **{**fields, "sha256": np.array(digest(fields))})
+
+
+def params_with(fields, **changes) -> np.ndarray:
+    return np.array(json.dumps({**json.loads(str(fields["params"])), **changes}))
+
+
+def test_save_returns_the_path_and_stores_a_checksum(saved, tmp_path):
+    model, fields = saved
+    path = model.save(tmp_path / "sub" / "q.npz")
+    assert path == tmp_path / "sub" / "q.npz" and path.is_file()
+    assert str(fields["sha256"]) == digest(fields) and len(str(fields["sha256"])) == 64
+    assert int(fields["version"]) == _VERSION == 4
+
+
+def test_an_edited_file_fails_its_checksum(saved, tmp_path):
+    _, fields = saved
+    theta = fields["theta"].copy()
+    theta[0, 0] += 1.0
+    path = tmp_path / "q.npz"
+    np.savez(path, **{**fields, "theta": theta})
+    with pytest.raises(ValueError, match="q.npz' is not a valid QLearningLFA file: field "
+                       "'sha256' checksum mismatch"):
+        QLearningLFA.load(path)
+
+
+def test_a_file_of_the_previous_format_version_is_not_supported(saved, tmp_path):
+    _, fields = saved
+    path = tmp_path / "v3.npz"
+    np.savez(path, **{**fields, "version": np.array(3)})  # 3 had no sha256 and no checks
+    with pytest.raises(ValueError, match="v3.npz' is not a valid QLearningLFA file: field "
+                       "'version' says format version 3, which is not supported"):
+        QLearningLFA.load(path)
+
+
+def test_a_generator_seed_is_stored_as_none_and_an_integer_as_int(tiny, tmp_path):
+    for seed, stored in [(np.random.default_rng(0), None), (np.int64(7), 7)]:
+        model = QLearningLFA(n_episodes=3, random_state=seed).fit(tiny, W)
+        assert QLearningLFA.load(model.save(tmp_path / "q.npz")).random_state == stored
+
+
+@pytest.mark.parametrize("name, change, message", [
+    ("theta", lambda f: np.where(np.arange(f["theta"].size).reshape(f["theta"].shape) == 3,
+                                 np.nan, f["theta"]),
+     r"field 'theta' holds nan at \(0, 3\), expected finite numbers"),
+    ("theta", lambda f: f["theta"].astype(np.int64), r"field 'theta' has dtype int64"),
+    ("theta", lambda f: f["theta"][:7], r"field 'theta' has shape \(7, \d+\), expected "
+     r"\(n_actions, \d+\) with n_actions a positive multiple of 6"),
+    ("theta", lambda f: f["theta"][:, :-1], r"field 'theta' has shape \(36, \d+\), expected"),
+    ("params", lambda f: params_with(f, gamma=5),
+     r"field 'params' holds an invalid parameter: gamma = 5 is invalid: expected a number in "
+     r"\[0, 1\]"),
+    ("params", lambda f: params_with(f, learning_rate=float("nan")),
+     r"field 'params' holds an invalid parameter: learning_rate = nan is invalid"),
+    ("params", lambda f: params_with(f, gamma=True), r"field 'params' holds gamma = True: "
+     "expected None, a number"),
+    ("params", lambda f: params_with(f, random_state="seven"),
+     r"field 'params' holds random_state = 'seven': expected an integer or None"),
+    ("params", lambda f: params_with(f, n_episodes=10**12),
+     r"field 'params' holds an invalid parameter: n_episodes = 1000000000000 is invalid: "
+     "field 'episode_returns' holds 20 returns"),
+    ("params", lambda f: params_with(f, colour="red"),
+     r"field 'params' unexpected parameters \['colour'\]"),
+    ("params", lambda f: np.array("[1, 2"), r"field 'params' is not valid JSON"),
+    ("params", lambda f: np.array("[1, 2]"), r"field 'params' is a list, expected a dict"),
+    ("params", lambda f: np.array(3.0), r"field 'params' = array\(3.\) is invalid: expected a "
+     "text"),
+    ("episode_returns", lambda f: f["episode_returns"][:-1],
+     r"field 'params' holds an invalid parameter: n_episodes = 20 is invalid: field "
+     "'episode_returns' holds 19 returns"),
+    ("episode_returns", lambda f: np.full(20, np.inf), r"field 'episode_returns' holds inf"),
+    ("weights", lambda f: f["weights"][:4], r"field 'weights' has shape \(4,\), expected \(5,\)"),
+    ("weights", lambda f: f["weights"].astype(complex), r"field 'weights' has dtype complex128"),
+    ("basis_observations", lambda f: f["basis_observations"][::-1],
+     r"field 'basis_observations' holds \d+ rows, expected at least one, distinct, sorted"),
+    ("basis_observations", lambda f: f["basis_observations"][:, :4],
+     r"field 'basis_observations' has shape \(\d+, 4\), expected \(n, 5\)"),
+    ("format", lambda f: np.array(["uavirl_edu.QLearningLFA"]),
+     r"field 'format' = array\(\['uavirl_edu.QLearningLFA'\], .*expected a text"),
+    ("version", lambda f: np.array(4.0), r"field 'version' = array\(4.\) is invalid: expected "
+     "an integer"),
+])
+def test_crafted_fields_are_rejected_naming_file_and_field(saved, tmp_path, name, change,
+                                                           message):
+    _, fields = saved
+    path = tmp_path / "crafted.npz"
+    write_signed(path, fields, **{name: change(fields)})
+    with pytest.raises(ValueError, match=f"crafted.npz' is not a valid QLearningLFA file: "
+                       f"{message}"):
+        QLearningLFA.load(path)
+
+
+def test_a_signed_copy_of_the_fields_loads_equal(saved, tmp_path):
+    model, fields = saved
+    path = tmp_path / "copy.npz"
+    write_signed(path, fields)
+    loaded = QLearningLFA.load(path)
+    assert loaded.get_params() == model.get_params()
+    np.testing.assert_array_equal(loaded.theta_, model.theta_)
+
+
+def test_missing_unexpected_and_pickled_arrays(saved, tmp_path):
+    _, fields = saved
+    path = tmp_path / "q.npz"
+    np.savez(path, **{name: value for name, value in fields.items() if name != "weights"})
+    with pytest.raises(ValueError, match=r"q.npz.*missing arrays \['weights'\]"):
+        QLearningLFA.load(path)
+    np.savez(path, **fields, notes=np.array("hello"))
+    with pytest.raises(ValueError, match=r"q.npz.*unexpected arrays \['notes'\]"):
+        QLearningLFA.load(path)
+    np.savez(path, **{**fields, "theta": np.array([{"a": 1}], dtype=object)})
+    with pytest.raises(ValueError, match=r"q.npz.*field 'theta' holds Python objects"):
+        QLearningLFA.load(path)
+
+
+def test_a_directory_is_not_a_model_file(tmp_path):
+    with pytest.raises(IsADirectoryError, match="is a directory, not a QLearningLFA file"):
+        QLearningLFA.load(tmp_path)

@@ -7,9 +7,11 @@ import zipfile
 import numpy as np
 import pytest
 
+import uavirl_edu.loading as files_module
 import uavirl_edu.trajectories as trajectories_module
 from uavirl_edu import (OptimalExpert, Trajectory, UAVEnv, demonstrate, load_trajectories,
                         rollout, save_trajectories)
+from uavirl_edu.loading import MAX_FILE_BYTES
 from uavirl_edu.trajectories import TRAJECTORY_FORMAT_VERSION
 
 
@@ -192,6 +194,9 @@ def test_save_checks_its_input(tmp_path):
     mixed = Trajectory(np.zeros((2, 5)), np.array([0]), infos=({"cell": 0}, {"hops": 1}))
     with pytest.raises(ValueError, match="info keys \\['hops'\\], expected the same keys"):
         save_trajectories(tmp_path / "x.npz", [mixed])
+    unknown = Trajectory(np.zeros((2, 5)), np.array([0]), infos=({"x": 1.0}, {"x": np.nan}))
+    with pytest.raises(ValueError, match="info key 'x' holds nan: expected finite numbers"):
+        save_trajectories(tmp_path / "x.npz", [unknown])
     text = Trajectory(np.zeros((2, 5)), np.array([0]), infos=({"note": "a"}, {"note": "b"}))
     with pytest.raises(ValueError, match="info key 'note' holds <U1 values"):
         save_trajectories(tmp_path / "x.npz", [text])
@@ -200,3 +205,113 @@ def test_save_checks_its_input(tmp_path):
 
 def test_module_exports():
     assert {"save_trajectories", "load_trajectories"} <= set(trajectories_module.__all__)
+
+
+# -- crafted files ---------------------------------------------------------------------------
+def test_a_directory_is_not_a_trajectories_file(tmp_path):
+    with pytest.raises(IsADirectoryError, match=f"'{tmp_path}' is a directory, not a "
+                       "trajectories file"):
+        load_trajectories(tmp_path)
+
+
+def test_saved_files_stay_below_the_size_bound(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    assert path.stat().st_size < MAX_FILE_BYTES
+
+
+def test_a_header_declaring_more_rows_than_the_file_holds(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {name: data[name] for name in data.files}
+    with zipfile.ZipFile(path, "w") as archive:  # obs.npy: a header of 10^12 rows, 80 bytes
+        for name, array in arrays.items():
+            with archive.open(f"{name}.npy", "w") as member:
+                if name == "obs":
+                    np.lib.format.write_array_header_1_0(member, {
+                        "descr": "<f8", "fortran_order": False, "shape": (10**12, 5)})
+                    member.write(bytes(80))
+                else:
+                    np.lib.format.write_array(member, array)
+    with pytest.raises(ValueError, match=r"demos.npz.*field 'obs' declares shape "
+                       r"\(1000000000000, 5\).*but its data has 80 bytes"):
+        load_trajectories(path)
+
+
+def test_members_declaring_more_than_the_size_bound(tmp_path, demos, monkeypatch):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    size = path.stat().st_size  # compressed: the members hold more
+    monkeypatch.setattr(files_module, "MAX_FILE_BYTES", size)
+    with pytest.raises(ValueError, match=rf"demos.npz.*members declare \d+ bytes, more than "
+                       rf"{size}"):
+        load_trajectories(path)
+
+
+def test_a_file_past_the_size_bound_is_refused_unread(tmp_path, demos, monkeypatch):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    monkeypatch.setattr(files_module, "MAX_FILE_BYTES", 100)
+    with pytest.raises(ValueError, match=r"demos.npz.*has \d+ bytes, more than the 100"):
+        load_trajectories(path)
+
+
+@pytest.mark.parametrize("name, value, message", [
+    ("n_states", np.array(["4", "5"]), r"field 'n_states' has dtype <U1, expected integers"),
+    ("n_states", np.array([4.0, 5.0]), r"field 'n_states' has dtype float64, expected integers"),
+    ("n_states", np.array([[4]]), r"field 'n_states' has shape \(1, 1\), expected \(n,\)"),
+    ("obs", np.full((2, 5), "a"), r"field 'obs' has dtype <U1, expected floating-point"),
+    ("acts", np.array([1.5]), r"field 'acts' has dtype float64, expected integers"),
+    ("acts", np.array([2**63], dtype=np.uint64), r"field 'acts' has dtype uint64"),
+    ("terminal", np.array([1]), r"field 'terminal' has dtype int64, expected booleans"),
+    ("has_infos", np.array(["yes"]), r"field 'has_infos' has dtype <U3, expected booleans"),
+    ("info_keys", np.array([1, 2]), r"field 'info_keys' has dtype int64, expected text"),
+    ("format_version", np.array("1"), r"field 'format_version' says format version 1, this"),
+    ("format_version", np.array([1]), r"field 'format_version' says format version of shape"),
+    ("kind", np.array(["uavirl_edu.trajectories"]), r"field 'kind' = 'an array of shape \(1,\)'"),
+    ("obs", np.array([None, 1.0], dtype=object), r"field 'obs' holds Python objects.*refused"),
+])
+def test_a_field_of_the_wrong_dtype_or_shape(tmp_path, name, value, message):
+    path = save_trajectories(tmp_path / "one.npz", [Trajectory(np.zeros((2, 5)), np.array([0]))])
+    rewrite(path, **{name: value})
+    with pytest.raises(ValueError, match=f"one.npz' is not a valid trajectories file: {message}"):
+        load_trajectories(path)
+
+
+def test_every_field_is_range_and_consistency_checked(tmp_path, demos):
+    path = save_trajectories(tmp_path / "demos.npz", demos)
+    with np.load(path, allow_pickle=False) as data:
+        good = {name: data[name] for name in data.files}
+    n_states = good["n_states"]
+    nan_obs = good["obs"].copy()
+    nan_obs[3, 1] = np.nan
+    cases = [
+        ({"n_states": np.concatenate([[0], n_states[1:]])},
+         r"field 'n_states' holds 0 at \(0,\), expected values >= 1"),
+        ({"n_states": np.full(n_states.size, 2**62)},
+         r"field 'n_states' holds 4611686018427387904 states for one trajectory, but obs has "
+         r"\d+ rows: the array sizes disagree"),
+        ({"obs": nan_obs}, r"field 'obs' holds nan at \(3, 1\), expected finite numbers"),
+        ({"obs": good["obs"][:-1]}, r"field 'obs' has shape .*: the array sizes disagree"),
+        ({"terminal": good["terminal"][:-1]}, r"field 'terminal' has shape .*sizes disagree"),
+        ({"info:cell": good["info:cell"][:-1]}, r"field 'info:cell' has shape .*sizes disagree"),
+        ({"info:cell": good["info:cell"] + 0j}, r"field 'info:cell' has dtype complex128, "
+         r"expected numbers"),
+        ({"info:snr_db": np.full_like(good["info:snr_db"], np.inf)},
+         r"field 'info:snr_db' holds inf at \(0,\), expected finite numbers"),
+        ({"info_keys": good["info_keys"][::-1]}, r"field 'info_keys' = .* expected distinct "
+         "keys in sorted order"),
+        ({"extra": np.zeros(3)}, r"unexpected arrays \['extra'\]"),
+    ]
+    for changes, message in cases:
+        np.savez(path, **{**good, **changes})
+        with pytest.raises(ValueError, match=f"demos.npz' is not a valid trajectories file: "
+                           f"{message}"):
+            load_trajectories(path)
+    np.savez(path, **good)
+    assert load_trajectories(path) == demos  # the untouched arrays still load
+
+
+def test_narrower_dtypes_that_cast_safely_load(tmp_path):
+    original = [Trajectory(np.full((3, 5), 0.5), np.array([1, 35]), terminal=True)]
+    path = save_trajectories(tmp_path / "one.npz", original)
+    rewrite(path, obs=np.full((3, 5), 0.5, dtype=np.float32), acts=np.array([1, 35], np.uint8),
+            n_states=np.array([3], np.int32))
+    assert load_trajectories(path) == original

@@ -4,17 +4,17 @@ safe ``.npz`` files of them."""
 from __future__ import annotations
 
 import os
-import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import DTypeLike, NDArray
 
 from .env import UAVEnv
 from .io import atomic_write
+from .loading import FileCheck
 from .policies import Policy
 
 __all__ = ["Trajectory", "rollout", "save_trajectories", "load_trajectories",
@@ -130,6 +130,9 @@ def _info_arrays(trajs: Sequence[Trajectory]) -> tuple[list[str], dict[str, NDAr
         if column.dtype.kind not in "biuf":
             raise ValueError(f"info key {key!r} holds {column.dtype} values: expected numbers "
                              "(int, float or bool) to store without pickle")
+        if column.dtype.kind == "f" and not np.isfinite(column).all():
+            bad = column[~np.isfinite(column)][0]
+            raise ValueError(f"info key {key!r} holds {bad.item()!r}: expected finite numbers")
         columns[key] = column
     return keys, columns
 
@@ -139,7 +142,7 @@ def save_trajectories(path: str | os.PathLike, trajs: Sequence[Trajectory]) -> P
 
     Layout (format version 1): ``obs`` (all states stacked), ``acts``, ``n_states`` per
     trajectory, ``terminal``, ``has_infos``, ``info_keys`` and one ``info:<key>`` array per
-    info key; no pickled objects. Returns the path written.
+    info key (finite numbers); no pickled objects. Returns the path written.
     """
     trajs = list(trajs)
     for i, traj in enumerate(trajs):
@@ -167,60 +170,83 @@ def save_trajectories(path: str | os.PathLike, trajs: Sequence[Trajectory]) -> P
 def load_trajectories(path: str | os.PathLike) -> list[Trajectory]:
     """Read a file written by :func:`save_trajectories` (no pickle).
 
-    A missing file raises ``FileNotFoundError``; a truncated or corrupted file, another
-    format version or a missing array raises ``ValueError`` naming the file.
+    A missing file raises ``FileNotFoundError`` and a directory ``IsADirectoryError``. Any
+    other defect raises ``ValueError`` naming the file and the field: a truncated or
+    corrupted file, another format version, a missing or unexpected array, an array header
+    declaring more data than the file holds (checked before anything is allocated), and every
+    field's dtype, shape and range: ``obs`` finite floats (sum(n_states), n_features),
+    ``acts`` integers >= 0 (sum(n_states) - len(n_states),), ``n_states`` integers >= 1,
+    ``terminal`` and ``has_infos`` booleans (len(n_states),), ``info_keys`` distinct sorted
+    texts, each ``info:<key>`` finite numbers (sum(n_states),).
     """
-    target = Path(path)
-    if not target.is_file():
-        raise FileNotFoundError(f"trajectories file {str(target)!r} does not exist")
-
-    def bad(reason: str) -> ValueError:
-        return ValueError(f"{str(target)!r} is not a valid trajectories file: {reason}")
-
-    try:
-        with zipfile.ZipFile(target) as archive:  # numpy reads members without their CRC
-            damaged = archive.testzip()
-        if damaged is not None:
-            raise zipfile.BadZipFile(f"bad CRC-32 for {damaged}")
-        with np.load(target, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
-        raise bad(f"it is truncated or corrupted ({type(error).__name__}: {error})") from error
-    required = ("kind", "format_version", "obs", "acts", "n_states", "terminal", "has_infos",
-                "info_keys")
-    missing = [name for name in required if name not in arrays]
-    if missing:
-        raise bad(f"missing arrays {missing}")
-    if arrays["kind"].shape != () or str(arrays["kind"]) != _FORMAT_KIND:
-        raise bad(f"kind = {arrays['kind']!r}, expected {_FORMAT_KIND!r}")
+    check = FileCheck(path, "trajectories")
+    arrays = check.npz()
+    check.members(arrays, ("kind", "format_version"), arrays)  # the layout's version first
+    kind = arrays["kind"]
+    if not (kind.shape == () and kind.dtype.kind == "U" and str(kind) == _FORMAT_KIND):
+        shown = kind.tolist() if kind.shape == () else f"an array of shape {kind.shape}"
+        raise check.error(f"= {shown!r} is invalid: expected {_FORMAT_KIND!r}", "kind")
     version = arrays["format_version"]
-    if version.shape != () or int(version) != TRAJECTORY_FORMAT_VERSION:
-        raise bad(f"format version {version.tolist()!r}, this version of uavirl_edu reads version "
-                  f"{TRAJECTORY_FORMAT_VERSION}")
-    keys = [str(key) for key in arrays["info_keys"]]
-    missing = [f"info:{key}" for key in keys if f"info:{key}" not in arrays]
-    if missing:
-        raise bad(f"missing arrays {missing}")
-    n_states, obs, acts = arrays["n_states"], arrays["obs"], arrays["acts"]
+    if not (version.shape == () and version.dtype.kind in "iu"
+            and int(version) == TRAJECTORY_FORMAT_VERSION):
+        shown = version.tolist() if version.shape == () else f"of shape {version.shape}"
+        raise check.error(f"says format version {shown}, this version of "
+                          f"uavirl_edu reads version {TRAJECTORY_FORMAT_VERSION}",
+                          "format_version")
+    check.members(arrays, _REQUIRED, [name for name in arrays if name.startswith("info:")])
+    keys = [str(key) for key in check.array("info_keys", arrays["info_keys"], np.str_, (None,))]
+    if keys != sorted(set(keys)):
+        raise check.error(f"= {keys!r} is invalid: expected distinct keys in sorted order",
+                          "info_keys")
+    check.members(arrays, [*_REQUIRED, *(f"info:{key}" for key in keys)])
+    n_states = check.array("n_states", arrays["n_states"], np.int64, (None,), low=1)
     n = n_states.size
-    total = int(n_states.sum()) if n else 0
-    if (n_states.ndim != 1 or (n and n_states.min() < 1) or obs.ndim != 2
-            or obs.shape[0] != total or acts.shape != (total - n,)
-            or arrays["terminal"].shape != (n,) or arrays["has_infos"].shape != (n,)
-            or any(arrays[f"info:{key}"].shape != (total,) for key in keys)):
-        raise bad("the array sizes disagree (expected obs and every info with sum(n_states) "
-                  "rows, acts with sum(n_states) - len(n_states))")
+    obs_rows = arrays["obs"].shape[0] if arrays["obs"].ndim else 0
+    if n and n_states.max() > obs_rows:  # also keeps the sum below from overflowing
+        raise check.error(f"holds {int(n_states.max())} states for one trajectory, but obs has "
+                          f"{obs_rows} rows: the array sizes disagree", "n_states")
+    total = int(n_states.sum())
+
+    def sized(name: str, dtype: DTypeLike, shape: tuple[int | None, ...],
+              **checks: Any) -> NDArray:
+        """Field ``name`` checked, its sizes against n_states'."""
+        value = arrays[name]
+        if isinstance(value, np.ndarray) and (value.ndim != len(shape) or any(
+                want is not None and have != want for have, want in zip(value.shape, shape))):
+            raise check.error(f"has shape {value.shape}: the array sizes disagree (expected obs "
+                              "and every info:<key> with sum(n_states) rows, acts with "
+                              "sum(n_states) - len(n_states) entries, terminal and has_infos "
+                              f"with len(n_states); here sum(n_states) = {total} and "
+                              f"len(n_states) = {n})", name)
+        return check.array(name, value, dtype, shape, **checks)
+
+    obs = sized("obs", np.float64, (total, None))
+    acts = sized("acts", np.int64, (total - n,))
+    terminal = sized("terminal", np.bool_, (n,))
+    has_infos = sized("has_infos", np.bool_, (n,))
+    columns: dict[str, list[Any]] = {}
+    for key in keys:
+        name = f"info:{key}"
+        column = arrays[name]
+        if column.dtype.kind not in "biuf":
+            raise check.error(f"has dtype {column.dtype}, expected numbers (bool, int or "
+                              "float)", name)
+        columns[key] = sized(name, column.dtype, (total,)).tolist()
     trajs = []
     starts = np.concatenate([[0], np.cumsum(n_states)])
     for i in range(n):
         lo, hi = int(starts[i]), int(starts[i + 1])
         infos: tuple[dict[str, Any], ...] = ()
-        if arrays["has_infos"][i]:
-            infos = tuple({key: arrays[f"info:{key}"][row].item() for key in keys}
-                          for row in range(lo, hi))
+        if has_infos[i]:
+            infos = tuple({key: columns[key][row] for key in keys} for row in range(lo, hi))
         try:
             trajs.append(Trajectory(obs[lo:hi], acts[lo - i:hi - i - 1], infos,
-                                    terminal=bool(arrays["terminal"][i])))
-        except ValueError as error:
-            raise bad(f"trajectory {i}: {error}") from error
+                                    terminal=bool(terminal[i])))
+        except ValueError as error:  # obs and the sizes are checked: acts < 0
+            raise check.error(f"of trajectory {i}: {error}", "acts") from error
     return trajs
+
+
+_REQUIRED = ("kind", "format_version", "obs", "acts", "n_states", "terminal", "has_infos",
+             "info_keys")
+"""The arrays of every trajectories file (besides one ``info:<key>`` per info key)."""

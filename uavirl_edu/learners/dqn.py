@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import hashlib
 import os
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -42,8 +41,10 @@ from sklearn.exceptions import NotFittedError
 from torch import nn
 
 from .._callback import TrainingCallback, callback_points
-from ..env import UAVEnv
+from ..env import N_MOVES, UAVEnv
+from ..features import N_FEATURES
 from ..io import atomic_write
+from ..loading import FileCheck, check_params, digest, plain_params, short_repr
 from .flat_mdp import FlatMDP, greedy_returns, resolve_weights
 from .qlearning_lfa import TRUNCATIONS, epsilon_schedule
 
@@ -513,82 +514,134 @@ class DQN(BaseEstimator):
 
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
-        """Write the parameters and the trained network with ``torch.save`` (atomically)."""
+        """Write the parameters and the trained network with ``torch.save`` (atomically);
+        returns the path.
+
+        The payload (format version 2): ``format``, ``version``, ``params``, ``state_dict``
+        (the ``nn.Sequential``'s float32 tensors), ``reward_weights``, ``episode_returns``,
+        ``episode_losses``, ``n_gradient_steps``, ``best_episode`` and ``sha256``, the
+        :func:`~uavirl_edu.loading.digest` of all the others."""
         self._check_fitted()
-        params = self.get_params()
-        seed = params["random_state"]
-        params["random_state"] = int(seed) if isinstance(seed, (int, np.integer)) else None
-        # (a Generator is not a plain value: it is stored as None)
         state = {name: t.detach().clone() for name, t in self.q_network_.state_dict().items()}
-        payload = {
-            "format": _FILE_FORMAT, "version": _FILE_VERSION, "params": params,
+        payload: dict[str, Any] = {
+            "format": _FILE_FORMAT, "version": _FILE_VERSION,
+            "params": plain_params(self.get_params()),
             "state_dict": state,
-            "reward_weights": torch.from_numpy(self.reward_weights_.copy()),
-            "episode_returns": torch.from_numpy(self.episode_returns_.copy()),
-            "episode_losses": torch.from_numpy(self.episode_losses_.copy()),
+            "reward_weights": torch.from_numpy(np.array(self.reward_weights_, dtype=float)),
+            "episode_returns": torch.from_numpy(np.array(self.episode_returns_, dtype=float)),
+            "episode_losses": torch.from_numpy(np.array(self.episode_losses_, dtype=float)),
             "n_gradient_steps": int(self.n_gradient_steps_),
             "best_episode": int(self.best_episode_),
         }
-        payload["sha256"] = _digest(payload)
+        payload["sha256"] = digest(_as_arrays(FileCheck(path, "DQN"), payload))
         return atomic_write(path, lambda handle: torch.save(payload, handle))
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "DQN":
-        """Read a file written by :meth:`save`; a damaged file raises ``ValueError``."""
+        """Read a file written by :meth:`save`, with ``torch.load(weights_only=True)``.
+
+        A missing file raises ``FileNotFoundError``, a directory ``IsADirectoryError``; any
+        other defect raises ``ValueError`` naming the file and the field: a truncated,
+        corrupted or edited file (the zip's CRCs, then the checksum), another format version,
+        parameters :class:`DQN` rejects, a network whose tensors are not the float32, finite
+        layers of ``hidden_sizes``, and every other field's type, dtype, shape and range."""
+        check = FileCheck(path, "DQN")
+        check.existing_file()
+        check.archive()
         try:
-            payload = torch.load(Path(path), map_location="cpu", weights_only=True)
-        except FileNotFoundError:
-            raise
-        except Exception as exc:  # truncated zip, bad pickle opcode, forbidden global, ...
-            raise ValueError(f"{path}: not a readable DQN file, truncated or damaged "
-                             f"({exc})") from exc
-        if not (isinstance(payload, dict) and payload.get("format") == _FILE_FORMAT):
-            raise ValueError(f"{path}: not a DQN file (expected format {_FILE_FORMAT!r})")
-        if payload.get("version") != _FILE_VERSION:
-            raise ValueError(f"{path}: DQN file version {payload.get('version')!r} is not "
-                             f"supported (expected {_FILE_VERSION})")
-        try:
-            if payload.get("sha256") != _digest(payload):
-                raise ValueError("checksum mismatch")
-            model = cls(**payload["params"])
-            model._validate_params()
-            state = payload["state_dict"]
-            sizes = [state["0.weight"].shape[1], *model.hidden_sizes,
-                     state[f"{2 * len(model.hidden_sizes)}.weight"].shape[0]]
-            layers: list[nn.Module] = []
-            for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
-                layers += [nn.Linear(fan_in, fan_out), nn.ReLU()]
-            net = nn.Sequential(*layers[:-1])
-            net.load_state_dict(state)
-            model.reward_weights_ = payload["reward_weights"].numpy()
-            model.episode_returns_ = payload["episode_returns"].numpy()
-            model.episode_losses_ = payload["episode_losses"].numpy()
-            model.n_gradient_steps_ = int(payload["n_gradient_steps"])
-            model.best_episode_ = int(payload["best_episode"])
-        except (KeyError, TypeError, ValueError, RuntimeError, IndexError,
-                AttributeError) as exc:
-            raise ValueError(f"{path}: damaged, edited or inconsistent DQN file ({exc})") from exc
-        model.q_network_ = net.eval()
+            payload = torch.load(check.path, map_location="cpu", weights_only=True)
+        except Exception as exc:  # a bad pickle opcode, a forbidden global, a bad record, ...
+            raise check.error(f"it is not a readable DQN file, truncated or damaged ({exc})"
+                              ) from exc
+        if not isinstance(payload, dict):
+            raise check.error(f"holds a {type(payload).__name__}: not a DQN file (expected a "
+                              f"dict of format {_FILE_FORMAT!r})")
+        fmt, version = payload.get("format"), payload.get("version")
+        if not (isinstance(fmt, str) and fmt == _FILE_FORMAT):
+            raise check.error(f"= {short_repr(fmt)}: not a DQN file (expected "
+                              f"{_FILE_FORMAT!r})", "format")
+        if not (type(version) is int and version == _FILE_VERSION):
+            raise check.error(f"says DQN file version {short_repr(version)}, which is not "
+                              f"supported (expected {_FILE_VERSION})", "version")
+        check.members(payload, _FILE_FIELDS, noun="fields")
+        fields = _as_arrays(check, payload)
+        check.checksum(fields)
+        model = check_params(check, cls, payload["params"], DQN._validate_params)
+        n_episodes = model.n_episodes
+        net = _network(check, fields["state_dict"], model.hidden_sizes)
+        model.reward_weights_ = check.array("reward_weights", fields["reward_weights"], float,
+                                            (N_FEATURES,))
+        model.episode_returns_ = check.array("episode_returns", fields["episode_returns"],
+                                             float, (n_episodes,))
+        model.episode_losses_ = check.array("episode_losses", fields["episode_losses"], float,
+                                            (n_episodes,), nan=True, low=0.0)
+        model.n_gradient_steps_ = check.integer("n_gradient_steps", payload["n_gradient_steps"],
+                                                low=0)
+        model.best_episode_ = check.integer("best_episode", payload["best_episode"], low=0,
+                                            high=n_episodes - 1)
+        model.q_network_ = net
         return model
+
+
+_FILE_FIELDS = ("format", "version", "params", "state_dict", "reward_weights",
+                "episode_returns", "episode_losses", "n_gradient_steps", "best_episode",
+                "sha256")
+"""The entries of a DQN file's payload."""
+_TENSOR_FIELDS = ("reward_weights", "episode_returns", "episode_losses")
+
+
+def _as_arrays(check: FileCheck, payload: dict[str, Any]) -> dict[str, Any]:
+    """The payload with its tensors (``state_dict``'s and the arrays') as NumPy arrays;
+    ValueError naming the field when one is not a tensor NumPy can hold."""
+    fields = dict(payload)
+    state = payload.get("state_dict")
+    if not (isinstance(state, dict) and state and all(isinstance(k, str) for k in state)):
+        raise check.error(f"is a {type(state).__name__}, expected a non-empty dict of named "
+                          "tensors", "state_dict")
+    fields["state_dict"] = {name: _tensor_array(check, f"state_dict[{name}]", value)
+                            for name, value in state.items()}
+    for name in _TENSOR_FIELDS:
+        fields[name] = _tensor_array(check, name, payload.get(name))
+    return fields
+
+
+def _tensor_array(check: FileCheck, name: str, value: object) -> NDArray[Any]:
+    """A plain CPU tensor's values as a NumPy array (sharing its memory)."""
+    if not isinstance(value, torch.Tensor):
+        raise check.error(f"is a {type(value).__name__}, expected a tensor", name)
+    try:
+        return value.detach().resolve_conj().resolve_neg().numpy()
+    except (TypeError, RuntimeError) as error:  # bfloat16, sparse, quantized, meta, ...
+        raise check.error(f"is a {value.dtype} {value.layout} tensor NumPy cannot hold "
+                          f"({error})", name) from error
+
+
+def _network(check: FileCheck, state: dict[str, NDArray[Any]],
+             hidden_sizes: tuple[int, ...]) -> nn.Sequential:
+    """The ``nn.Sequential`` of Fig. 4 holding ``state``: Linear layers 5 -> hidden_sizes ->
+    n_actions (a positive multiple of 6) with ReLUs between, float32 finite tensors."""
+    n_layers = len(hidden_sizes) + 1
+    names = [f"{2 * layer}.{part}" for layer in range(n_layers) for part in ("weight", "bias")]
+    check.members(state, names, noun="tensors", field="state_dict")
+    out = state[names[-2]]
+    n_actions = out.shape[0] if out.ndim == 2 else 0
+    if not (n_actions and n_actions % N_MOVES == 0):
+        raise check.error(f"has shape {out.shape}, expected (n_actions, {hidden_sizes[-1]}) "
+                          f"with n_actions a positive multiple of {N_MOVES}",
+                          f"state_dict[{names[-2]}]")
+    sizes = (N_FEATURES, *hidden_sizes, n_actions)
+    layers: list[nn.Module] = []
+    for layer, (fan_in, fan_out) in enumerate(zip(sizes[:-1], sizes[1:])):
+        linear = nn.Linear(fan_in, fan_out)
+        with torch.no_grad():
+            for part, shape in (("weight", (fan_out, fan_in)), ("bias", (fan_out,))):
+                name = f"{2 * layer}.{part}"
+                values = check.array(f"state_dict[{name}]", state[name], np.float32, shape)
+                getattr(linear, part).copy_(torch.from_numpy(values))
+        layers += [linear, nn.ReLU()]
+    return nn.Sequential(*layers[:-1]).eval()
 
 
 def _run_state(network: StackedQNetwork, run: int) -> dict[str, torch.Tensor]:
     """A copy of run ``run``'s parameters (its slice of every stacked tensor)."""
     return {name: p[run].detach().clone() for name, p in network.state_dict().items()}
-
-
-def _digest(payload: dict[str, Any]) -> str:
-    """SHA-256 of everything in a DQN file but the digest itself."""
-    h = hashlib.sha256()
-    for key in sorted(k for k in payload if k != "sha256"):
-        value = payload[key]
-        h.update(key.encode())
-        if isinstance(value, dict) and key == "state_dict":
-            for name in sorted(value):
-                h.update(name.encode())
-                h.update(value[name].numpy().tobytes())
-        elif isinstance(value, torch.Tensor):
-            h.update(value.numpy().tobytes())
-        else:
-            h.update(repr(value).encode())
-    return h.hexdigest()

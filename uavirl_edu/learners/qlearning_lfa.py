@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import json
 import os
-import zipfile
 from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -36,9 +36,10 @@ from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
 from .._callback import TrainingCallback, callback_points
-from ..env import UAVEnv
+from ..env import N_MOVES, UAVEnv
 from ..features import N_FEATURES, check_weights
 from ..io import atomic_write
+from ..loading import FileCheck, check_params, digest, plain_params, short_repr
 from .basis import (BASES, basis_table, check_basis, distinct_observations, fit_basis,
                     has_bias, transform)
 from .flat_mdp import FlatMDP, greedy_returns, resolve_weights
@@ -47,7 +48,8 @@ __all__ = ["ALGORITHM_2", "AUTHORS_CODE", "BASES", "TRUNCATIONS", "epsilon_sched
            "exploration_draws", "QLearningLFA"]
 
 _FORMAT = "uavirl_edu.QLearningLFA"
-_VERSION = 3
+_VERSION = 4
+"""Version of the file layout written by :meth:`QLearningLFA.save` (4: with a checksum)."""
 _FITTED = ("theta_", "episode_returns_", "episode_cells_", "episode_powers_", "weights_",
            "basis_", "basis_observations_")
 _BLOCK_STEPS = 8192
@@ -379,48 +381,80 @@ class QLearningLFA(BaseEstimator):
         return int(np.argmax(self.q_values(obs)))
 
     # -- files -------------------------------------------------------------------------------
-    def save(self, path: str | os.PathLike) -> None:
-        """Write the fitted model to ``path`` (.npz, atomically, no pickle)."""
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the fitted model to ``path`` (.npz, atomically, no pickle); returns the path.
+
+        Layout (format version 4): ``format``, ``version``, ``params`` (JSON), ``theta``,
+        ``episode_returns``, ``weights``, ``basis_observations`` and ``sha256``, the
+        :func:`~uavirl_edu.loading.digest` of all the others."""
         check_is_fitted(self, "theta_")
-        params = self.get_params()
-        if not isinstance(params["random_state"], (int, type(None))):
-            params["random_state"] = None  # a Generator is not stored
         if not isinstance(self.basis, str):
             raise ValueError(f"basis = {self.basis!r} cannot be saved: expected one of "
                              f"{list(BASES)} (a transformer object is not stored, no pickle)")
-        atomic_write(path, lambda handle: np.savez(
-            handle, format=np.array(_FORMAT), version=np.array(_VERSION),
-            params=np.array(json.dumps(params)), theta=self.theta_,
-            episode_returns=self.episode_returns_, weights=self.weights_,
-            basis_observations=self.basis_observations_))
+        fields: dict[str, NDArray] = {
+            "format": np.array(_FORMAT), "version": np.array(_VERSION),
+            "params": np.array(json.dumps(plain_params(self.get_params()))),
+            "theta": np.asarray(self.theta_, dtype=float),
+            "episode_returns": np.asarray(self.episode_returns_, dtype=float),
+            "weights": np.asarray(self.weights_, dtype=float),
+            "basis_observations": np.asarray(self.basis_observations_, dtype=float)}
+        fields["sha256"] = np.array(digest(fields))
+        return atomic_write(path, lambda handle: np.savez(handle, **fields))
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "QLearningLFA":
-        """Read a model written by :meth:`save`; a bad file raises ValueError naming it. The
-        basis is refitted on the stored distinct observations (deterministic)."""
+        """Read a model written by :meth:`save` (no pickle).
+
+        A missing file raises ``FileNotFoundError``, a directory ``IsADirectoryError``; any
+        other defect raises ``ValueError`` naming the file and the field: a truncated,
+        corrupted or edited file (the checksum), another format version, parameters the
+        estimator rejects, and every array's dtype, shape and finiteness. The basis is
+        refitted on the stored distinct observations (deterministic)."""
+        check = FileCheck(path, "QLearningLFA")
+        fields = check.npz()
+        check.members(fields, ("format", "version"), fields)  # the layout's version first
+        fmt = check.text("format", fields["format"])
+        if fmt != _FORMAT:
+            raise check.error(f"holds {fmt!r}, not a QLearningLFA model (expected {_FORMAT!r})",
+                              "format")
+        version = check.integer("version", fields["version"])
+        if version != _VERSION:
+            raise check.error(f"says format version {version}, which is not supported: this "
+                              f"version of uavirl_edu reads version {_VERSION}", "version")
+        check.members(fields, _FIELDS)
+        check.checksum(fields)
+        returns = check.array("episode_returns", fields["episode_returns"], float, (None,))
+
+        def validate(model: QLearningLFA) -> None:
+            if model.n_episodes != returns.shape[0]:  # before the schedule is built
+                raise ValueError(f"n_episodes = {short_repr(model.n_episodes)} is invalid: "
+                                 f"field 'episode_returns' holds {returns.shape[0]} returns")
+            model._check_params()
+
+        model = check_params(check, cls, check.json("params", fields["params"]), validate)
+        weights = check.array("weights", fields["weights"], float, (N_FEATURES,))
+        observations = check.array("basis_observations", fields["basis_observations"], float,
+                                   (None, N_FEATURES))
+        with np.errstate(over="ignore"):  # values past float32 are not observations
+            distinct = distinct_observations(observations)
+        if not (observations.shape[0] and np.array_equal(distinct, observations)):
+            raise check.error(f"holds {observations.shape[0]} rows, expected at least one, "
+                              "distinct, sorted and at float32 precision (the distinct "
+                              "observations the basis is fitted on)", "basis_observations")
         try:
-            with np.load(path, allow_pickle=False) as data:
-                fmt, version = str(data["format"]), int(data["version"])
-                if fmt != _FORMAT:
-                    raise ValueError(f"holds {fmt!r}, not a QLearningLFA model")
-                if version != _VERSION:
-                    raise ValueError(f"has format version {version}, expected {_VERSION}")
-                model = cls(**json.loads(str(data["params"])))
-                theta = np.array(data["theta"], dtype=float)
-                returns = np.array(data["episode_returns"], dtype=float)
-                weights = np.array(data["weights"], dtype=float)
-                observations = np.array(data["basis_observations"], dtype=float)
-                basis = fit_basis(model.basis, observations)
-                n_columns = basis_table(basis, observations[:1], model.basis).n_columns
-        except FileNotFoundError:
-            raise
-        except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile,
-                json.JSONDecodeError) as err:
-            raise ValueError(f"{os.fspath(path)!r} is not a valid QLearningLFA file: {err}"
-                             ) from err
-        if theta.ndim != 2 or theta.shape[1] != n_columns or weights.shape != (N_FEATURES,):
-            raise ValueError(f"{os.fspath(path)!r} is not a valid QLearningLFA file: theta has "
-                             f"shape {theta.shape}, expected (n_actions, {n_columns})")
+            basis = fit_basis(model.basis, observations)
+            n_columns = basis_table(basis, observations[:1], model.basis).n_columns
+        except ValueError as error:
+            raise check.error(f"cannot fit the basis: {error}", "basis_observations") from error
+        theta = check.array("theta", fields["theta"], float, (None, n_columns))
+        if not (theta.shape[0] and theta.shape[0] % N_MOVES == 0):
+            raise check.error(f"has shape {theta.shape}, expected (n_actions, {n_columns}) with "
+                              f"n_actions a positive multiple of {N_MOVES}", "theta")
         model.theta_, model.episode_returns_, model.weights_ = theta, returns, weights
         model.basis_, model.basis_observations_ = basis, observations
         return model
+
+
+_FIELDS = ("format", "version", "params", "theta", "episode_returns", "weights",
+           "basis_observations", "sha256")
+"""The arrays of a QLearningLFA file."""
