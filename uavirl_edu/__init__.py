@@ -6,10 +6,9 @@ Apprenticeship Learning via Deep Inverse Reinforcement Learning" as a tested pac
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
 import gymnasium as _gym
+
+from .lazy import lazy_exports
 
 __all__ = [
     "CHANNELS", "PRESETS", "EnvironmentPreset", "SimConfig", "MODEL_PRESETS", "RADIO_MODELS",
@@ -74,22 +73,7 @@ _EXPORTS = {
 ``import uavirl_edu`` stays light (the command line answers a bad argument at once)."""
 
 
-def __getattr__(name: str) -> Any:
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
-    else:
-        try:
-            value = importlib.import_module(f".{name}", __name__)  # a submodule
-        except ModuleNotFoundError as error:
-            if error.name != f"{__name__}.{name}":
-                raise
-            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *__all__})
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _EXPORTS, submodules=True)
 
 
 if "UAVIRL-v0" not in _gym.registry:

@@ -29,7 +29,7 @@ frozen current layout).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -41,9 +41,8 @@ from .checks import is_integer
 from .env import UAVEnv
 from .expert import OptimalExpert
 from .features import N_FEATURES, check_weights
+from .learners.flat_mdp import FlatMDP
 
-if TYPE_CHECKING:
-    from .learners.flat_mdp import FlatMDP
 
 __all__ = ["Regret", "policy_actions", "policy_values", "random_policy_values", "regret"]
 
@@ -51,11 +50,7 @@ _DEGENERATE_TOLERANCE = 1e-12
 """Relative size under which ``V* - V_rand`` (and ``V* - V_pi``) count as zero."""
 
 
-def _flat_mdp(env: UAVEnv, weights: ArrayLike) -> "FlatMDP":
-    # imported here: the learners package imports torch (for the DQN), and importing
-    # uavirl_edu must not
-    from .learners.flat_mdp import FlatMDP
-
+def _flat_mdp(env: UAVEnv, weights: ArrayLike) -> FlatMDP:
     return FlatMDP.from_env(env, weights)
 
 
