@@ -7,6 +7,7 @@ from .model_compare import ModelComparison, ModelComparisonApp
 from .playback import draw_trajectory_frame, trajectory_animation, trajectory_html
 from .expert_explorer import ExpertExplorer, ExpertExplorerView
 from .irl_controls import IRLBudget, IRLRunner, IRLRunnerView
+from .irl_families import RewardFamilies, RewardFamiliesView
 from .recorder import DemonstrationRecorder, RecorderApp, suggested_power_mw
 from .world_explorer import (ChannelExplorer, ChannelExplorerView, WorldExplorer,
                              WorldExplorerView)
@@ -17,6 +18,6 @@ __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "WorldExplorer", "WorldExplorerView", "ChannelExplorer", "ChannelExplorerView",
            "DemonstrationRecorder", "RecorderApp", "suggested_power_mw",
            "ExpertExplorer", "ExpertExplorerView",
-           "IRLBudget", "IRLRunner", "IRLRunnerView",
+           "IRLBudget", "IRLRunner", "IRLRunnerView", "RewardFamilies", "RewardFamiliesView",
            "BCDepthExplorer", "BCDepthView",
            "EvaluationControls", "EvaluationControlsApp"]
