@@ -1,8 +1,8 @@
-"""Command line: ``python -m uavirl_edu {demo,bench,reproduce}``.
+"""Command line: ``python -m uavirl_edu {demo,bench,reproduce,app}``.
 
 Expected failures speak in one line on stderr, naming the problem: a bad value or an unusable
-path exits with status 2, Ctrl-C with 130, SIGTERM with 143. ``--debug`` shows the traceback
-instead.
+path exits with status 2, Ctrl-C with 130 (``app``: 0, Ctrl-C is how it stops), SIGTERM
+with 143. ``--debug`` shows the traceback instead.
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ from typing import NoReturn
 
 from .io import atomic_write, exit_on_sigterm
 
-__all__ = ["main", "demo", "check_out_dir", "reproduce_command", "CommandError"]
+__all__ = ["main", "demo", "check_out_dir", "reproduce_command", "app_command",
+           "CommandError"]
 
 
 def demo(out_dir: Path, seed: int = 0) -> list[dict]:
@@ -72,6 +73,35 @@ def _integer_at_least(minimum: int) -> Callable[[str], int]:
 
 _positive = _integer_at_least(1)
 _seed = _integer_at_least(0)
+
+
+def _port(text: str) -> int:
+    """An argparse type: a TCP port, an integer in 1..65535."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: expected a TCP port, an integer "
+                                         "in 1..65535")
+    return value
+
+
+def app_command(args: argparse.Namespace) -> int:
+    """``app``: serve the simulator app as a page with Voila until Ctrl-C (exit status 0).
+
+    A bad ``--ip``, a port in use or a missing Voila raise :class:`CommandError` before the
+    server starts."""
+    from . import app_server  # imports no Voila: the server process does
+
+    try:
+        app_server.check_ip(args.ip)
+    except ValueError as error:
+        raise CommandError(str(error)) from None
+    try:
+        return app_server.serve(args.port, args.ip, open_browser=not args.no_browser)
+    except (ValueError, RuntimeError) as error:
+        raise CommandError(str(error)) from None
 
 
 def check_out_dir(out: Path) -> str | None:
@@ -171,6 +201,8 @@ def _run(args: argparse.Namespace) -> int:
         demo(args.out, args.seed)
     elif args.command == "reproduce":
         return reproduce_command(args)
+    elif args.command == "app":
+        return app_command(args)
     elif args.command == "bench":
         from .bench import run_benchmarks
 
@@ -217,4 +249,12 @@ def _parser() -> argparse.ArgumentParser:
                          help="train the learners again in every channel (default: once per "
                          "run, flown in both channels)")
     p_repro.add_argument("--quiet", action="store_true", help="no progress bar")
+    p_app = sub.add_parser("app", parents=[common], help="serve the simulator app as a web page "
+                           "(Voila, the app extra); Ctrl-C stops it")
+    p_app.add_argument("--port", type=_port, default=8866, help="TCP port (default 8866)")
+    p_app.add_argument("--ip", default="127.0.0.1",
+                       help="address to listen on (default 127.0.0.1: this machine only; "
+                       "0.0.0.0 opens the app, and its kernels, to every network)")
+    p_app.add_argument("--no-browser", action="store_true",
+                       help="do not open the page in a web browser")
     return parser

@@ -569,7 +569,7 @@ class SimulatorApp:
         self.speed = W.FloatSlider(value=c.speed, min=0.5, max=20.0, step=0.5,
                                    description="steps/s")
         self.move = W.ToggleButtons(options=list(MOVE_NAMES), value=MOVE_NAMES[c.human.move],
-                                    description="move", style={"button_width": "40px"})
+                                    description="move", style={"button_width": "52px"})
         self.power = W.Dropdown(options=self._power_options(), value=c.human.power_index,
                                 description="power")
         self.reset_button = W.Button(description="reset", icon="undo", layout=small)
