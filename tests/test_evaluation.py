@@ -163,6 +163,7 @@ def test_training_metrics_from_the_learner_s_episodes(env, scoring):
     ("n_runs", 0, "a positive integer"), ("dqn_episodes", 2.5, "a positive integer"),
     ("first_seed", -1, "an integer >= 0"), ("first_seed", True, "an integer >= 0"),
     ("n_runs", True, "a positive integer"), ("channels", ("fog",), "distinct names from"),
+    ("maxent_iterations", 0, "a positive integer"),
     ("gamma", 0.0, r"a number in \(0, 1\]"), ("irl_epsilon", 0, "a number > 0"),
     ("bc_wind", 1.5, r"a probability in \[0, 1\]"), ("train_per_channel", 1, "True or False"),
 ])

@@ -164,6 +164,38 @@ def test_results_json_has_every_learner_with_regrets_and_counts(out_dir):
         assert "irl_qlearning_paper" in scenarios["wind"]
 
 
+def test_beyond_the_paper_compares_every_pairing_in_json_and_md(out_dir):
+    data = json.loads((out_dir / "results.json").read_text())
+    beyond = data["channels"]["probabilistic"]["beyond_the_paper"]
+    methods = [row["method"] for row in beyond["pairings"]]
+    assert methods == ["irl_dqn", "irl_qlearning", "irl_planner", "maxent_dqn",
+                       "maxent_planner", "bc"]
+    scenarios = data["channels"]["probabilistic"]["scenarios"]
+    for row in beyond["pairings"]:
+        k = row["arrivals"]["wind"]["k"]
+        assert k == scenarios["wind"][row["method"]]["arrivals"]["k"]
+        lo, hi = wilson_interval(k, 2)
+        assert row["arrives_after_gust"] == ("yes" if lo > 0.5 else "no" if hi < 0.5
+                                             else "undecided")
+    assert len(beyond["maxent_weights"]) == 2
+    assert all(abs(np.linalg.norm(w) - 1) < 1e-4 for w in beyond["maxent_weights"])
+    text = (out_dir / "results.md").read_text()
+    assert "## Beyond the paper: who flies the recovered reward, probabilistic channel" in text
+    assert "| maximum causal entropy, exact planner, reads the state |" in text
+
+
+def test_the_claim_verdict_of_a_pairing():
+    verdict = reproduce_module._claim_verdict
+    assert verdict("yes", expected_to_arrive=True) == "supported"
+    assert verdict("no", expected_to_arrive=True) == "contradicted"
+    assert verdict("yes", expected_to_arrive=False) == "contradicted"  # BC arrives
+    assert verdict("no", expected_to_arrive=False) == "supported"
+    assert verdict("undecided", expected_to_arrive=False) == "undecided"
+    assert reproduce_module._verdict(25, 25) == "yes"
+    assert reproduce_module._verdict(0, 25) == "no"
+    assert reproduce_module._verdict(13, 25) == "undecided"
+
+
 def test_count_claims_carry_their_interval(out_dir):
     data = json.loads((out_dir / "results.json").read_text())
     by_id = {c["id"]: c for c in data["claims"]}

@@ -120,6 +120,14 @@ def test_irl_with_the_exact_planner_flies_the_recovered_reward_over_the_true_sta
     assert c.trajectory.terminal  # it plans from wherever the gust put it
 
 
+def test_maxent_with_the_exact_planner_flies_the_expert_s_path(controller):
+    controller.set_policy("MaxEnt IRL + exact planner")
+    assert isinstance(controller.policy, OptimalExpert)
+    controller.play()
+    expert = OptimalExpert().fit(UAVEnv())
+    assert controller.trajectory.cells == rollout(UAVEnv(), expert).cells
+
+
 def test_learned_policies_come_from_the_paper_s_methods_with_the_budget(controller):
     controller.set_policy("behavioural cloning")
     assert isinstance(controller.policy, BehavioralCloning) and 0 < controller.policy.accuracy_

@@ -38,7 +38,7 @@ from .trajectories import Trajectory, rollout
 from .world import HexGrid
 
 __all__ = [
-    "SCENARIOS", "METHODS", "PAPER_METHODS", "IRL_LEARNERS", "METHOD_LABELS", "make_learner", "STEP_METRICS", "Scenario", "make_scenarios",
+    "SCENARIOS", "METHODS", "MAXENT_METHODS", "PAPER_METHODS", "IRL_LEARNERS", "METHOD_LABELS", "make_learner", "STEP_METRICS", "Scenario", "make_scenarios",
     "Scoring", "discounted_return", "paper_cost_or_none", "Episode", "episode_from_trajectory",
     "evaluate_policy", "StepStats", "step_statistics", "ExperimentConfig", "IRLRecord",
     "BCRecord", "RunResult", "training_metrics", "ChannelSetup", "setup_channel",
@@ -49,8 +49,14 @@ __all__ = [
 SCENARIOS = ("nominal", "wind")
 """The two scenarios of section 4: start in the source cell, or pushed by wind into cell 5."""
 
-METHODS = ("expert", "irl_qlearning", "irl_dqn", "irl_planner", "bc", "shortest_path", "random")
+METHODS = ("expert", "irl_qlearning", "irl_dqn", "irl_planner", "maxent_dqn", "maxent_planner",
+           "bc", "shortest_path", "random")
 """Every way to fly that the evaluation compares, the exact optimum first."""
+
+MAXENT_METHODS = ("maxent_dqn", "maxent_planner")
+"""Beyond the paper: the reward that maximum causal entropy IRL (:class:`~uavirl_edu.maxent.
+MaxEntIRL`) recovers from the same demonstrations, learned by the DQN of section 3.4 (which
+reads the five features) or planned exactly over the true state."""
 
 PAPER_METHODS = ("irl_qlearning_paper", "irl_dqn_paper")
 """The IRL learners with the paper's own settings (Algorithm 2 and Algorithm 3 with Table 2's
@@ -67,6 +73,8 @@ METHOD_LABELS = {
     "irl_qlearning": "IRL + Q-learning",
     "irl_dqn": "IRL + DQN",
     "irl_planner": "IRL + exact planner",
+    "maxent_dqn": "MaxEnt IRL + DQN",
+    "maxent_planner": "MaxEnt IRL + exact planner",
     "bc": "behavioural cloning",
     "shortest_path": "shortest path",
     "random": "random",
@@ -278,6 +286,7 @@ class ExperimentConfig:
     irl_max_iter: int = 10
     qlfa_episodes: int = 10_000
     dqn_episodes: int = 10_000
+    maxent_iterations: int = 600
     n_bc_demos: int = 200
     bc_wind: float = 0.2
     train_per_channel: bool = True
@@ -295,7 +304,8 @@ class ExperimentConfig:
                 or self.n_jobs < 1:
             raise ValueError(f"ExperimentConfig.n_jobs = {self.n_jobs!r} is invalid: expected "
                              "a positive integer (processes training the learners)")
-        for name in ("n_runs", "irl_max_iter", "qlfa_episodes", "dqn_episodes", "n_bc_demos"):
+        for name in ("n_runs", "irl_max_iter", "qlfa_episodes", "dqn_episodes",
+                     "maxent_iterations", "n_bc_demos"):
             value = getattr(self, name)
             if not is_integer(value) or value < 1:
                 raise ValueError(f"ExperimentConfig.{name} = {value!r} is invalid: expected a "
@@ -477,6 +487,8 @@ class TrainedMethods:
     irl: dict[str, Any]
     bc: Any
     seconds: dict[str, float]
+    maxent: dict[str, Any] = field(default_factory=dict)
+    maxent_weights: NDArray[np.float64] | None = None
 
 
 def make_learner(name: str, config: ExperimentConfig) -> Any:
@@ -497,8 +509,8 @@ def make_learner(name: str, config: ExperimentConfig) -> Any:
 
 
 def _training_cost(name: str) -> int:
-    """Rank of a learner's training time: the DQN settings first, then Q-learning."""
-    return 1 if "dqn" in name else 0
+    """Rank of a learner's training time: the DQN settings (and MaxEnt's DQN) first."""
+    return 1 if "dqn" in name or name == "maxent" else 0
 
 
 def train_irl(setup: ChannelSetup, config: ExperimentConfig, name: str,
@@ -520,7 +532,8 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     """Train every learning method of the runs ``seeds`` in ``setup``'s channel.
 
     The IRL learners (``config.learners``): Algorithm 1 on the expert's demonstrations with
-    each learner's budget, each learner's runs in ``config.n_jobs`` batches spread over as
+    each learner's budget; maximum causal entropy IRL and its reward's two executors
+    (:func:`train_maxent`); each learner's runs in ``config.n_jobs`` batches spread over as
     many processes (joblib; each process runs torch on one thread); behavioural
     cloning: a decision tree per run on ``config.n_bc_demos`` expert demonstrations flown
     with wind probability ``config.bc_wind``.
@@ -533,12 +546,14 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     # every learner's runs in n_jobs batches, the slowest learners first; a run's result does
     # not depend on the batch it is trained in
     chunks = [list(c) for c in np.array_split(seeds, min(config.n_jobs, len(seeds))) if len(c)]
-    tasks = [(name, chunk) for name in sorted(config.learners, key=_training_cost, reverse=True)
+    tasks = [(name, chunk) for name in sorted((*config.learners, "maxent"), key=_training_cost,
+                                              reverse=True)
              for chunk in chunks]
     done = Parallel(n_jobs=config.n_jobs)(
+        delayed(train_maxent)(setup, config, chunk) if name == "maxent" else
         delayed(train_irl)(setup, config, name, chunk, progress) for name, chunk in tasks)
-    fitted: dict[str, dict[int, Any]] = {name: {} for name in config.learners}
-    seconds_of: dict[str, float] = dict.fromkeys(config.learners, 0.0)
+    fitted: dict[str, dict[int, Any]] = {name: {} for name in (*config.learners, "maxent")}
+    seconds_of: dict[str, float] = dict.fromkeys((*config.learners, "maxent"), 0.0)
     for (name, chunk), (models, elapsed) in zip(tasks, done):
         fitted[name].update(zip(chunk, models))
         seconds_of[name] += elapsed
@@ -550,9 +565,32 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
                             np.random.default_rng(seed), wind=config.bc_wind)
         bc = BehavioralCloning(random_state=seed).fit(demos)
         seconds = {**per_run, "bc": time.perf_counter() - start}
+        weights, maxent = fitted["maxent"][seed]
         trained.append(TrainedMethods({name: fitted[name][seed] for name in config.learners},
-                                      bc, seconds))
+                                      bc, seconds, maxent, weights))
     return trained
+
+
+def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int]
+                 ) -> tuple[list[tuple[NDArray[np.float64], dict[str, Any]]], float]:
+    """Maximum causal entropy IRL on the expert's demonstrations for every seed, then its
+    reward learned by the DQN (the runs as one batch) and planned exactly
+    (:data:`MAXENT_METHODS`); returns, per seed, the unit weights and the two policies, and
+    the seconds taken."""
+    from .learners import DQN  # loads torch
+    from .maxent import MaxEntIRL
+
+    start = time.perf_counter()
+    weights = np.array([MaxEntIRL(gamma=config.gamma, max_iter=config.maxent_iterations,
+                                  random_state=seed).fit(setup.demonstrations,
+                                                         setup.env).unit_weights_
+                        for seed in seeds])
+    learners = DQN(n_episodes=config.dqn_episodes, gamma=config.gamma).fit_runs(
+        setup.env, weights, list(seeds))
+    planners = [OptimalExpert(gamma=config.gamma).fit(setup.env, w) for w in weights]
+    out = [(w, {"maxent_dqn": dqn, "maxent_planner": plan})
+           for w, dqn, plan in zip(weights, learners, planners)]
+    return out, time.perf_counter() - start
 
 
 def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentConfig,
@@ -566,6 +604,7 @@ def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentCon
     env = setup.env
     policies: dict[str, Policy] = {"expert": setup.expert}
     policies.update({name: irl.policy_ for name, irl in trained.irl.items()})
+    policies.update(trained.maxent)
     policies["bc"] = trained.bc
     policies["shortest_path"] = ShortestPathPolicy(env, random_state=seed)
     policies["random"] = RandomPolicy(env, random_state=seed)

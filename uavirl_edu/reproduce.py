@@ -61,7 +61,8 @@ _SHORT = {"throughput_bps": "throughput", "interference_mw": "interference",
           "distance_to_destination": "distance"}
 CHANNEL_LABELS = {"probabilistic": "probabilistic channel", "los": "LoS channel"}
 _COLOURS = {"expert": "k", "irl_qlearning": "tab:blue", "irl_dqn": "tab:red",
-            "irl_planner": "tab:purple", "bc": "tab:green",
+            "irl_planner": "tab:purple", "maxent_dqn": "tab:brown",
+            "maxent_planner": "tab:olive", "bc": "tab:green",
             "shortest_path": "tab:orange", "random": "tab:gray",
             "irl_qlearning_paper": "tab:cyan", "irl_dqn_paper": "tab:pink"}
 """One colour per method of :data:`~uavirl_edu.evaluation.METHOD_LABELS`."""
@@ -92,7 +93,8 @@ def reproduce_config(fast: bool = False, n_runs: int | None = None, *, paper_dqn
     paper = ("irl_qlearning_paper", "irl_dqn_paper") if paper_dqn else ("irl_qlearning_paper",)
     if fast:
         config = ExperimentConfig(n_runs=3, qlfa_episodes=300, dqn_episodes=100,
-                                  irl_max_iter=3, n_bc_demos=40, train_per_channel=False,
+                                  irl_max_iter=3, maxent_iterations=100, n_bc_demos=40,
+                                  train_per_channel=False,
                                   paper_methods=paper, n_jobs=jobs)
     else:
         config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=10_000,
@@ -409,6 +411,42 @@ def _training_curves(result: ExperimentResult, channel: str, learner: str
     return out
 
 
+BEYOND_THE_PAPER = (("Abbeel-Ng (max-margin)", "DQN, reads the features", "irl_dqn"),
+                    ("Abbeel-Ng (max-margin)", "Q-learning, one-hot features", "irl_qlearning"),
+                    ("Abbeel-Ng (max-margin)", "exact planner, reads the state", "irl_planner"),
+                    ("maximum causal entropy", "DQN, reads the features", "maxent_dqn"),
+                    ("maximum causal entropy", "exact planner, reads the state",
+                     "maxent_planner"),
+                    ("none (behavioural cloning)", "decision tree, reads the features", "bc"))
+"""The pairings of a reward family and who flies its reward, compared after the gust."""
+
+
+def _verdict(k: int, n: int) -> str:
+    """A majority outcome beyond the noise of n runs: ``"yes"`` when the Wilson interval of
+    k/n lies above 1/2, ``"no"`` when below, else ``"undecided"``."""
+    lo, hi = wilson_interval(k, n)
+    return "yes" if lo > 0.5 else "no" if hi < 0.5 else "undecided"
+
+
+def beyond_the_paper(result: ExperimentResult, channel: str) -> list[dict[str, Any]]:
+    """Per pairing of :data:`BEYOND_THE_PAPER` that ran: arrivals in both scenarios (counts
+    with intervals), the median optimality gaps, and whether it arrives after the gust (the
+    paper's section 4.6 claim: IRL does, BC does not), :func:`_verdict` of the wind count."""
+    rows = []
+    for family, executor, method in BEYOND_THE_PAPER:
+        if method not in result.config.methods:
+            continue
+        counts = {name: (sum(a is not None for a in result.arrival_steps(channel, name, method)),
+                         len(result.runs[channel])) for name in SCENARIOS}
+        rows.append({"family": family, "executor": executor, "method": method,
+                     "label": METHOD_LABELS[method],
+                     "arrivals": {name: _count(*counts[name]) for name in SCENARIOS},
+                     "optimality_gap_median": {name: _median(result.optimality_gaps(
+                         channel, name, method)) for name in SCENARIOS},
+                     "arrives_after_gust": _verdict(*counts["wind"])})
+    return rows
+
+
 def results_dict(result: ExperimentResult) -> dict[str, Any]:
     """Every number of the experiment as plain JSON types (deterministic for fixed seeds).
 
@@ -484,8 +522,12 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
                     "cells": [e.cells for e in episodes],
                     "power_indices": [e.powers for e in episodes],
                 }
+        maxent_weights = [run.policies["maxent_planner"].weights_ for run in runs
+                          if "maxent_planner" in run.policies]
         channels[channel] = {
             "expert": expert, "irl": irl,
+            "beyond_the_paper": {"pairings": beyond_the_paper(result, channel),
+                                 "maxent_weights": maxent_weights},
             "bc": {"accuracy": [r.accuracy for r in bc], "depth": [r.depth for r in bc],
                    "n_leaves": [r.n_leaves for r in bc]},
             "scenarios": per_scenario,
@@ -545,6 +587,7 @@ def results_markdown(result: ExperimentResult,
               "one no better than uniformly random moves and powers (every iteration's in "
               "regret_per_iteration.png). The optimality gap scores the flown path with the "
               "expert's weights instead."]
+    lines += _beyond_the_paper_markdown(result)
     for channel in result.runs:
         for scenario in SCENARIOS:
             start = make_scenarios(cfg.base_config, cfg.wind_cell)[scenario].start_cell
@@ -573,6 +616,47 @@ def results_markdown(result: ExperimentResult,
               "gap on problem (10) is the method's cost minus the exact minimum of (10), over "
               "the runs whose path is feasible for (10).", ""]
     return "\n".join(lines)
+
+
+def _beyond_the_paper_markdown(result: ExperimentResult) -> list[str]:
+    """The section "Beyond the paper" of ``results.md``: every reward family x executor
+    pairing in both scenarios, and the paper's unseen-state claim checked per pairing."""
+    channel = _MAIN_CHANNEL if _MAIN_CHANNEL in result.runs else next(iter(result.runs))
+    rows = beyond_the_paper(result, channel)
+    if not rows:
+        return []
+    n = len(result.runs[channel])
+    lines = ["", f"## Beyond the paper: who flies the recovered reward, {CHANNEL_LABELS[channel]}",
+             "", "The same demonstrations, two IRL families (Abbeel and Ng's Algorithm 1 with "
+             "the max-margin QP; maximum causal entropy IRL), and who flies the reward each "
+             "recovers: a learner that reads the five features (the paper's DQN and "
+             "Q-learning) or the exact planner, which reads the state (cell, hops). Behavioural "
+             "cloning has no reward.", ""]
+    lines += _md_table(("reward", "flown by", "nominal: arrives", "wind: arrives",
+                        "median optimality gap, nominal / wind"),
+                       [(r["family"], r["executor"],
+                         count_text(r["arrivals"]["nominal"]["k"], n),
+                         count_text(r["arrivals"]["wind"]["k"], n),
+                         f"{r['optimality_gap_median']['nominal']:.4g} / "
+                         f"{r['optimality_gap_median']['wind']:.4g}") for r in rows])
+    lines += ["", "The paper's claim for unseen states (section 4.6): after the gust into cell "
+              f"{result.config.wind_cell}, IRL reaches the destination and BC does not. "
+              "Checked per pairing (a majority of runs beyond the noise: the 95 % interval of "
+              "the count above or below one half):", ""]
+    lines += _md_table(("condition", "after the gust", "arrives (majority)",
+                        "the paper's claim for it"),
+                       [(f"{r['family']}, {r['executor']}",
+                         count_text(r["arrivals"]["wind"]["k"], n), r["arrives_after_gust"],
+                         _claim_verdict(r["arrives_after_gust"], expected_to_arrive=(
+                             r["method"] != "bc"))) for r in rows])
+    return lines
+
+
+def _claim_verdict(arrives: str, expected_to_arrive: bool) -> str:
+    """Section 4.6's claim for one pairing: IRL arrives after the gust, BC does not."""
+    if arrives == "undecided":
+        return "undecided"
+    return "supported" if (arrives == "yes") == expected_to_arrive else "contradicted"
 
 
 def _settings_text(cfg: ExperimentConfig) -> str:
@@ -787,7 +871,8 @@ FIGURES = (
 """The PNG files :func:`reproduce` writes (the paper's figure numbers; the last two are
 ours)."""
 
-_WIND_METHODS = ("expert", "irl_qlearning", "irl_dqn", "irl_planner", "bc", "shortest_path")
+_WIND_METHODS = ("expert", "irl_qlearning", "irl_dqn", "irl_planner", "maxent_planner", "bc",
+                 "shortest_path")
 
 
 def make_figures(result: ExperimentResult) -> dict[str, Figure]:

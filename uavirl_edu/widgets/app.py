@@ -44,9 +44,10 @@ __all__ = ["POLICIES", "METRICS", "TrainingBudget", "HumanPolicy", "SimulatorCon
            "draw_app_figure", "draw_training_curve", "SimulatorApp"]
 
 POLICIES = ("expert", "behavioural cloning", "Q-learning", "DQN", "IRL + exact planner",
-            "shortest path", "random", "human")
+            "MaxEnt IRL + exact planner", "shortest path", "random", "human")
 """Policy names the app offers, in the order of its menu."""
-LEARNED_POLICIES = ("behavioural cloning", "Q-learning", "DQN", "IRL + exact planner")
+LEARNED_POLICIES = ("behavioural cloning", "Q-learning", "DQN", "IRL + exact planner",
+                    "MaxEnt IRL + exact planner")
 
 METRICS: dict[str, tuple[str, float]] = {
     "throughput_bps": ("throughput (Mbit/s)", 1e-6),  # eq. (6)
@@ -67,7 +68,8 @@ class TrainingBudget:
     ``demonstrations``/``demo_wind``: expert trajectories behavioural cloning is fitted on
     (with wind for coverage of off-path states); ``qlearning_episodes``/``dqn_episodes``:
     training episodes of each learner per apprenticeship-learning iteration (the paper: 1e4);
-    ``irl_iterations``: most iterations of Algorithm 1 (the paper: 10; it stops once D < 0.1).
+    ``irl_iterations``: most iterations of Algorithm 1 (the paper: 10; it stops once D < 0.1);
+    ``maxent_iterations``: gradient steps of maximum causal entropy IRL.
     """
 
     demonstrations: int = 60
@@ -75,9 +77,11 @@ class TrainingBudget:
     qlearning_episodes: int = 10_000
     dqn_episodes: int = 1_000
     irl_iterations: int = 5
+    maxent_iterations: int = 600
 
     def __post_init__(self) -> None:
-        for name in ("demonstrations", "qlearning_episodes", "dqn_episodes", "irl_iterations"):
+        for name in ("demonstrations", "qlearning_episodes", "dqn_episodes", "irl_iterations",
+                     "maxent_iterations"):
             value = getattr(self, name)
             if not is_integer(value) or value < 1:
                 raise ValueError(f"TrainingBudget.{name} = {value!r} is invalid: expected a "
@@ -361,7 +365,8 @@ class SimulatorController:
         behavioural cloning is fitted on windy expert demonstrations (section 3.4); Q-learning
         and the DQN are the policies that apprenticeship learning (Algorithm 1) returns from
         the expert's demonstration, as in the paper; "IRL + exact planner" is Algorithm 1 with
-        the exact planner as its RL step (the recovered reward planned over the true state).
+        the exact planner as its RL step (the recovered reward planned over the true state);
+        "MaxEnt IRL + exact planner" plans the reward of maximum causal entropy IRL exactly.
         """
         env = UAVEnv(self._training_config())
         expert = OptimalExpert().fit(env)
@@ -372,6 +377,13 @@ class SimulatorController:
             demos = demonstrate(env, expert, self.budget.demonstrations, rng,
                                 wind=self.budget.demo_wind)
             return BehavioralCloning(random_state=self.random_state).fit(demos)
+        if name == "MaxEnt IRL + exact planner":
+            from ..maxent import MaxEntIRL
+
+            maxent = MaxEntIRL(max_iter=self.budget.maxent_iterations,
+                               random_state=self.random_state).fit(
+                demonstrate(env, expert, 1, rng), env)
+            return OptimalExpert().fit(env, maxent.unit_weights_)
         # imported on first use: uavirl_edu.learners loads torch (about 2 s), which the app
         # needs only once a learner is picked
         from ..learners import DQN, QLearningLFA
