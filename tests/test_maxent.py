@@ -260,3 +260,25 @@ def test_bad_demonstrations(toy, toy_demos, env, demos):
         log_likelihood([0.0, np.inf, 0.0, 0.0, 0.0], demos, env)
     with pytest.raises(ValueError, match=r"gamma = .* is invalid"):
         log_likelihood(np.zeros(5), demos, env, gamma=True)
+
+
+def test_a_demonstration_no_policy_can_fly_is_refused():
+    env = UAVEnv()
+    demo = rollout(env, OptimalExpert().fit(env))
+    infos, obs = [dict(i) for i in demo.infos], demo.obs.copy()
+    infos[3]["cell"] = 20  # a jump across the map, not a move nor a gust
+    obs[3] = env.features.values[20, infos[3]["hops"], infos[3]["power_index"]]
+    teleport = Trajectory(obs, demo.acts, tuple(infos), demo.terminal)
+    with pytest.raises(ValueError, match=r"demonstrations\[0\] moves from cell 2 to cell 20 "
+                                         "with action"):
+        MaxEntIRL(max_iter=3).fit([teleport], env)
+    windy = demonstrate(env, OptimalExpert().fit(env), 3, np.random.default_rng(0), wind=0.5)
+    MaxEntIRL(max_iter=3).fit(windy, env)  # gusts into a neighbour are flyable
+
+
+def test_diverging_weights_name_the_learning_rate():
+    env = UAVEnv()
+    demo = rollout(env, OptimalExpert().fit(env))
+    with pytest.raises(ValueError, match=r"learning_rate = 1e\+300 is invalid: the weights "
+                                         "diverged at iteration"):
+        MaxEntIRL(learning_rate=1e300, max_iter=50).fit([demo], env)

@@ -184,8 +184,8 @@ def test_beyond_the_paper_compares_every_pairing_in_json_and_md(out_dir):
     assert "| maximum causal entropy, exact planner, reads the state |" in text
 
 
-def test_the_claim_verdict_of_a_pairing():
-    verdict = reproduce_module._claim_verdict
+def test_theclaim_verdict_of_a_pairing():
+    verdict = reproduce_module.claim_verdict
     assert verdict("yes", expected_to_arrive=True) == "supported"
     assert verdict("no", expected_to_arrive=True) == "contradicted"
     assert verdict("yes", expected_to_arrive=False) == "contradicted"  # BC arrives

@@ -191,8 +191,9 @@ class _Demos:
 def _check_demonstrations(demonstrations: object, env: UAVEnv, model: _Model) -> _Demos:
     """Every demonstration must be a complete episode of ``env``: infos with the true state,
     obs equal to the env's features there, zero hops at the start, one hop and the action's
-    power per step, no action after the end and an end at the last state. The cell reached
-    may differ from ``next_cell`` (a wind gust of :func:`~uavirl_edu.expert.demonstrate`)."""
+    power per step, no action after the end and an end at the last state. The cell reached is
+    the action's, or one of its neighbours (a wind gust of
+    :func:`~uavirl_edu.expert.demonstrate`)."""
     if not isinstance(demonstrations, Sequence) or isinstance(demonstrations, (str, bytes)):
         raise ValueError(f"demonstrations = {demonstrations!r} is invalid: expected a list of "
                          "Trajectory objects")
@@ -229,6 +230,15 @@ def _check_demonstrations(demonstrations: object, env: UAVEnv, model: _Model) ->
             raise ValueError(f"{name}.obs is not env's features phi(s) of eq. (11) at the "
                              "states in its infos: expected a trajectory recorded from this "
                              "env (same config, same UE layout)")
+        moved = tables.next_cell[cell[:-1], traj.acts]  # where each action leads
+        gusts = env.world.grid.neighbour_table[moved]  # or one gust further (demonstrate)
+        reachable = (cell[1:] == moved) | np.any(gusts == cell[1:, None], axis=1)
+        if not np.all(reachable):
+            step = int(np.flatnonzero(~reachable)[0])
+            raise ValueError(f"{name} moves from cell {int(cell[step])} to cell "
+                             f"{int(cell[step + 1])} with action {int(traj.acts[step])}: "
+                             f"expected the action's cell {int(moved[step])} or, after a gust, "
+                             "one of its neighbours (no policy of env can fly it)")
         flat = model.index(cell, hops, power)
         if (hops[0] != 0 or np.any(np.diff(hops) != 1)
                 or np.any(power[1:] != tables.power_of_action[traj.acts])):
@@ -383,8 +393,15 @@ class MaxEntIRL(BaseEstimator):
         bar = tqdm(range(1, int(self.max_iter) + 1), desc="MaxEnt IRL", unit="iteration",
                    disable=not self.progress)
         for it in bar:
-            values = _soft_values(model, w, gamma)  # backward: soft value iteration
-            mu = _forward(model, values.pi, start, gamma)  # forward: expected features
+            try:
+                with np.errstate(over="raise", invalid="raise"):
+                    values = _soft_values(model, w, gamma)  # backward: soft value iteration
+                    mu = _forward(model, values.pi, start, gamma)  # forward: expected features
+                    np.linalg.norm(w)
+            except FloatingPointError:
+                raise ValueError(f"learning_rate = {self.learning_rate!r} is invalid: the "
+                                 f"weights diverged at iteration {it} (w = {w.tolist()}, the "
+                                 "soft values overflow); expected a smaller step size") from None
             gap = mu_e - mu
             distance = float(np.linalg.norm(gap))
             history.append(MaxEntIteration(it, w.copy(), distance,

@@ -43,7 +43,7 @@ from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, Experi
 from .io import atomic_folder, atomic_write
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
-           "count_text", "arrival_summary", "claims", "claims_markdown", "results_dict",
+           "count_text", "arrival_summary", "BEYOND_THE_PAPER", "beyond_the_paper", "claim_verdict", "claims", "claims_markdown", "results_dict",
            "results_markdown", "plot_step_metric", "plot_hyper_distance",
            "plot_reward_convergence", "plot_training_metric", "plot_paths",
            "plot_optimality_gaps", "plot_regret", "make_figures", "write_results", "reproduce"]
@@ -647,12 +647,12 @@ def _beyond_the_paper_markdown(result: ExperimentResult) -> list[str]:
                         "the paper's claim for it"),
                        [(f"{r['family']}, {r['executor']}",
                          count_text(r["arrivals"]["wind"]["k"], n), r["arrives_after_gust"],
-                         _claim_verdict(r["arrives_after_gust"], expected_to_arrive=(
+                         claim_verdict(r["arrives_after_gust"], expected_to_arrive=(
                              r["method"] != "bc"))) for r in rows])
     return lines
 
 
-def _claim_verdict(arrives: str, expected_to_arrive: bool) -> str:
+def claim_verdict(arrives: str, expected_to_arrive: bool) -> str:
     """Section 4.6's claim for one pairing: IRL arrives after the gust, BC does not."""
     if arrives == "undecided":
         return "undecided"
