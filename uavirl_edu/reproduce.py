@@ -43,8 +43,8 @@ from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, Experi
 from .io import atomic_folder, atomic_write
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
-           "count_text", "arrival_summary", "BEYOND_THE_PAPER", "beyond_the_paper", "claim_verdict", "claims", "claims_markdown", "results_dict",
-           "results_markdown", "plot_step_metric", "plot_hyper_distance",
+           "count_text", "arrival_summary", "BEYOND_THE_PAPER", "beyond_the_paper",
+           "claim_verdict", "claims", "claims_markdown", "results_dict", "results_markdown", "plot_step_metric", "plot_hyper_distance",
            "plot_reward_convergence", "plot_training_metric", "plot_paths",
            "plot_optimality_gaps", "plot_regret", "make_figures", "write_results", "reproduce"]
 
