@@ -142,14 +142,17 @@ def serve(port: int = DEFAULT_PORT, ip: str = DEFAULT_IP, *, open_browser: bool 
     argv = list(command) if command is not None else voila_command(port, ip,
                                                                    open_browser=open_browser)
     host = f"[{ip}]" if ":" in ip else ip
-    print(f"serving the simulator app at http://{host}:{port}/ (Ctrl-C stops it)",
-          file=sys.stderr, flush=True)
-    process = _start(argv, voila_environment())
+    process: subprocess.Popen | None = None
     try:
+        process = _start(argv, voila_environment())
+        print(f"serving the simulator app at http://{host}:{port}/ (Ctrl-C stops it)",
+              file=sys.stderr, flush=True)
         return process.wait()
     except KeyboardInterrupt:  # the terminal sent SIGINT to the server too: it is stopping
-        _stop(process, grace_s=STOP_TIMEOUT_S)
+        if process is not None:
+            _stop(process, grace_s=STOP_TIMEOUT_S)
         print("stopped the simulator app", file=sys.stderr)
         return 0
     finally:
-        _stop(process)
+        if process is not None:
+            _stop(process)
