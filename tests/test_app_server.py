@@ -178,9 +178,13 @@ def test_ctrl_c_stops_the_server_and_exits_0() -> None:
     import signal
     import time
 
+    # Ctrl-C's handlers set explicitly: a shell that runs this suite in the background
+    # starts it with SIGINT ignored, and children inherit that
     script = ("import signal, sys; from uavirl_edu import app_server\n"
+              "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
               "sys.exit(app_server.serve(int(sys.argv[1]), command=[sys.executable, '-c', "
-              "'import time; time.sleep(60)']))")
+              "'import signal, time; signal.signal(signal.SIGINT, signal.default_int_handler); "
+              "time.sleep(60)']))")
     process = subprocess.Popen([sys.executable, "-c", script, str(_free_port())],
                                stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
