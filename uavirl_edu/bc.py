@@ -1,4 +1,4 @@
-"""Behavioural cloning (paper section 3.4): a gini decision tree from features to actions.
+"""Behavioural cloning (paper section 3.5): a gini decision tree from features to actions.
 
 The expert's demonstrations (eq. 30) become a multi-class classification dataset: each step
 ``t`` of a trajectory gives one sample ``(phi(s_t), a_t)``. A
@@ -45,7 +45,7 @@ def _split_seed(random_state: int | np.random.Generator | None) -> int:
 
 
 class BehavioralCloning(BaseEstimator):
-    """Behavioural cloning with a gini decision tree (section 3.4), scikit-learn style.
+    """Behavioural cloning with a gini decision tree (section 3.5), scikit-learn style.
 
     Parameters
     ----------

@@ -386,7 +386,7 @@ class IRLRecord:
 
 @dataclass(frozen=True)
 class BCRecord:
-    """The fitted decision tree of behavioural cloning (section 3.4)."""
+    """The fitted decision tree of behavioural cloning (section 3.5)."""
 
     accuracy: float
     depth: int

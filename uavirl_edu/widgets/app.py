@@ -362,7 +362,7 @@ class SimulatorController:
         """Fit ``name`` on the current world with :attr:`budget`, seeded by ``random_state``.
 
         The expert is the exact planner (:class:`~uavirl_edu.expert.OptimalExpert`);
-        behavioural cloning is fitted on windy expert demonstrations (section 3.4); Q-learning
+        behavioural cloning is fitted on windy expert demonstrations (section 3.5); Q-learning
         and the DQN are the policies that apprenticeship learning (Algorithm 1) returns from
         the expert's demonstration, as in the paper; "IRL + exact planner" is Algorithm 1 with
         the exact planner as its RL step (the recovered reward planned over the true state);

@@ -146,11 +146,11 @@ class RewardFamilies:
     def expert_regret(self, family: str, executor: str, start_cell: int | None = None) -> float:
         """Mean normalised regret of the policies on the *expert's* reward
         (:func:`~uavirl_edu.regret.regret`; 0 = the expert's return) from ``start_cell``."""
-        cells = list(regret(self.expert, self.env).start_cells)
-        index = cells.index(self.env.config.source_cell if start_cell is None else start_cell)
+        start = self.env.config.source_cell if start_cell is None else start_cell
         values = []
         for policy in self.policies(family, executor):
             scored = regret(policy, self.env, self.expert.weights_)
+            index = list(scored.start_cells).index(start)
             gap = scored.optimal[index] - scored.policy[index]
             values.append(gap / (scored.optimal[index] - scored.random[index]))
         return float(np.mean(values))
