@@ -1,4 +1,4 @@
-"""Command line: ``python -m uavirl_edu {demo,bench,reproduce,app}``.
+"""Command line: ``python -m uavirl_edu {demo,bench,reproduce,app,lab}``.
 
 Expected failures speak in one line on stderr, naming the problem: a bad value or an unusable
 path exits with status 2, Ctrl-C with 130 (``app``: 0, Ctrl-C is how it stops), SIGTERM
@@ -19,7 +19,7 @@ from typing import NoReturn
 from .io import atomic_write, exit_on_sigterm
 
 __all__ = ["main", "demo", "check_out_dir", "reproduce_command", "app_command",
-           "CommandError"]
+           "lab_command", "CommandError"]
 
 
 def demo(out_dir: Path, seed: int = 0) -> list[dict]:
@@ -102,6 +102,29 @@ def app_command(args: argparse.Namespace) -> int:
         return app_server.serve(args.port, args.ip, open_browser=not args.no_browser)
     except (ValueError, RuntimeError) as error:
         raise CommandError(str(error)) from None
+
+
+def lab_command(args: argparse.Namespace) -> int:
+    """``lab student``: write the chapters' student versions into ``--out``; ``lab list``:
+    print every exercise's key and title; ``lab data``: rebuild the chapters' stored results."""
+    if args.lab_command == "data":
+        from .lab.stored import build_stored
+        for path in build_stored(args.only):
+            print(f"wrote {path}")
+        return 0
+    if args.lab_command == "list":
+        from .lab import exercises
+        for key, exercise in exercises().items():
+            print(f"{key:<32} {exercise.title}")
+        return 0
+    problem = check_out_dir(args.out)
+    if problem is not None:
+        raise CommandError(problem)
+    from .lab.student import write_student_versions
+    written = write_student_versions(args.out, args.notebooks)
+    print(f"wrote {len(written)} student notebooks (solutions and hidden tests removed) into "
+          f"{args.out}/")
+    return 0
 
 
 def check_out_dir(out: Path) -> str | None:
@@ -203,6 +226,8 @@ def _run(args: argparse.Namespace) -> int:
         return reproduce_command(args)
     elif args.command == "app":
         return app_command(args)
+    elif args.command == "lab":
+        return lab_command(args)
     elif args.command == "bench":
         from .bench import run_benchmarks
 
@@ -257,4 +282,16 @@ def _parser() -> argparse.ArgumentParser:
                        "0.0.0.0 opens the app, and its kernels, to every network)")
     p_app.add_argument("--no-browser", action="store_true",
                        help="do not open the page in a web browser")
+    p_lab = sub.add_parser("lab", parents=[common], help="the lab kit: student versions of the "
+                           "chapters, the list of exercises")
+    lab_sub = p_lab.add_subparsers(dest="lab_command", required=True)
+    p_student = lab_sub.add_parser("student", parents=[common], help="write the chapters "
+                                   "without their solutions (nbgrader's markers)")
+    p_student.add_argument("--out", type=Path, required=True, help="output folder")
+    p_student.add_argument("--notebooks", type=Path, default=None,
+                           help="the chapters' folder (default: this clone's notebooks/)")
+    lab_sub.add_parser("list", parents=[common], help="every exercise's key and title")
+    p_data = lab_sub.add_parser("data", parents=[common], help="rebuild the chapters' stored "
+                                "results of long trainings (uavirl_edu/data/chapters)")
+    p_data.add_argument("--only", default=None, help="rebuild just this one (NN-what)")
     return parser

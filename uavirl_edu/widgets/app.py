@@ -39,6 +39,7 @@ from ..policies import Policy
 from ..trajectories import Trajectory
 from ..world import MOVE_NAMES, World
 from .playback import draw_trajectory_frame, figure_png, trajectory_html
+from .view import WidgetView
 
 __all__ = ["POLICIES", "METRICS", "TrainingBudget", "HumanPolicy", "SimulatorController",
            "draw_app_figure", "draw_training_curve", "SimulatorApp"]
@@ -549,7 +550,7 @@ def _live_panel_html(controller: SimulatorController) -> str:
 
 
 # -- the ipywidgets view --------------------------------------------------------------------
-class SimulatorApp:
+class SimulatorApp(WidgetView):
     """The simulator in the notebook: ``display(SimulatorApp())``.
 
     Every widget callback is a one-line adapter over a :class:`SimulatorController` method
@@ -677,5 +678,3 @@ class SimulatorApp:
         png = figure_png(self.figure, dpi=100)
         atomic_write(path, lambda handle: handle.write(png))
 
-    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
-        return self.widget._repr_mimebundle_(**kwargs)

@@ -23,6 +23,7 @@ from ..features import FEATURE_NAMES
 from ..trajectories import Trajectory
 from ..world import MOVE_NAMES
 from .playback import figure_png
+from .view import WidgetView
 
 __all__ = ["action_label", "plot_accuracy_by_depth", "draw_tree", "BCDepthExplorer",
            "BCDepthView"]
@@ -109,7 +110,7 @@ class BCDepthExplorer:
                           fontsize=9)
 
 
-class BCDepthView:
+class BCDepthView(WidgetView):
     """A depth slider over :meth:`BCDepthExplorer.set_depth` and the explorer's figure."""
 
     def __init__(self, explorer: BCDepthExplorer) -> None:

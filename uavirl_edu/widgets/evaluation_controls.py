@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 from ..evaluation import METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentResult
 from ..reproduce import arrival_summary, plot_step_metric
 from .playback import figure_png
+from .view import WidgetView
 
 __all__ = ["EvaluationControls", "EvaluationControlsApp"]
 
@@ -90,7 +91,7 @@ class EvaluationControls:
                 "<th>optimality gap (return)</th></tr>" + body + "</table>")
 
 
-class EvaluationControlsApp:
+class EvaluationControlsApp(WidgetView):
     """``display(EvaluationControlsApp(result))``: scenario, channel and method pickers, the
     per-step comparison and the summary table."""
 
@@ -131,5 +132,3 @@ class EvaluationControlsApp:
         self.image.value = figure_png(self.figure)
         self.table.value = self.controls.table_html()
 
-    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
-        return self.widget._repr_mimebundle_(**kwargs)

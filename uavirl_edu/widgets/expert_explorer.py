@@ -20,6 +20,7 @@ from ..features import FEATURE_NAMES
 from ..plots import draw_path, draw_world
 from ..world import World
 from .playback import figure_png
+from .view import WidgetView
 
 __all__ = ["ExpertExplorer", "ExpertExplorerView", "draw_plan"]
 
@@ -89,7 +90,7 @@ class ExpertExplorer:
                 "interference_mw": float(np.sum(interference))}
 
 
-class ExpertExplorerView:
+class ExpertExplorerView(WidgetView):
     """Sliders for the five weights, the objective and alpha, beta, delta; the plan's map.
 
     Each slider is a one-line adapter over :meth:`ExpertExplorer.set_weight` or
@@ -149,5 +150,3 @@ class ExpertExplorerView:
                             f"{s['interference_mw'] * 1e3:.2f} µW<br>reaches destination: "
                             f"{s['reaches_destination']}")
 
-    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
-        return self.widget._repr_mimebundle_(**kwargs)

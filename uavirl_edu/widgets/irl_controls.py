@@ -27,6 +27,7 @@ from ..irl import METHODS, ApprenticeshipLearning
 from ..plots import draw_path, draw_world
 from ..trajectories import Trajectory
 from .playback import figure_png
+from .view import WidgetView
 
 __all__ = ["LEARNERS", "IRLBudget", "IRLRunner", "IRLRunnerView", "plot_hyper_distance",
            "plot_episode_returns"]
@@ -188,8 +189,8 @@ class IRLRunner:
         ax_map.legend(fontsize=8, loc="lower right")
 
 
-class IRLRunnerView:
-    """ipywidgets for :class:`IRLRunner`: ``display(IRLRunnerView().widget)``."""
+class IRLRunnerView(WidgetView):
+    """ipywidgets for :class:`IRLRunner`: ``display(IRLRunnerView())``."""
 
     def __init__(self, controller: IRLRunner | None = None) -> None:
         import ipywidgets as W

@@ -32,6 +32,7 @@ from ..plots import draw_path, draw_world
 from ..regret import regret
 from ..trajectories import Trajectory, rollout
 from .playback import figure_png
+from .view import WidgetView
 
 __all__ = ["REWARD_FAMILIES", "EXECUTORS", "RewardFamilies", "RewardFamiliesView"]
 
@@ -185,7 +186,7 @@ def draw_flights(fig: Figure, families: RewardFamilies, family: str, executor: s
     fig.tight_layout()
 
 
-class RewardFamiliesView:
+class RewardFamiliesView(WidgetView):
     """``display(RewardFamiliesView(families))``: family, executor and start-cell menus, the
     map of the flights and a one-line summary."""
 
@@ -217,5 +218,3 @@ class RewardFamiliesView:
         self.image.value = figure_png(self.figure)
         self.text.value = f"<code>{self.families.summary(*args)}</code>"
 
-    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
-        return self.widget._repr_mimebundle_(**kwargs)

@@ -22,6 +22,7 @@ from ..config import FEATURE_MODELS, RADIO_MODELS, SimConfig
 from ..env import UAVEnv
 from ..irl import feature_expectation
 from .playback import figure_png
+from .view import WidgetView
 
 __all__ = ["ModelComparison", "draw_demo_features", "ModelComparisonApp"]
 
@@ -98,7 +99,7 @@ def draw_demo_features(ax: Axes, comparison: ModelComparison) -> list:
     return lines
 
 
-class ModelComparisonApp:
+class ModelComparisonApp(WidgetView):
     """``display(ModelComparisonApp())``: two model menus, a discount slider, the features."""
 
     def __init__(self, comparison: ModelComparison | None = None) -> None:
@@ -133,5 +134,3 @@ class ModelComparisonApp:
         self.image.value = figure_png(self.figure)
         self.text.value = f"<code>{self.comparison.summary()}</code>"
 
-    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
-        return self.widget._repr_mimebundle_(**kwargs)

@@ -25,6 +25,7 @@ from ..trajectories import Trajectory, save_trajectories
 from ..world import MOVE_NAMES
 from .app import METRICS
 from .playback import draw_trajectory_frame, figure_png
+from .view import WidgetView
 
 __all__ = ["AUTO_POWER", "DemonstrationRecorder", "RecorderApp", "suggested_power_mw"]
 
@@ -225,7 +226,7 @@ def metrics_table_html(recorder: DemonstrationRecorder) -> str:
     return f"<table style='font-size:11px'><tr>{header}</tr>{body}</table>"
 
 
-class RecorderApp:
+class RecorderApp(WidgetView):
     """The recorder in the notebook: ``display(RecorderApp())``.
 
     ``script`` (joint actions or ``(move, power)`` pairs) is flown at start;
@@ -316,5 +317,3 @@ class RecorderApp:
             display(Image(figure_png(self.figure)))
         self.metrics.value = metrics_table_html(r)
 
-    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
-        return self.widget._repr_mimebundle_(**kwargs)

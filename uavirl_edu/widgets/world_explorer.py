@@ -12,7 +12,6 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
 from matplotlib.figure import Figure
 
 from ..checks import is_integer, is_number
@@ -22,6 +21,7 @@ from ..plots import (draw_path, draw_world, plot_los_probability, plot_path_loss
                      plot_power_sweep)
 from ..world import MOVE_NAMES, MOVES, World
 from .playback import figure_png
+from .view import WidgetView
 
 __all__ = ["WorldExplorer", "WorldExplorerView", "ChannelExplorer", "ChannelExplorerView"]
 
@@ -156,8 +156,8 @@ class WorldExplorer:
             listener(self)
 
 
-class WorldExplorerView:
-    """ipywidgets for :class:`WorldExplorer`: ``display(WorldExplorerView().widget)``.
+class WorldExplorerView(WidgetView):
+    """ipywidgets for :class:`WorldExplorer`: ``display(WorldExplorerView())``.
 
     Seed, UE count and altitude controls rebuild the world; the power menu sets the power of
     the six move buttons; each move button flies one step.
@@ -293,8 +293,8 @@ class ChannelExplorer:
             listener(self)
 
 
-class ChannelExplorerView:
-    """ipywidgets for :class:`ChannelExplorer`: ``display(ChannelExplorerView().widget)``."""
+class ChannelExplorerView(WidgetView):
+    """ipywidgets for :class:`ChannelExplorer`: ``display(ChannelExplorerView())``."""
 
     def __init__(self, controller: ChannelExplorer | None = None) -> None:
         import ipywidgets as W

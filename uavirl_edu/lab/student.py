@@ -1,0 +1,94 @@
+'''Student versions of the chapters, with nbgrader's markers (nbformat only).
+
+In a code cell, the lines from ``### BEGIN SOLUTION`` to ``### END SOLUTION`` become
+``# YOUR CODE HERE`` at the marker's indentation; inside a function body (an indented marker)
+``raise NotImplementedError()`` follows, as nbgrader writes it, and the checker reads that
+as "not solved yet". A top-level solution sets names that the cell has set to ``None``
+before the marker, so a student version runs top to bottom. The lines from
+``"""# BEGIN HIDDEN TESTS"""`` to ``"""# END HIDDEN TESTS"""`` are removed. In a markdown
+cell a solution region becomes ``YOUR ANSWER HERE``. Outputs and execution counts are cleared.
+'''
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import nbformat
+
+from ..io import atomic_folder
+
+__all__ = ["student_notebook", "write_student_versions", "default_notebooks_dir",
+           "BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN"]
+
+BEGIN_SOLUTION, END_SOLUTION = "### BEGIN SOLUTION", "### END SOLUTION"
+BEGIN_HIDDEN, END_HIDDEN = '"""# BEGIN HIDDEN TESTS"""', '"""# END HIDDEN TESTS"""'
+
+
+def default_notebooks_dir() -> Path:
+    """The ``notebooks/`` folder of this clone (the package installed from a clone)."""
+    return Path(__file__).resolve().parents[2] / "notebooks"
+
+
+def _strip(source: str, begin: str, end: str, stub: list[str] | None, where: str) -> str:
+    lines, out, inside, indent = source.splitlines(), [], False, ""
+    for number, line in enumerate(lines, start=1):
+        marker = line.strip()
+        if marker == begin:
+            if inside:
+                raise ValueError(f"{where}, line {number}: {begin!r} inside another one")
+            inside, indent = True, line[:len(line) - len(line.lstrip())]
+            if stub is not None:
+                out.extend(indent + text for text in (stub if indent else stub[:1]))
+        elif marker == end:
+            if not inside:
+                raise ValueError(f"{where}, line {number}: {end!r} without {begin!r}")
+            inside = False
+        elif not inside:
+            out.append(line)
+    if inside:
+        raise ValueError(f"{where}: {begin!r} is never closed by {end!r}")
+    return "\n".join(out)
+
+
+def student_notebook(notebook: nbformat.NotebookNode, name: str = "notebook"
+                     ) -> nbformat.NotebookNode:
+    """A copy of ``notebook`` with the solutions and hidden tests removed, outputs cleared.
+
+    Unbalanced markers raise ``ValueError`` naming the notebook and the cell.
+    """
+    student = nbformat.from_dict(notebook)
+    for index, cell in enumerate(student.cells):
+        where = f"{name}, cell {index}"
+        if cell.cell_type == "code":
+            source = _strip(cell.source, BEGIN_HIDDEN, END_HIDDEN, None, where)
+            cell.source = _strip(source, BEGIN_SOLUTION, END_SOLUTION,
+                                 ["# YOUR CODE HERE", "raise NotImplementedError()"], where)
+            cell.outputs, cell.execution_count = [], None
+        elif cell.cell_type == "markdown":
+            cell.source = _strip(cell.source, BEGIN_SOLUTION, END_SOLUTION,
+                                 ["YOUR ANSWER HERE"], where)
+    return student
+
+
+def write_student_versions(out: str | Path, notebooks: str | Path | None = None) -> list[Path]:
+    """Write the student version of every chapter of ``notebooks`` (default: this clone's)
+    into ``out``, with the chapters' other files (the lab guide); all or nothing
+    (:func:`~uavirl_edu.io.atomic_folder`). Returns the notebooks written."""
+    source = Path(notebooks) if notebooks is not None else default_notebooks_dir()
+    chapters = sorted(source.glob("*.ipynb")) if source.is_dir() else []
+    if not chapters:
+        raise ValueError(f"notebooks = '{source}' is invalid: expected a folder holding the "
+                         "chapters (*.ipynb)")
+    student_versions = {path.name: student_notebook(nbformat.read(path, as_version=4),
+                                                   path.name) for path in chapters}
+    written = []
+    with atomic_folder(out) as staging:
+        for other in sorted(source.glob("*.md")):
+            shutil.copy2(other, staging / other.name)
+        for file_name, notebook in student_versions.items():
+            nbformat.write(notebook, staging / file_name)
+            written.append(Path(out) / file_name)
+    return written
+
+
