@@ -107,6 +107,18 @@ def app_command(args: argparse.Namespace) -> int:
 def lab_command(args: argparse.Namespace) -> int:
     """``lab student``: write the chapters' student versions into ``--out``; ``lab list``:
     print every exercise's key and title; ``lab data``: rebuild the chapters' stored results."""
+    if args.lab_command == "time":
+        import nbformat
+
+        from .lab.student import default_notebooks_dir
+        from .lab.timing import time_chapters, words_in
+        folder = args.notebooks or default_notebooks_dir()
+        seconds = time_chapters(args.chapters, folder)
+        print(f"{'chapter':<32} {'run s':>7} {'words':>6}")
+        for name, run_s in seconds.items():
+            words = words_in(nbformat.read(folder / name, as_version=4))
+            print(f"{name:<32} {run_s:>7.1f} {words:>6}")
+        return 0
     if args.lab_command == "data":
         from .lab.stored import build_stored
         for path in build_stored(args.only):
@@ -291,6 +303,11 @@ def _parser() -> argparse.ArgumentParser:
     p_student.add_argument("--notebooks", type=Path, default=None,
                            help="the chapters' folder (default: this clone's notebooks/)")
     lab_sub.add_parser("list", parents=[common], help="every exercise's key and title")
+    p_time = lab_sub.add_parser("time", parents=[common], help="run each chapter in a fresh "
+                                "kernel at its defaults and print its seconds and words")
+    p_time.add_argument("chapters", nargs="*", help="chapter prefixes (default: all), e.g. 05")
+    p_time.add_argument("--notebooks", type=Path, default=None,
+                        help="the chapters' folder (default: this clone's notebooks/)")
     p_data = lab_sub.add_parser("data", parents=[common], help="rebuild the chapters' stored "
                                 "results of long trainings (uavirl_edu/data/chapters)")
     p_data.add_argument("--only", default=None, help="rebuild just this one (NN-what)")

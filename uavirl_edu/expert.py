@@ -1,4 +1,4 @@
-"""The expert of section 3.2: an exact planner over the true state, and its demonstrations.
+"""The expert of section 3.1: an exact planner over the true state, and its demonstrations.
 
 The paper's expert "has a full understanding and knowledge of the problem" and optimises
 problem (10). Here the environment is deterministic and small (25 cells x 9 hop counts, 36
@@ -42,7 +42,7 @@ interference); ``||w||_2 = 0.82 <= 1`` as section 3.1 asks.
 
 Why these values (checked by ``tests/test_expert.py``, shown in notebook 03):
 
-- *power*: phi_4 grows like ``log P`` (eq. 6 at high SNR) while phi_5 grows like ``P * n_c``,
+- *power*: phi_4 grows like ``log P`` (eq. (6) at high SNR) while phi_5 grows like ``P * n_c``,
   ``n_c`` the UEs of the neighbour cells (eq. 7). The power only affects the reward of the
   step it is used in, so the expert picks ``argmax_P 0.2 phi_4 - 0.6 phi_5`` in each cell,
   which is about ``P* = 1350 mW / n_c``: 200 mW over the sparsest neighbourhoods (n_c <= 6),
@@ -147,7 +147,7 @@ def simple_paths(env: UAVEnv, start: int | None = None,
 
 
 class OptimalExpert(BaseEstimator):
-    """Exact finite-horizon dynamic programming over ``(cell, hops)`` (section 3.2's expert).
+    """Exact finite-horizon dynamic programming over ``(cell, hops)`` (section 3.1's expert).
 
     Parameters
     ----------

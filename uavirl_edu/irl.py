@@ -1,4 +1,4 @@
-"""Apprenticeship learning via IRL (paper sections 3.1-3.2, eq. 15-22, Algorithm 1).
+"""Apprenticeship learning via IRL (paper sections 3.1-3.2, eqs. (15)-(22), Algorithm 1).
 
 The expert's behaviour is summarised by its feature expectation mu_E (eq. 15). Each iteration
 picks reward weights w that separate mu_E from the feature expectations of the policies learned
@@ -272,7 +272,7 @@ class ApprenticeshipLearning(BaseEstimator):
         random_states)`` trains many runs at once where the learner has it). It is cloned
         every iteration, with ``random_state`` set to a seed derived from ``random_state``
         when it has that parameter.
-    method : ``"max-margin"`` (eq. 17 with cvxopt) or ``"projection"``.
+    method : ``"max-margin"`` (eq. (17) with cvxopt) or ``"projection"``.
     epsilon : epsilon_IRL, the loop stops once D < epsilon (paper: 0.1).
     max_iter : the most learner iterations (paper: 10).
     gamma : the discount of the feature expectations (eq. 15).

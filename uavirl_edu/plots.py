@@ -164,8 +164,8 @@ def plot_path_loss(ax: Axes, config: SimConfig, max_horizontal_m: float = 200.0,
 def plot_power_sweep(ax: Axes, world: World, cell: int | None = None,
                      quantity: str = "throughput",
                      power_range_mw: tuple[float, float] | None = None) -> list:
-    """Eq. (6) throughput (Mbit/s, ``quantity="throughput"``) or eq. (5) per-RB SNR (dB,
-    ``quantity="snr"``) of the UAV above ``cell`` (default: the source) against its transmit
+    """The UAV's eq. (6) throughput in Mbit/s (``quantity="throughput"``), or its per-RB SNR
+    of eq. (5) in dB (``quantity="snr"``), above ``cell`` (default: the source) against its transmit
     power over ``power_range_mw`` (default: around the action set's powers, which dots mark)."""
     if quantity not in ("throughput", "snr"):
         raise ValueError(f"quantity = {quantity!r} is invalid: expected 'throughput' or 'snr'")

@@ -211,7 +211,7 @@ def _random_ue_positions(grid: HexGrid, cfg: SimConfig,
 
 @dataclass(frozen=True)
 class RadioTables:
-    """Everything that depends only on (cell, power index), precomputed (eq. 3-9).
+    """Everything that depends only on (cell, power index), precomputed (eqs. (3)-(9)).
 
     Arrays are indexed ``[cell]`` or ``[cell, power_index]``.
     """

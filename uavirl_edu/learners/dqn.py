@@ -209,11 +209,11 @@ class DQN(BaseEstimator):
         2015; default 250, i.e. every 1000 environment steps).
     double_q : pick the bootstrap action with the online network and value it with the
         target network (van Hasselt et al. 2016; default True; paper: False).
-    loss : ``"mse"`` (eq. 29, the paper) or ``"huber"`` (default; Mnih et al. 2015's
+    loss : ``"mse"`` (eq. (29), the paper) or ``"huber"`` (default; Mnih et al. 2015's
         clipped error, Stable-Baselines3's default).
     truncation : the target of the step that reaches the hop limit short of the destination:
         ``"terminal"`` (default, ``Q+ = R``: the hop count is part of the state, phi_2 of
-        eq. 11, so no reward follows the limit) or ``"bootstrap"`` (Algorithm 3 as written,
+        eq. (11), so no reward follows the limit) or ``"bootstrap"`` (Algorithm 3 as written,
         where only the destination is terminal).
     eval_every : None returns the network of the last episode (the paper); k > 0 flies the
         greedy policy from the source after every k-th episode and after the last, and

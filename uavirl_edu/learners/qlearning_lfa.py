@@ -1,4 +1,4 @@
-"""Q-learning with linear function approximation (paper section 3.3, eq. 25-28, Algorithm 2).
+"""Q-learning with linear function approximation (paper section 3.3, eqs. (25)-(28), Algorithm 2).
 
 One linear model per joint action on a feature map of the observation (eq. 25),
 ``Q(s, a) = theta_a . x(s)``. Each step moves the model of the action taken one SGD step on
@@ -113,7 +113,7 @@ class QLearningLFA(BaseEstimator):
         table's last row (phi_hops = 1), since states never count more hops than the limit.
         The greedy policy is always evaluated with the hop limit (``rollout``).
     truncation : the TD target of the step that cuts an episode: ``"bootstrap"``
-        (Q+ = R(s') + gamma max Q(s'), eq. 26 as written, only the destination is terminal)
+        (Q+ = R(s') + gamma max Q(s'), eq. (26) as written, only the destination is terminal)
         or ``"terminal"`` (Q+ = R(s')).
     basis : the feature map x of eq. (25): ``"raw"`` (``[1, phi]``, the paper's), ``"onehot"``
         (one indicator per distinct observation of the env's feature table), or a

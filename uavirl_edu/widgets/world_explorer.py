@@ -82,7 +82,7 @@ class WorldExplorer:
         self._rebuild(n_ues=n_ues)
 
     def set_altitude(self, altitude_m: float) -> None:
-        """UAV altitude H in metres (changes every link of eq. 1-4)."""
+        """UAV altitude H in metres (changes every link of eqs. (1)-(4))."""
         self._rebuild(altitude_m=altitude_m)
 
     def set_power(self, power_index: int) -> None:

@@ -1,0 +1,100 @@
+"""The chapters as a lab kit: objectives, checked exercises, student versions that run,
+stored outputs that need no internet and show a picture where widgets cannot run."""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+from uavirl_edu.lab.student import BEGIN_HIDDEN, BEGIN_SOLUTION, write_student_versions
+
+NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+CHAPTERS = sorted(NOTEBOOKS.glob("*.ipynb"))
+WIDGET = "application/vnd.jupyter.widget-view+json"
+CHECK = re.compile(r"lab\.check\(\s*\"([^\"]+)\"")
+
+
+def _cells(path: Path) -> list[nbformat.NotebookNode]:
+    return nbformat.read(path, as_version=4).cells
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_each_chapter_states_objectives_and_prerequisites(path: Path) -> None:
+    top = "\n".join(cell.source for cell in _cells(path)[:3] if cell.cell_type == "markdown")
+    assert "Learning objectives" in top and "Prerequisites" in top
+    objectives = top.split("Learning objectives", 1)[1].split("Prerequisites", 1)[0]
+    assert 3 <= len(re.findall(r"^\s*[-*] ", objectives, flags=re.MULTILINE)) <= 5
+
+
+@pytest.mark.parametrize("path", [p for p in CHAPTERS if 1 <= int(p.name[:2]) <= 9],
+                         ids=lambda p: p.stem)
+def test_chapters_01_to_09_hold_2_to_4_checked_exercises(path: Path) -> None:
+    keys = [key for cell in _cells(path) for key in CHECK.findall(cell.source)]
+    assert 2 <= len(set(keys)) <= 4, keys
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_every_check_has_a_solution_above_it_and_a_hidden_test(path: Path) -> None:
+    cells = _cells(path)
+    for index, cell in enumerate(cells):
+        if cell.cell_type != "code" or not CHECK.search(cell.source):
+            continue
+        assert BEGIN_HIDDEN in cell.source and "assert verdict.solved" in cell.source, (
+            f"cell {index}: the check has no hidden test")
+        above = [c.source for c in cells[:index] if c.cell_type == "code"]
+        assert above and BEGIN_SOLUTION in above[-1], (
+            f"cell {index}: the code cell above it holds no solution region")
+
+
+def _output_urls(output: nbformat.NotebookNode) -> list[str]:
+    urls = []
+    for mime, data in output.get("data", {}).items():
+        if mime.startswith("image/") or mime == "text/plain":
+            continue
+        text = data if isinstance(data, str) else str(data)
+        text = re.sub(r"<a\s[^>]*href=\"https?://[^\"]*\"", "", text)  # a link in text
+        text = re.sub(r"\]\(https?://[^)]*\)", "]", text)  # a markdown link
+        urls += re.findall(r"https?://[^\s\"'<>)]+", text)
+    return urls
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_stored_outputs_load_nothing_from_the_internet(path: Path) -> None:
+    urls = [url for cell in _cells(path) if cell.cell_type == "code"
+            for output in cell.outputs for url in _output_urls(output)]
+    assert urls == []
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_every_stored_widget_carries_a_picture_for_static_viewers(path: Path) -> None:
+    for index, cell in enumerate(_cells(path)):
+        for output in cell.get("outputs", []):
+            if WIDGET in output.get("data", {}):
+                assert "image/png" in output["data"], f"cell {index}: a widget without picture"
+
+
+@pytest.fixture(scope="module")
+def student_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("student") / "lab"
+    write_student_versions(folder)
+    return folder
+
+
+@pytest.mark.parametrize("name", [p.name for p in CHAPTERS], ids=lambda n: n[:-6])
+def test_the_student_version_runs_and_every_check_is_not_solved_yet(
+        name: str, student_folder: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("UAVIRL_FAST", os.environ.get("UAVIRL_FAST", "1"))
+    notebook = nbformat.read(student_folder / name, as_version=4)
+    NotebookClient(notebook, timeout=900, kernel_name="python3",
+                   resources={"metadata": {"path": str(student_folder)}}).execute()
+    for index, cell in enumerate(notebook.cells):
+        if cell.cell_type == "code" and CHECK.search(cell.source):
+            printed = "".join(o.get("text", "") for o in cell.outputs
+                              if o.get("output_type") == "stream")
+            assert printed.count("[not solved yet]") == len(CHECK.findall(cell.source)), (
+                f"cell {index}: {printed!r}")
