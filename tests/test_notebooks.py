@@ -11,7 +11,8 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-from uavirl_edu.lab.student import BEGIN_HIDDEN, BEGIN_SOLUTION, write_student_versions
+from uavirl_edu.lab.student import (BEGIN_HIDDEN, BEGIN_SOLUTION, tag_for_nbgrader,
+                                   write_student_versions)
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 CHAPTERS = sorted(NOTEBOOKS.glob("*.ipynb"))
@@ -49,6 +50,32 @@ def test_every_check_has_a_solution_above_it_and_a_hidden_test(path: Path) -> No
         above = [c.source for c in cells[:index] if c.cell_type == "code"]
         assert above and BEGIN_SOLUTION in above[-1], (
             f"cell {index}: the code cell above it holds no solution region")
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_solution_and_check_cells_carry_nbgraders_metadata(path: Path) -> None:
+    stored = nbformat.read(path, as_version=4)
+    tagged = nbformat.read(path, as_version=4)
+    tag_for_nbgrader(tagged, path.stem)
+    assert [c.metadata.get("nbgrader") for c in stored.cells] == [
+        c.metadata.get("nbgrader") for c in tagged.cells], (
+        "run uavirl_edu.lab.student.tag_for_nbgrader on the chapter")
+
+
+def test_tagging_marks_solutions_tests_and_written_answers() -> None:
+    notebook = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_code_cell("x = None\n### BEGIN SOLUTION\nx = 1\n### END SOLUTION"),
+        nbformat.v4.new_code_cell('v = 1\n"""# BEGIN HIDDEN TESTS"""\nassert v\n'
+                                  '"""# END HIDDEN TESTS""";'),
+        nbformat.v4.new_markdown_cell("### BEGIN SOLUTION\nBecause.\n### END SOLUTION"),
+        nbformat.v4.new_markdown_cell("Mentions `### BEGIN SOLUTION` in prose."),
+    ])
+    assert tag_for_nbgrader(notebook, "ch") == 3
+    meta = [c.metadata.get("nbgrader") for c in notebook.cells]
+    assert meta[0]["solution"] and not meta[0]["grade"] and not meta[0]["locked"]
+    assert meta[1]["grade"] and meta[1]["locked"] and meta[1]["points"] == 1
+    assert meta[2]["solution"] and meta[2]["grade"] and meta[3] is None
+    assert len({m["grade_id"] for m in meta[:3]}) == 3
 
 
 def _output_urls(output: nbformat.NotebookNode) -> list[str]:

@@ -1,6 +1,6 @@
 """Behavioural cloning (paper section 3.5): a gini decision tree from features to actions.
 
-The expert's demonstrations (eq. 30) become a multi-class classification dataset: each step
+The expert's demonstrations (eq. (30)) become a multi-class classification dataset: each step
 ``t`` of a trajectory gives one sample ``(phi(s_t), a_t)``. A
 ``sklearn.tree.DecisionTreeClassifier(criterion="gini")`` fitted on it is the policy
 ``pi_BC`` of eq. (31). It mimics the expert blindly: where the UAV meets a state the expert

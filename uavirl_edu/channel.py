@@ -1,4 +1,4 @@
-"""Pure, vectorised functions of the paper's channel model, eq. (1)-(9).
+"""Pure, vectorised functions of the paper's channel model, eqs. (1)-(9).
 
 Units are in the names: ``_m`` metres, ``_hz`` hertz, ``_db`` decibels, ``_dbm`` dBm, ``_mw``
 milliwatts, ``_bps`` bit/s. Every function accepts numpy arrays and broadcasts.
@@ -43,7 +43,7 @@ def los_probability(elevation: ArrayLike, c1: float, c2: float) -> FloatArray:
 
 
 def free_space_loss_db(distance_m: ArrayLike, frequency_hz: float) -> FloatArray:
-    """The common part of eq. (1)-(2): ``20 log10(d) + 20 log10(f) - 147.55`` in dB."""
+    """The common part of eqs. (1)-(2): ``20 log10(d) + 20 log10(f) - 147.55`` in dB."""
     d = np.asarray(distance_m, dtype=float)
     return 20.0 * np.log10(d) + 20.0 * np.log10(frequency_hz) - 147.55
 
@@ -64,7 +64,7 @@ def path_loss_db(height_m: ArrayLike, horizontal_m: ArrayLike, frequency_hz: flo
                  channel: str = "probabilistic") -> FloatArray:
     """Eq. (4): the LoS-probability mix of eq. (1) and (2) in dB (``channel="los"``: eq. (1)).
 
-    The distance of eq. (1)-(2) is the 3-D distance; the elevation of eq. (3) uses the height
+    The distance of eqs. (1)-(2) is the 3-D distance; the elevation of eq. (3) uses the height
     and the horizontal distance.
     """
     height = np.asarray(height_m, dtype=float)

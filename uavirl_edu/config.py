@@ -49,7 +49,7 @@ CHANNELS = ("probabilistic", "los")
 """``"probabilistic"``: the LoS/NLoS mix of eq. (4); ``"los"``: always line of sight."""
 
 RADIO_MODELS = ("paper", "reference-code")
-"""``"paper"``: eq. (1)-(9) with the :data:`CHANNELS` scenario; ``"reference-code"``: the
+"""``"paper"``: eqs. (1)-(9) with the :data:`CHANNELS` scenario; ``"reference-code"``: the
 authors' code's ``|h|^2 = 2 G^2 / d^4``, throughput in bit/s/Hz and interference at the UEs
 (:mod:`uavirl_edu.reference_code`; the channel scenario, noise, frequency and resource blocks
 are not part of it, nor are the UEs' rates)."""

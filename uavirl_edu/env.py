@@ -77,7 +77,7 @@ class UAVEnv(gym.Env):
     ## Description
     The UAV starts in the source cell and must reach the destination cell within the hop
     limit, choosing at every step one of six moves and one of the transmit powers. It trades
-    its uplink throughput (eq. 6) against the interference (eq. 7) it causes on the UEs of the
+    its uplink throughput (eq. (6)) against the interference (eq. (7)) it causes on the UEs of the
     neighbour cells.
 
     ## Action Space

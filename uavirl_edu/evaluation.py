@@ -11,7 +11,7 @@ Every method is trained and flown once per *run*; run ``k`` uses seed ``k`` for 
 draws (the learners, the IRL loop, the demonstrations, the baselines' random powers). The
 exact optimum (:class:`~uavirl_edu.expert.OptimalExpert`) is flown beside them as the
 reference, and each method's *optimality gap* is the expert's discounted return minus the
-method's, both scored with the expert's reward weights (``w_E . phi`` of eq. 12).
+method's, both scored with the expert's reward weights (``w_E . phi`` of eq. (12)).
 
 Per-step curves have one column per step ``t = 1 .. hop_limit`` (the state after the t-th
 action): throughput and interference are NaN once the episode is over (nothing is
@@ -126,7 +126,7 @@ class Scoring:
     """How an episode is scored against the expert.
 
     ``weights`` and ``gamma``: the expert's reward weights and discount, for its discounted
-    return ``sum_t gamma^t w . phi(s_{t+1})`` (eq. 14); ``alpha``, ``beta``, ``delta``: the
+    return ``sum_t gamma^t w . phi(s_{t+1})`` (eq. (14)); ``alpha``, ``beta``, ``delta``: the
     weights of problem (10) (see :func:`~uavirl_edu.expert.paper_cost`).
     """
 
@@ -146,7 +146,7 @@ class Scoring:
 
 def discounted_return(env: UAVEnv, trajectory: Trajectory, weights: ArrayLike,
                       gamma: float) -> float:
-    """``sum_t gamma^t w . phi(s_{t+1})`` (eq. 14) of a trajectory, from the exact float64
+    """``sum_t gamma^t w . phi(s_{t+1})`` (eq. (14)) of a trajectory, from the exact float64
     feature table (the observations are float32)."""
     cells, hops, powers = _states(trajectory)
     phi = env.features.values[cells[1:], hops[1:], powers[1:]]

@@ -10,7 +10,7 @@ sufficient state for planning.
 Two objectives:
 
 - ``"reward"``: maximise the discounted return ``sum_t gamma^t w . phi(s_{t+1})`` of eq. (12)
-  and (14), the quantity whose feature expectations (eq. 15) apprenticeship learning matches.
+  and (14), the quantity whose feature expectations (eq. (15)) apprenticeship learning matches.
   With any weights this is the "perfect learner" every learner is compared to.
 - ``"paper"``: problem (10): minimise ``alpha * sum_l I_l + beta * (moves) + delta *
   (BS connections)`` over paths that reach the destination within the hop limit, visit every
@@ -43,7 +43,7 @@ interference); ``||w||_2 = 0.82 <= 1`` as section 3.1 asks.
 Why these values (checked by ``tests/test_expert.py``, shown in notebook 03):
 
 - *power*: phi_4 grows like ``log P`` (eq. (6) at high SNR) while phi_5 grows like ``P * n_c``,
-  ``n_c`` the UEs of the neighbour cells (eq. 7). The power only affects the reward of the
+  ``n_c`` the UEs of the neighbour cells (eq. (7)). The power only affects the reward of the
   step it is used in, so the expert picks ``argmax_P 0.2 phi_4 - 0.6 phi_5`` in each cell,
   which is about ``P* = 1350 mW / n_c``: 200 mW over the sparsest neighbourhoods (n_c <= 6),
   the minimum 50 mW over the densest (n_c >= 24), 80-170 mW in between;
@@ -155,7 +155,7 @@ class OptimalExpert(BaseEstimator):
         weights for the environment's feature model (:func:`default_expert_weights`:
         :data:`DEFAULT_EXPERT_WEIGHTS` for the paper's features). Weights given to
         :meth:`fit` override these.
-    objective : ``"reward"`` (maximise the discounted return of w . phi, eq. 14) or
+    objective : ``"reward"`` (maximise the discounted return of w . phi, eq. (14)) or
         ``"paper"`` (minimise problem (10)).
     alpha : weight per mW of interference on neighbour UEs in (10). Default 1e3, i.e. one unit
         per microwatt: over the default world one step causes 0.16 to 4.7 uW, so interference

@@ -60,8 +60,8 @@ def feature_table(world: World) -> FeatureTable:
     - phi_1: hop distance to the destination / the largest hop distance on the grid;
     - phi_2: hops used / hop limit;
     - phi_3: 1 in the destination cell, else 0;
-    - phi_4: UAV throughput (eq. 6), min-max scaled over all cells and powers;
-    - phi_5: interference on neighbour UEs (eq. 7), min-max scaled over all cells and powers.
+    - phi_4: UAV throughput (eq. (6)), min-max scaled over all cells and powers;
+    - phi_5: interference on neighbour UEs (eq. (7)), min-max scaled over all cells and powers.
 
     With UE mobility the environment rebuilds this table after every UE move, so the bounds
     always come from the current layout.

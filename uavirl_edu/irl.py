@@ -1,6 +1,6 @@
 """Apprenticeship learning via IRL (paper sections 3.1-3.2, eqs. (15)-(22), Algorithm 1).
 
-The expert's behaviour is summarised by its feature expectation mu_E (eq. 15). Each iteration
+The expert's behaviour is summarised by its feature expectation mu_E (eq. (15)). Each iteration
 picks reward weights w that separate mu_E from the feature expectations of the policies learned
 so far, trains a learner on the reward w . phi, and measures the hyper distance
 D = |w . (mu_E - mu_i)|; the loop stops when D < epsilon_IRL.
@@ -8,7 +8,7 @@ D = |w . (mu_E - mu_i)|; the loop stops when D < epsilon_IRL.
 Two ways to pick w (Abbeel and Ng, 2004):
 
 - ``"max-margin"``: the SVM-like QP of eq. (17), solved with cvxopt in the matrix form of
-  eq. (19)-(22): P = 2 I, q = 0, G = [-mu_E; mu_1; ...; mu_n], h = -1;
+  eqs. (19)-(22): P = 2 I, q = 0, G = [-mu_E; mu_1; ...; mu_n], h = -1;
 - ``"projection"``: the projection method, which needs no QP solver.
 
 The learner plugs in through the learner contract: a scikit-learn estimator with
@@ -83,7 +83,7 @@ def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99
     return total / len(trajs)
 
 
-# -- eq. (17)-(22): the max-margin QP -------------------------------------------------------
+# -- eqs. (17)-(22): the max-margin QP -------------------------------------------------------
 @dataclass(frozen=True)
 class QPMatrices:
     """The standard QP form of eq. (20): minimise 1/2 w'Pw + q'w subject to G w <= h (A, b empty)."""
@@ -111,7 +111,7 @@ def _as_mus(mu_expert: ArrayLike, mu_learners: ArrayLike
 
 
 def svm_qp(mu_expert: ArrayLike, mu_learners: ArrayLike) -> QPMatrices:
-    """The matrices of eq. (19)-(22) for the SVM problem (17): G of (21), h of (22).
+    """The matrices of eqs. (19)-(22) for the SVM problem (17): G of (21), h of (22).
 
     P = 2 I_k and q = 0 make the objective ||w||^2; the first row of G and h is the expert's
     constraint w . mu_E >= 1 written as -mu_E . w <= -1, the other rows are the learners'
@@ -275,13 +275,13 @@ class ApprenticeshipLearning(BaseEstimator):
     method : ``"max-margin"`` (eq. (17) with cvxopt) or ``"projection"``.
     epsilon : epsilon_IRL, the loop stops once D < epsilon (paper: 0.1).
     max_iter : the most learner iterations (paper: 10).
-    gamma : the discount of the feature expectations (eq. 15).
+    gamma : the discount of the feature expectations (eq. (15)).
     random_state : seed of the initial random policy and of the learners.
     progress : show a tqdm progress bar.
 
     Attributes
     ----------
-    mu_expert_ : mu_E of the demonstrations (eq. 15).
+    mu_expert_ : mu_E of the demonstrations (eq. (15)).
     mu_learners_ : (n_iter_ + 1, k) the random policy's mu followed by each mu_i.
     history_ : list of :class:`IRLIteration`, one per iteration.
     best_iteration_ : index into ``history_`` of the iteration closest to the expert in

@@ -145,7 +145,7 @@ def _forward(model: _Model, pi: NDArray[np.float64], start: NDArray[np.float64],
 
 def soft_value_iteration(env: UAVEnv, weights: ArrayLike, gamma: float = 0.99) -> SoftValues:
     """Soft (log-sum-exp) backward induction on ``env``'s flat MDP with reward
-    ``weights . phi(s')`` (eq. 12); for gamma = 1, ``v[s]`` is the log of the sum over every
+    ``weights . phi(s')`` (eq. (12)); for gamma = 1, ``v[s]`` is the log of the sum over every
     action sequence from ``s`` to the episode's end of ``exp(return)``."""
     return _soft_values(_Model.from_env(_check_env(env)), check_weights(weights),
                         _check_gamma(gamma))

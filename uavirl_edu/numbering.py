@@ -51,7 +51,7 @@ FIGURES: Mapping[str, tuple[str, ...]] = {
     "1": ("system model",), "2": ("RL vs IRL",), "3": ("DQN approach",),
     "4": ("network",), "5": ("GUI",), "6": ("hyper distance",),
     "7": ("Q-learning accumulated reward",), "8": ("DQN accumulated reward",),
-    "9": ("training phase",), "10": ("per step",), "11": ("distance to the destination per step",),
+    "9": ("training phase",), "10": (), "11": (),
     "12": (), "13": (),
 }
 TABLES: Mapping[str, tuple[str, ...]] = {"1": ("notation",), "2": ("simulation parameters",)}
@@ -137,10 +137,10 @@ def _phrases(kind: str, number: str) -> tuple[str, ...]:
                  for p in names)
 
 
-def check_citations(text: str, window: int = 40) -> list[str]:
+def check_citations(text: str, window: int = 12) -> list[str]:
     """Problems with the citations of ``text``, one line each: a number the paper does not
-    have, or a citation whose nearest naming phrase (within ``window`` characters before it)
-    names a different item of the same kind."""
+    have, or a citation right after a phrase (ending at most ``window`` characters before
+    it, as in "the TD target (eq. (26))") that names a different item of the same kind."""
     problems = []
     groups: dict[tuple[int, int, str], list[Citation]] = {}
     for cite in citations(text):
@@ -151,8 +151,8 @@ def check_citations(text: str, window: int = 40) -> list[str]:
         line = text.count("\n", 0, start) + 1
         keyword = re.match(r"[A-Za-z]+", written)
         word = keyword.group().lower() if keyword else ""
-        crowded = previous_end > max(0, start - window)  # a phrase here may name the previous one
-        before = text[max(0, start - window, previous_end):start]
+        crowded = previous_end > max(0, start - 4 * window)  # a phrase here may name that one
+        before = text[max(0, start - 4 * window, previous_end):start]
         previous_end = max(previous_end, end)
         unknown = [c.number for c in cites if not _known(kind, c.number)]
         if unknown:
@@ -170,6 +170,8 @@ def check_citations(text: str, window: int = 40) -> list[str]:
                 for found in re.finditer(rf"(?<![\w-]){re.escape(name)}(?![\w-])", before,
                                          flags=re.IGNORECASE):
                     key = (found.end(), len(name), name)
+                    if key[0] < len(before) - window:
+                        continue
                     if nearest is None or key[:2] > nearest[:2]:
                         nearest = key
         if nearest is None:

@@ -14,7 +14,7 @@ __all__ = ["Policy"]
 class Policy(Protocol):
     """Anything that picks a joint action from what :class:`~uavirl_edu.UAVEnv` returns.
 
-    Feature-based learners read ``obs`` (eq. 11); planners and baselines read the true state
+    Feature-based learners read ``obs`` (eq. (11)); planners and baselines read the true state
     in ``info`` (``info["cell"]``, ``info["hops"]``).
     """
 

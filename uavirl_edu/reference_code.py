@@ -45,10 +45,10 @@ reproduced with this set (its ends 50 and 200 mW fix the interference and throug
 SUCCESS_VALUE = 5.0
 """The code's success feature in the destination cell (the paper's is 1)."""
 FEATURE_GAMMA = 0.999
-"""The code's discount of the feature expectation mu (eq. 15): use it in
+"""The code's discount of the feature expectation mu (eq. (15)): use it in
 ``ApprenticeshipLearning(gamma=FEATURE_GAMMA)``."""
 TD_GAMMA = 0.9
-"""The code's discount of the Q-learning / DQN targets (eq. 26): the learners' ``gamma``."""
+"""The code's discount of the Q-learning / DQN targets (eq. (26)): the learners' ``gamma``."""
 FEATURE_NAMES = ("distance", "success", "neighbour_ues", "throughput", "interference")
 """The code's five features, in its order (no hop-count feature; a UE-density one instead)."""
 FEATURE_LOW = (0.0, 0.0, 0.0, 0.0, 0.0)

@@ -1,4 +1,4 @@
-"""Trajectories (eq. 30): the features visited and the actions taken, their rollout, and
+"""Trajectories (eq. (30)): the features visited and the actions taken, their rollout, and
 safe ``.npz`` files of them."""
 
 from __future__ import annotations

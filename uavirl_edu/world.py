@@ -153,7 +153,7 @@ class BaseStation:
 
 @dataclass
 class UserEquipment:
-    """A ground UE served by its nearest BS, transmitting at a fixed power (eq. 8)."""
+    """A ground UE served by its nearest BS, transmitting at a fixed power (eq. (8))."""
 
     ue_id: int
     position_m: tuple[float, float]

@@ -17,7 +17,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-__all__ = ["Exercise", "Verdict", "check", "exercises", "register", "close", "equal",
+__all__ = ["Exercise", "Verdict", "check", "exercises", "register", "close", "equal", "pair",
            "NOT_SOLVED", "CORRECT", "WRONG", "MALFORMED"]
 
 CORRECT, WRONG, MALFORMED, NOT_SOLVED = "correct", "not yet right", "malformed", "not solved yet"
@@ -75,6 +75,23 @@ def equal() -> Comparison:
                                f"{type(answer).__name__} {_short(answer)}")
         return None if answer == expected else (WRONG, f"you have {answer!r}")
     return compare
+
+
+def pair(first: str, second: str, compare: Comparison | None = None) -> Comparison:
+    """Compare a 2-tuple answer ``(first, second)`` with a 2-tuple reference, item by item
+    (each with ``compare``, default :func:`close`)."""
+    item = compare if compare is not None else close()
+
+    def compare_pair(answer: Any, expected: Any) -> tuple[Status, str] | None:
+        if not isinstance(answer, (tuple, list)) or len(answer) != 2:
+            return MALFORMED, (f"expected a pair ({first}, {second}), got "
+                               f"{type(answer).__name__}")
+        for name, got, want in zip((first, second), answer, expected):
+            found = item(got, want)
+            if found is not None:
+                return found[0], f"{name}: {found[1]}"
+        return None
+    return compare_pair
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,8 @@ In a code cell, the lines from ``### BEGIN SOLUTION`` to ``### END SOLUTION`` be
 ``raise NotImplementedError()`` follows, as nbgrader writes it, and the checker reads that
 as "not solved yet". A top-level solution sets names that the cell has set to ``None``
 before the marker, so a student version runs top to bottom. The lines from
-``"""# BEGIN HIDDEN TESTS"""`` to ``"""# END HIDDEN TESTS"""`` are removed. In a markdown
+``"""# BEGIN HIDDEN TESTS"""`` to ``"""# END HIDDEN TESTS"""`` (or ``...""";``, which
+IPython does not echo) are removed. In a markdown
 cell a solution region becomes ``YOUR ANSWER HERE``. Outputs and execution counts are cleared.
 '''
 
@@ -18,7 +19,7 @@ import nbformat
 
 from ..io import atomic_folder
 
-__all__ = ["student_notebook", "write_student_versions", "default_notebooks_dir",
+__all__ = ["student_notebook", "write_student_versions", "default_notebooks_dir", "tag_for_nbgrader",
            "BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN"]
 
 BEGIN_SOLUTION, END_SOLUTION = "### BEGIN SOLUTION", "### END SOLUTION"
@@ -33,7 +34,7 @@ def default_notebooks_dir() -> Path:
 def _strip(source: str, begin: str, end: str, stub: list[str] | None, where: str) -> str:
     lines, out, inside, indent = source.splitlines(), [], False, ""
     for number, line in enumerate(lines, start=1):
-        marker = line.strip()
+        marker = line.strip().rstrip(";").rstrip()  # a ";" keeps a closing string unshown
         if marker == begin:
             if inside:
                 raise ValueError(f"{where}, line {number}: {begin!r} inside another one")
@@ -49,6 +50,32 @@ def _strip(source: str, begin: str, end: str, stub: list[str] | None, where: str
     if inside:
         raise ValueError(f"{where}: {begin!r} is never closed by {end!r}")
     return "\n".join(out)
+
+
+def _has_marker(source: str, marker: str) -> bool:
+    return any(line.strip().rstrip(";").rstrip() == marker for line in source.splitlines())
+
+
+def tag_for_nbgrader(notebook: nbformat.NotebookNode, name: str) -> int:
+    """Give each solution cell and each check cell with hidden tests nbgrader's cell metadata
+    (schema 3), so ``nbgrader generate_assignment`` takes the chapter as it is: a code cell
+    with a solution region is a solution cell, a markdown one a manually graded answer (1
+    point), a code cell with hidden tests an autograder test (1 point). Returns the cells
+    tagged; ids are ``<name>-cell-<index>``."""
+    tagged = 0
+    for index, cell in enumerate(notebook.cells):
+        solution = _has_marker(cell.source, BEGIN_SOLUTION)
+        test = cell.cell_type == "code" and _has_marker(cell.source, BEGIN_HIDDEN)
+        if not (solution or test):
+            cell.metadata.pop("nbgrader", None)
+            continue
+        graded = test or cell.cell_type == "markdown"
+        cell.metadata["nbgrader"] = {
+            "grade": graded, "grade_id": f"{name}-cell-{index}", "locked": test,
+            "schema_version": 3, "solution": solution, "task": False,
+            **({"points": 1} if graded else {})}
+        tagged += 1
+    return tagged
 
 
 def student_notebook(notebook: nbformat.NotebookNode, name: str = "notebook"

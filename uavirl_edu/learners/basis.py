@@ -1,6 +1,6 @@
 """Feature maps x(s) for Q-learning with linear function approximation (Algorithm 2).
 
-Algorithm 2 stays linear in its parameters, ``Q(s, a) = theta_a . x(s)`` (eq. 25), with
+Algorithm 2 stays linear in its parameters, ``Q(s, a) = theta_a . x(s)`` (eq. (25)), with
 ``x(s) = [1, b(phi(s))]``: a bias and a basis ``b`` of the five features (``"onehot"``: just
 ``b``, see :func:`has_bias`). A basis is a
 scikit-learn transformer fitted on the environment's *distinct observations* (the rows of

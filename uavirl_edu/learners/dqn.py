@@ -450,7 +450,7 @@ class DQN(BaseEstimator):
     def _gradient_step(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
                        optimizer: torch.optim.Optimizer, loss_fn: Any, memory: ReplayMemory,
                        uniforms: NDArray[np.float64], phi: torch.Tensor) -> NDArray[np.float64]:
-        """One Adam step on every run's minibatch loss (eq. 29); returns each run's loss."""
+        """One Adam step on every run's minibatch loss (eq. (29)); returns each run's loss."""
         s, a, r, s_next, done = (torch.from_numpy(x) for x in memory.sample(uniforms))
         obs, next_obs = phi[s], phi[s_next]  # (R, B, n_features)
         bootstrap_net = target_network if self.target_update else q_network

@@ -76,7 +76,7 @@ def greedy_returns(mdp: FlatMDP, reward: NDArray[np.floating],
     """The discounted return of each of n runs' greedy flights from the source.
 
     ``reward`` is (n, n_states), run r's ``w_r . phi``; ``greedy_actions(states)`` maps the
-    n runs' current states to their greedy actions (eq. 24). Every step uses one hop, so
+    n runs' current states to their greedy actions (eq. (24)). Every step uses one hop, so
     ``hop_limit`` steps end every flight.
     """
     n_runs = reward.shape[0]

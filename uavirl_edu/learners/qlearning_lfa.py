@@ -1,12 +1,12 @@
 """Q-learning with linear function approximation (paper section 3.3, eqs. (25)-(28), Algorithm 2).
 
-One linear model per joint action on a feature map of the observation (eq. 25),
+One linear model per joint action on a feature map of the observation (eq. (25)),
 ``Q(s, a) = theta_a . x(s)``. Each step moves the model of the action taken one SGD step on
 the loss of eq. (27) towards the TD target of eq. (26):
 
     Q+(s, a) = R(s')                                 if s' is the destination,
     Q+(s, a) = R(s') + gamma * max_a' Q(s', a')      otherwise,
-    theta_a <- shrink(theta_a) + eta * (Q+(s, a) - theta_a . x(s)) * x(s)      (eq. 28),
+    theta_a <- shrink(theta_a) + eta * (Q+(s, a) - theta_a . x(s)) * x(s)      (eq. (28)),
 
 where ``shrink`` multiplies the weights past the bias by ``1 - eta * l2``. The feature map is
 :mod:`~uavirl_edu.learners.basis`: ``basis="raw"`` is the paper's ``x(s) = [1, phi(s)]``
@@ -103,7 +103,7 @@ class QLearningLFA(BaseEstimator):
     ----------
     n_episodes : NUM_EPS, the training episodes (paper: 1e4).
     gamma : discount of the TD target (paper: 0.99).
-    learning_rate : the SGD step size eta (alpha_S of eq. 28).
+    learning_rate : the SGD step size eta (alpha_S of eq. (28)).
     l2 : L2 penalty: each update first shrinks the updated model's weights past the bias by
         ``1 - learning_rate * l2``, as scikit-learn's ``SGDRegressor`` does.
     epsilon_min : floor of the epsilon-greedy exploration rate; see :func:`epsilon_schedule`.
@@ -363,7 +363,7 @@ class QLearningLFA(BaseEstimator):
             fits.append(run)
         return fits
 
-    # -- the greedy policy (eq. 24) ------------------------------------------------------------
+    # -- the greedy policy (eq. (24)) ------------------------------------------------------------
     def q_values(self, obs: ArrayLike) -> NDArray[np.float64]:
         """Q(s, .) of eq. (25) for one feature vector (n_actions,) or a batch (n, n_actions)."""
         check_is_fitted(self, "theta_")
@@ -377,7 +377,7 @@ class QLearningLFA(BaseEstimator):
         return q.reshape(phi.shape[:-1] + (self.theta_.shape[0],))
 
     def act(self, obs: NDArray[np.float32], info: dict[str, Any] | None = None) -> int:
-        """The greedy joint action argmax_a Q(s, a) (eq. 24); reads only ``obs``."""
+        """The greedy joint action argmax_a Q(s, a) (eq. (24)); reads only ``obs``."""
         return int(np.argmax(self.q_values(obs)))
 
     # -- files -------------------------------------------------------------------------------

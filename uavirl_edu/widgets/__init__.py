@@ -1,16 +1,11 @@
-"""ipywidgets controls (no Qt, no Tk): thin adapters over plain controller functions."""
+"""ipywidgets controls (no Qt, no Tk): thin adapters over plain controller functions.
 
-from .app import POLICIES, SimulatorApp, SimulatorController, TrainingBudget
-from .bc_controls import BCDepthExplorer, BCDepthView
-from .evaluation_controls import EvaluationControls, EvaluationControlsApp
-from .model_compare import ModelComparison, ModelComparisonApp
-from .playback import draw_trajectory_frame, trajectory_animation, trajectory_html
-from .expert_explorer import ExpertExplorer, ExpertExplorerView
-from .irl_controls import IRLBudget, IRLRunner, IRLRunnerView
-from .irl_families import RewardFamilies, RewardFamiliesView
-from .recorder import DemonstrationRecorder, RecorderApp, suggested_power_mw
-from .world_explorer import (ChannelExplorer, ChannelExplorerView, WorldExplorer,
-                             WorldExplorerView)
+Each name is imported on first use (PEP 562), so a panel that does not need torch does not
+load it."""
+
+from __future__ import annotations
+
+from ..lazy import lazy_exports
 
 __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "draw_trajectory_frame", "trajectory_animation", "trajectory_html",
@@ -20,4 +15,45 @@ __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "ExpertExplorer", "ExpertExplorerView",
            "IRLBudget", "IRLRunner", "IRLRunnerView", "RewardFamilies", "RewardFamiliesView",
            "BCDepthExplorer", "BCDepthView",
-           "EvaluationControls", "EvaluationControlsApp"]
+           "EvaluationControls", "EvaluationControlsApp", "QLearningTrainer",
+           "QLearningTrainerView", "DQNTrainer", "DQNTrainerView", "WindGust", "WindGustView",
+           "WidgetView"]
+
+_EXPORTS = {
+    "POLICIES": "app",
+    "SimulatorApp": "app",
+    "SimulatorController": "app",
+    "TrainingBudget": "app",
+    "BCDepthExplorer": "bc_controls",
+    "BCDepthView": "bc_controls",
+    "DQNTrainer": "dqn_controls",
+    "DQNTrainerView": "dqn_controls",
+    "EvaluationControls": "evaluation_controls",
+    "EvaluationControlsApp": "evaluation_controls",
+    "ModelComparison": "model_compare",
+    "ModelComparisonApp": "model_compare",
+    "QLearningTrainer": "qlearning_controls",
+    "QLearningTrainerView": "qlearning_controls",
+    "draw_trajectory_frame": "playback",
+    "trajectory_animation": "playback",
+    "trajectory_html": "playback",
+    "ExpertExplorer": "expert_explorer",
+    "ExpertExplorerView": "expert_explorer",
+    "IRLBudget": "irl_controls",
+    "IRLRunner": "irl_controls",
+    "IRLRunnerView": "irl_controls",
+    "RewardFamilies": "irl_families",
+    "RewardFamiliesView": "irl_families",
+    "DemonstrationRecorder": "recorder",
+    "RecorderApp": "recorder",
+    "suggested_power_mw": "recorder",
+    "WidgetView": "view",
+    "WindGust": "wind_controls",
+    "WindGustView": "wind_controls",
+    "ChannelExplorer": "world_explorer",
+    "ChannelExplorerView": "world_explorer",
+    "WorldExplorer": "world_explorer",
+    "WorldExplorerView": "world_explorer",
+}
+
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _EXPORTS, submodules=True)

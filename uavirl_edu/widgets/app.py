@@ -252,7 +252,7 @@ class SimulatorController:
         self.reset()
 
     def set_channel(self, channel: str) -> None:
-        """``"probabilistic"`` (eq. 4) or ``"los"``; the learned policies of that channel are
+        """``"probabilistic"`` (eq. (4)) or ``"los"``; the learned policies of that channel are
         trained (or taken from the cache) when used."""
         if channel not in CHANNELS:
             raise ValueError(f"channel = {channel!r} is invalid: expected one of "

@@ -3,7 +3,7 @@ reward leads when it is planned exactly or learned by the DQN.
 
 :class:`RewardFamilies` is the plain controller. From the same demonstrations it recovers a
 unit-norm reward w with each family of :data:`REWARD_FAMILIES`: Abbeel and Ng's apprenticeship
-learning (Algorithm 1, with the max-margin QP of eq. (17) or the projection method, and the
+learning (Algorithm 1, with the max-margin QP of eqs. (19a)-(19c) or the projection method, and the
 exact planner as its RL step) and maximum causal entropy IRL
 (:class:`~uavirl_edu.maxent.MaxEntIRL`). Each reward is then flown by an executor of
 :data:`EXECUTORS`: the exact planner (:class:`~uavirl_edu.expert.OptimalExpert`, which reads

@@ -255,7 +255,7 @@ class RecorderApp(WidgetView):
         self.save_button = W.Button(description="save demonstration", icon="save")
         self.status = W.HTML()
         self.message = W.HTML()
-        self.map = W.Output()
+        self.map = W.Image(format="png")
         self.metrics = W.HTML()
         self.last_saved: Trajectory | None = None
 
@@ -294,8 +294,6 @@ class RecorderApp(WidgetView):
 
     def redraw(self) -> None:
         """Refresh the buttons' hints, the map and the metrics from the controller."""
-        from IPython.display import Image, display
-
         r = self.recorder
         powers = r.env.config.powers_mw
         for index, button in enumerate(self.move_buttons):
@@ -312,8 +310,6 @@ class RecorderApp(WidgetView):
                  "hop limit used up" if r.done else "flying")
         self.status.value = f"step {len(r.actions)} of {r.env.config.hop_limit}: {state}"
         draw_recorder_figure(self.figure, r)
-        self.map.clear_output(wait=True)
-        with self.map:
-            display(Image(figure_png(self.figure)))
+        self.map.value = figure_png(self.figure)
         self.metrics.value = metrics_table_html(r)
 

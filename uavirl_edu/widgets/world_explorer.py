@@ -205,7 +205,7 @@ class WorldExplorerView(WidgetView):
 
 
 class ChannelExplorer:
-    """Chapter 2: the channel of eq. (1)-(9) as a function of altitude, power, frequency,
+    """Chapter 2: the channel of eqs. (1)-(9) as a function of altitude, power, frequency,
     Al-Hourani preset and channel scenario.
 
     :attr:`world` is rebuilt at every change with the single power :attr:`power_mw`, so its
@@ -255,7 +255,7 @@ class ChannelExplorer:
 
     @property
     def neighbour_elevation_deg(self) -> float:
-        """Elevation angle of the UAV seen from a neighbour BS (eq. 3)."""
+        """Elevation angle of the UAV seen from a neighbour BS (eq. (3))."""
         return math.degrees(math.atan2(self.altitude_m, self.neighbour_distance_m))
 
     def summary(self) -> dict[str, float]:
@@ -267,7 +267,7 @@ class ChannelExplorer:
                 "neighbour_elevation_deg": self.neighbour_elevation_deg}
 
     def draw(self, fig: Figure) -> None:
-        """Four panels: eq. (3), eq. (1)-(4), eq. (6) against power, eq. (7) per cell."""
+        """Four panels: eq. (3), eqs. (1)-(4), eq. (6) against power, eq. (7) per cell."""
         fig.clear()
         (los, loss), (rate, cells) = fig.subplots(2, 2)
         plot_los_probability(los, highlight=self.preset, marks_deg=[self.neighbour_elevation_deg])

@@ -1,0 +1,200 @@
+"""Chapter 5's exercises and stored results: Q-learning with linear function approximation
+(section 3.3, Algorithm 2).
+
+Exercises: one TD target (eq. (26)) and SGD step (eq. (28)) of the raw basis by hand, the
+one-hot basis x(s) of eq. (25), and the normalised regret of a trained learner.
+Stored results (:mod:`uavirl_edu.lab.stored`): ``"05-learner-comparison"``, the learners of
+parts 5-6 of the chapter over four seeds at the paper's 1e4 episodes, and ``"05-irl-fig7"``,
+apprenticeship learning (Algorithm 1) with Algorithm 2 as its learner over three seeds, the
+returns of Fig. 7 included.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...expert import DEFAULT_EXPERT_WEIGHTS
+from ...env import UAVEnv, decode_action
+from ...learners.basis import distinct_observations, fit_basis, transform
+from ...learners.flat_mdp import FlatMDP
+from ...learners.qlearning_lfa import ALGORITHM_2, QLearningLFA
+from ...regret import regret
+from ...trajectories import rollout
+from ..checker import Exercise, close, register
+from ..stored import register_stored
+
+__all__ = ["N_EPISODES", "SEEDS", "IRL_SEEDS", "SHORT_EPISODES", "LEARNER_SETTINGS",
+           "GREEDY_MAP_STATE", "td_step_reference", "one_hot_reference",
+           "normalised_regret_reference", "build_learner_comparison", "build_irl_fig7"]
+
+N_EPISODES = 10_000
+"""NUM_EPS of every stored training run (Table 2: 1e4)."""
+SEEDS = (0, 1, 2, 3)
+"""Exploration seeds of the learner comparison."""
+IRL_SEEDS = (0, 1, 2)
+"""Seeds of the apprenticeship-learning runs (Algorithm 1 with Algorithm 2 inside)."""
+SHORT_EPISODES = 1_000
+"""The short budget at which the best greedy flight and the last model are compared."""
+LEARNER_SETTINGS: dict[str, dict[str, Any]] = {
+    "one-hot (default)": {},
+    "one-hot, last model": {"eval_every": None},
+    "raw, alpha = 0.01": {"basis": "raw", "learning_rate": 0.01},
+    "raw, alpha = 0.01, last model": {"basis": "raw", "learning_rate": 0.01,
+                                      "eval_every": None},
+    "Algorithm 2 (paper)": dict(ALGORITHM_2),
+}
+"""The compared learners: ``QLearningLFA(n_episodes=N_EPISODES, **params)``."""
+GREEDY_MAP_STATE = (2, 3)
+"""(hops, power index) at which the greedy move of every cell is stored."""
+_RETURN_CURVES = ("one-hot (default)", "Algorithm 2 (paper)")
+_FIG7_ITERATIONS = (1, 3, 4)
+
+
+# -- exercises --------------------------------------------------------------------------------
+def td_step_reference(env: UAVEnv, weights: Any, alpha: float, gamma: float,
+                      seed: int) -> NDArray[np.float64]:
+    """theta after the two steps of one raw-basis episode cut at two steps (bootstrapping,
+    eq. (26)), with the SGD step of eq. (28) of size ``alpha``, from ``QLearningLFA`` itself."""
+    return QLearningLFA(n_episodes=1, basis="raw", learning_rate=alpha, gamma=gamma,
+                        max_episode_steps=2, truncation="bootstrap", eval_every=None,
+                        random_state=seed).fit(env, weights).theta_
+
+
+def one_hot_reference(mdp: FlatMDP, state: int) -> NDArray[np.float64]:
+    """x(s) of eq. (25) for the one-hot basis: the package's fitted basis on the distinct
+    observations of ``mdp.phi``, applied to ``mdp.phi[state]``."""
+    basis = fit_basis("onehot", distinct_observations(mdp.phi))
+    return np.asarray(transform(basis, mdp.phi[state][None], "onehot").toarray()[0])
+
+
+def normalised_regret_reference(model: Any, env: UAVEnv, weights: Any) -> list[float]:
+    """[normalised regret from the source, normalised regret over all starts] of ``model``
+    under ``weights`` (:func:`uavirl_edu.regret.regret`)."""
+    score = regret(model, env, weights)
+    return [score.normalised_source, score.normalised_mean]
+
+
+register(Exercise(
+    key="05-td-step",
+    title="eq. (26), the TD target, and eq. (28), the SGD step, of the raw basis by hand",
+    reference=td_step_reference,
+    inputs=("env", "weights", "alpha", "gamma", "seed"),
+    compare=close(rtol=1e-9, atol=1e-12),
+    hint="start from theta after step 1; eq. (26): Q+ = R(s2) + gamma * max over a' of "
+         "theta[a'] @ x(s2) (the cut step bootstraps); eq. (28): theta[a1] += alpha * (Q+ - "
+         "theta[a1] @ x(s1)) * x(s1) with x(s) = [1, phi(s)]; only row a1 changes",
+))
+
+register(Exercise(
+    key="05-one-hot-x",
+    title="x(s) of eq. (25) for the one-hot basis",
+    reference=one_hot_reference,
+    inputs=("mdp", "state"),
+    compare=close(),
+    hint="one entry per row of distinct_observations(mdp.phi); the row equal to phi(s) "
+         "(compared at float32 precision) gets 1, every other entry 0",
+))
+
+register(Exercise(
+    key="05-normalised-regret",
+    title="the normalised regret from the source and over all start cells",
+    reference=normalised_regret_reference,
+    inputs=("model", "env", "weights"),
+    compare=close(rtol=1e-9, atol=1e-12),
+    hint="(V*[0] - V_pi[0]) / (V*[0] - V_rand[0]) from the source (index 0); over all starts "
+         "divide the means, mean(V* - V_pi) / mean(V* - V_rand); answer a pair "
+         "(from_source, over_starts)",
+))
+
+
+# -- stored results ---------------------------------------------------------------------------
+def _greedy_moves(model: QLearningLFA, env: UAVEnv) -> list[int]:
+    """The greedy move (eq. (24)) of ``model`` in every cell at :data:`GREEDY_MAP_STATE`."""
+    hops, power = GREEDY_MAP_STATE
+    return [int(decode_action(model.act(phi, {}))[0])
+            for phi in env.features.values[:, hops, power]]
+
+
+def _rounded(values: Any, digits: int = 6) -> list[float]:
+    return [round(float(v), digits) for v in np.asarray(values, dtype=float)]
+
+
+def build_learner_comparison() -> dict[str, Any]:
+    """Every setting of :data:`LEARNER_SETTINGS` trained on the expert's weights for
+    :data:`SEEDS` at :data:`N_EPISODES` episodes, scored by its exact regret; and the default
+    learner at :data:`SHORT_EPISODES` returning its best greedy flight or its last model."""
+    env = UAVEnv()
+    w = np.array(DEFAULT_EXPERT_WEIGHTS, dtype=float)
+    tiled = np.tile(w, (len(SEEDS), 1))
+    settings: list[dict[str, Any]] = []  # a list: the file's keys are sorted, the order is not
+    for name, params in LEARNER_SETTINGS.items():
+        runs = QLearningLFA(n_episodes=N_EPISODES, **params).fit_runs(env, tiled, list(SEEDS))
+        scores = [regret(model, env, w) for model in runs]
+        first = rollout(env, runs[0])
+        entry: dict[str, Any] = {
+            "name": name,
+            "params": dict(params),
+            "normalised_source": [g.normalised_source for g in scores],
+            "normalised_mean": [g.normalised_mean for g in scores],
+            "arrives": [bool(rollout(env, model).terminal) for model in runs],
+            "path_cells": [int(c) for c in first.cells],
+            "path_powers": [int(p) for p in first.power_indices],
+            "greedy_moves": _greedy_moves(runs[0], env),
+        }
+        if name in _RETURN_CURVES:
+            entry["episode_returns"] = _rounded(runs[0].episode_returns_)
+        settings.append(entry)
+    short: dict[str, list[float]] = {}
+    for label, every in (("best flight", 20), ("last model", None)):
+        runs = QLearningLFA(n_episodes=SHORT_EPISODES, eval_every=every).fit_runs(
+            env, tiled, list(SEEDS))
+        short[label] = [regret(model, env, w).normalised_source for model in runs]
+    return {"n_episodes": N_EPISODES, "seeds": list(SEEDS), "weights": w.tolist(),
+            "greedy_map_state": {"hops": GREEDY_MAP_STATE[0], "power_index": GREEDY_MAP_STATE[1]},
+            "settings": settings,
+            "short": {"n_episodes": SHORT_EPISODES, **short}}
+
+
+def build_irl_fig7() -> dict[str, Any]:
+    """Algorithm 1 (max-margin, epsilon_IRL = 0.1, at most 10 iterations) with the default
+    ``QLearningLFA`` at :data:`N_EPISODES` episodes as its learner, one run per seed of
+    :data:`IRL_SEEDS`, on one demonstration of the exact expert: every iteration's D, w_i,
+    regret on w_i and greedy path, the returned policy's regret on the expert's weights, and
+    the training returns of Fig. 7 (iterations 1, 3, 4 of the first seed)."""
+    from ...expert import OptimalExpert, demonstrate
+    from ...irl import ApprenticeshipLearning
+
+    env = UAVEnv()
+    w = np.array(DEFAULT_EXPERT_WEIGHTS, dtype=float)
+    demos = demonstrate(env, OptimalExpert().fit(env, w), 1, np.random.default_rng(0))
+    runs = ApprenticeshipLearning(QLearningLFA(n_episodes=N_EPISODES), epsilon=0.1,
+                                  max_iter=10, progress=False).fit_runs(demos, env,
+                                                                        list(IRL_SEEDS))
+    out = []
+    for k, (seed, run) in enumerate(zip(IRL_SEEDS, runs)):
+        history = []
+        for record in run.history_:
+            item: dict[str, Any] = {
+                "iteration": int(record.iteration),
+                "weights": _rounded(record.weights, 12),
+                "hyper_distance": float(record.hyper_distance),
+                "regret_source": float(record.regret.source),
+                "normalised_regret_source": float(record.regret.normalised_source),
+                "cells": [int(c) for c in record.trajectory.cells],
+            }
+            if k == 0 and record.iteration in _FIG7_ITERATIONS:
+                item["episode_returns"] = _rounded(record.episode_returns)
+            history.append(item)
+        final = regret(run, env, w)
+        out.append({"seed": int(seed), "converged": bool(run.converged_), "history": history,
+                    "expert_regret_source": final.source,
+                    "expert_normalised_regret_source": final.normalised_source})
+    return {"n_episodes": N_EPISODES, "epsilon_irl": 0.1, "max_iter": 10,
+            "seeds": list(IRL_SEEDS), "runs": out}
+
+
+register_stored("05-learner-comparison", build_learner_comparison)
+register_stored("05-irl-fig7", build_irl_fig7)

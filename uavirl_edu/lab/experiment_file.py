@@ -1,0 +1,126 @@
+"""The section-4 experiment that ``python -m uavirl_edu reproduce`` wrote, read back.
+
+``figures/results.json`` (:func:`uavirl_edu.reproduce.results_dict`) keeps every flown path
+(cells and power indices per run, scenario and method), the IRL records per run (D per
+iteration for Fig. 6, the regrets, the weights) and the tree sizes of behavioural cloning.
+:func:`experiment_from_results` turns it back into an
+:class:`~uavirl_edu.evaluation.ExperimentResult`: each path is flown again in the channel's
+environment, so the per-step metrics (Figs. 10, 11 and 13), the arrival steps and the
+optimality gaps are recomputed by :func:`~uavirl_edu.evaluation.episode_from_trajectory`, and
+the package's drawing functions (:mod:`uavirl_edu.reproduce`) and the evaluation widgets work
+on it unchanged.
+
+What the file does not keep per run is left out: the trained policies (``policies`` is empty),
+the training-phase curves of Fig. 9 (``training`` is empty; the file has their mean over runs,
+``training_binned``) and the learners' reward per training episode of Figs. 7-8 beyond the first
+run (run 0 has the first three iterations' curves in blocks of 1 % of the episodes).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..config import SimConfig
+from ..env import UAVEnv
+from ..evaluation import (SCENARIOS, BCRecord, ChannelSetup, Episode, ExperimentConfig,
+                          ExperimentResult, IRLRecord, RunResult, episode_from_trajectory,
+                          make_scenarios, setup_channel)
+from ..trajectories import Trajectory
+
+__all__ = ["RESULTS_PATH", "load_results", "experiment_from_results", "replay_path"]
+
+RESULTS_PATH = Path(__file__).resolve().parents[2] / "figures" / "results.json"
+"""Where ``python -m uavirl_edu reproduce`` writes results.json in a source checkout."""
+
+
+def load_results(path: str | Path | None = None) -> dict[str, Any]:
+    """The parsed results.json at ``path`` (default :data:`RESULTS_PATH`); a missing or
+    unreadable file names the command that writes it."""
+    where = Path(path) if path is not None else RESULTS_PATH
+    try:
+        data = json.loads(where.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as error:
+        raise ValueError(f"path = '{where}' cannot be read ({error}): write it with "
+                         "`python -m uavirl_edu reproduce`") from None
+    if data.get("format") != "uavirl_edu.results":
+        raise ValueError(f"path = '{where}' is invalid: expected a results.json written by "
+                         f"`python -m uavirl_edu reproduce`, got format {data.get('format')!r}")
+    return data
+
+
+def _config(data: dict[str, Any]) -> ExperimentConfig:
+    raw = dict(data["config"])
+    base = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.pop("base_config").items()}
+    fields = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
+    return ExperimentConfig(**fields, base_config=SimConfig(**base))
+
+
+def replay_path(env: UAVEnv, cells: list[int], powers: list[int]) -> Trajectory:
+    """Fly the path ``cells`` (power index ``powers[t]`` in ``cells[t]``; ``powers[0]`` is the
+    reset value) again in ``env``, one action per hop, and return its trajectory with infos."""
+    tables = env.tables
+    obs, info = env.reset(options={"start_cell": int(cells[0])})
+    observations, actions, infos = [obs], [], [info]
+    terminated = False
+    for cell, power in zip(cells[1:], powers[1:]):
+        here = infos[-1]["cell"]
+        fits = np.flatnonzero((tables.next_cell[here] == cell)
+                              & (tables.power_of_action == power))
+        if fits.size == 0:
+            raise ValueError(f"cells = {list(cells)!r} is invalid: no action leads from cell "
+                             f"{here} to cell {cell} at power index {power}")
+        obs, _, terminated, _, info = env.step(int(fits[0]))
+        observations.append(obs)
+        actions.append(int(fits[0]))
+        infos.append(info)
+    return Trajectory(np.array(observations), np.array(actions, dtype=np.int64), tuple(infos),
+                      terminal=bool(terminated))
+
+
+def _irl_record(entry: dict[str, Any], run: int) -> IRLRecord:
+    def floats(key: str) -> np.ndarray:
+        return np.array(entry[key][run], dtype=float)
+
+    returns = tuple(np.array(r, dtype=float) for r in entry["first_seed_episode_returns_binned"]
+                    ) if run == 0 else ()
+    return IRLRecord(hyper_distances=floats("hyper_distances"), regrets=floats("regrets"),
+                     mean_regrets=floats("mean_regrets"), distances=floats("feature_distances"),
+                     converged=bool(entry["converged"][run]),
+                     best_iteration=int(entry["best_iteration"][run]),
+                     weights=floats("weights"), episode_returns=returns, training={})
+
+
+def experiment_from_results(data: dict[str, Any]) -> ExperimentResult:
+    """An :class:`~uavirl_edu.evaluation.ExperimentResult` of the experiment in ``data``
+    (:func:`load_results`), every path flown again (see the module docstring for what is
+    left out)."""
+    config = _config(data)
+    setups: dict[str, ChannelSetup] = {}
+    runs: dict[str, list[RunResult]] = {}
+    for channel in config.channels:
+        stored = data["channels"][channel]
+        setup = setups[channel] = setup_channel(config, channel)
+        starts = make_scenarios(setup.env.config, config.wind_cell)
+        runs[channel] = []
+        for k, seed in enumerate(config.seeds):
+            episodes: dict[str, dict[str, Episode]] = {}
+            for scenario in SCENARIOS:
+                episodes[scenario] = {}
+                for method in config.methods:
+                    entry = stored["scenarios"][scenario][method]
+                    cells, powers = entry["cells"][k], entry["power_indices"][k]
+                    if cells[0] != starts[scenario].start_cell:
+                        raise ValueError(f"data is invalid: {method} in {scenario} starts in "
+                                         f"cell {cells[0]}, expected "
+                                         f"{starts[scenario].start_cell}")
+                    episodes[scenario][method] = episode_from_trajectory(
+                        setup.env, replay_path(setup.env, cells, powers), setup.scoring)
+            irl = {learner: _irl_record(stored["irl"][learner], k) for learner in config.learners}
+            bc = BCRecord(float(stored["bc"]["accuracy"][k]), int(stored["bc"]["depth"][k]),
+                          int(stored["bc"]["n_leaves"][k]))
+            runs[channel].append(RunResult(seed, irl, bc, episodes, {}))
+    return ExperimentResult(config, setups, runs, {})
