@@ -29,7 +29,7 @@ def test_each_chapter_states_objectives_and_prerequisites(path: Path) -> None:
     top = "\n".join(cell.source for cell in _cells(path)[:3] if cell.cell_type == "markdown")
     assert "Learning objectives" in top and "Prerequisites" in top
     objectives = top.split("Learning objectives", 1)[1].split("Prerequisites", 1)[0]
-    assert 3 <= len(re.findall(r"^\s*[-*] ", objectives, flags=re.MULTILINE)) <= 5
+    assert 3 <= len(re.findall(r"^\s*(?:[-*]|\d+\.) ", objectives, flags=re.MULTILINE)) <= 5
 
 
 @pytest.mark.parametrize("path", [p for p in CHAPTERS if 1 <= int(p.name[:2]) <= 9],
@@ -47,9 +47,13 @@ def test_every_check_has_a_solution_above_it_and_a_hidden_test(path: Path) -> No
             continue
         assert BEGIN_HIDDEN in cell.source and "assert verdict.solved" in cell.source, (
             f"cell {index}: the check has no hidden test")
-        above = [c.source for c in cells[:index] if c.cell_type == "code"]
-        assert above and BEGIN_SOLUTION in above[-1], (
-            f"cell {index}: the code cell above it holds no solution region")
+        since_last_check = []
+        for previous in reversed(cells[:index]):
+            if previous.cell_type == "code" and CHECK.search(previous.source):
+                break
+            since_last_check.append(previous.source)
+        assert any(BEGIN_SOLUTION in source for source in since_last_check), (
+            f"cell {index}: no solution region between the previous check and this one")
 
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)

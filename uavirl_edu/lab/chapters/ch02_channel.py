@@ -1,8 +1,8 @@
-"""Chapter 2's exercises: the channel of section 2.1."""
+"""Chapter 2's exercises: the channel of section 2.1, eqs. (1)-(6)."""
 
 from __future__ import annotations
 
-from ...channel import los_probability
+from ...channel import los_probability, path_loss_db, snr_per_rb, throughput_bps
 from ..checker import Exercise, close, register
 
 register(Exercise(
@@ -12,4 +12,34 @@ register(Exercise(
     cases=[(10.0, 9.61, 0.16), (45.0, 9.61, 0.16), (90.0, 9.61, 0.16), (30.0, 12.08, 0.11)],
     compare=close(rtol=1e-6),
     hint="eq. (3) is 1 / (1 + C1 exp(-C2 (theta - C1))), theta in degrees",
+))
+
+register(Exercise(
+    key="02-average-path-loss",
+    title="eq. (4), the average path loss, from eqs. (1)-(3)",
+    reference=lambda height_m, horizontal_m, frequency_hz, c1, c2, eta_los_db, eta_nlos_db:
+        float(path_loss_db(height_m, horizontal_m, frequency_hz, c1, c2, eta_los_db,
+                           eta_nlos_db)),
+    cases=[(50.0, 0.0, 2e9, 12.076, 0.114, 1.6, 23.0),
+           (50.0, 17.320508, 2e9, 12.076, 0.114, 1.6, 23.0),
+           (20.0, 60.0, 2e9, 27.23, 0.08, 2.3, 34.0),
+           (150.0, 5.0, 2.4e9, 9.61, 0.16, 1.0, 20.0),
+           (10.0, 200.0, 3.5e9, 4.88, 0.43, 0.1, 21.0)],
+    compare=close(rtol=1e-6),
+    hint="eqs. (1)-(2) take the 3-D distance sqrt(H^2 + d^2); eq. (3) takes the elevation "
+         "(180/pi) atan(H/d) in degrees; eq. (4) is P_LoS * (1) + (1 - P_LoS) * (2), in dB",
+))
+
+register(Exercise(
+    key="02-throughput",
+    title="eqs. (5)-(6), the UAV's uplink throughput for a power and a channel gain",
+    reference=lambda power_mw, gain, noise_dbm, n_resource_blocks, rb_bandwidth_hz:
+        float(throughput_bps(snr_per_rb(power_mw, gain, noise_dbm, n_resource_blocks),
+                             rb_bandwidth_hz, n_resource_blocks)),
+    cases=[(50.0, 3.9e-6, -90.0, 4, 180e3), (200.0, 3.9e-6, -90.0, 4, 180e3),
+           (110.0, 1e-9, -90.0, 4, 180e3), (80.0, 2e-7, -100.0, 1, 1e6),
+           (140.0, 5e-8, -90.0, 8, 180e3)],
+    compare=close(rtol=1e-6),
+    hint="split the power evenly over the K resource blocks; N0 (dBm) is the noise on one "
+         "block, 10^(N0/10) mW; eq. (5) is (P/K) h / N0 and eq. (6) is K B log2(1 + SNR) in bit/s",
 ))
