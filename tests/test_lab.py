@@ -126,12 +126,16 @@ def test_the_student_version_removes_solutions_and_hidden_tests() -> None:
     assert all(not c.get("outputs") and c.get("execution_count") is None
                for c in student.cells if c.cell_type == "code")
     assert source.cells[0].source.endswith("### END SOLUTION")  # the original is untouched
+    source.metadata["widgets"] = {"state": "of the solved run"}
+    assert "widgets" not in student_notebook(source).metadata
 
 
 @pytest.mark.parametrize("source, problem", [
     ("### BEGIN SOLUTION\nx = 1", "never closed"),
     ("x = 1\n### END SOLUTION", "without"),
     ("### BEGIN SOLUTION\n### BEGIN SOLUTION\n### END SOLUTION", "inside another"),
+    ("# between `### BEGIN SOLUTION` and `### END SOLUTION`", "nbgrader would take it"),
+    ("x = 1  ### END SOLUTION", "alone"),
 ])
 def test_unbalanced_markers_name_the_notebook_and_cell(source: str, problem: str) -> None:
     with pytest.raises(ValueError, match=rf"ch\.ipynb, cell 0.*{problem}"):

@@ -1,5 +1,5 @@
-"""lab.chapters.ch06_dqn: chapter 6's exercises (references from the DQN's own training step and
-from Regret) and its stored results."""
+"""lab.chapters.ch06_dqn: chapter 6's exercises (references from the DQN's own training step) and
+its stored results."""
 
 import copy
 
@@ -10,11 +10,10 @@ import torch
 from uavirl_edu import UAVEnv
 from uavirl_edu.expert import DEFAULT_EXPERT_WEIGHTS
 from uavirl_edu.lab import check
-from uavirl_edu.lab.chapters.ch06_dqn import regret_from_dict, training_step
+from uavirl_edu.lab.chapters.ch06_dqn import training_step
 from uavirl_edu.lab.stored import stored_builders
 from uavirl_edu.learners.dqn import DQN, StackedQNetwork
 from uavirl_edu.learners.flat_mdp import FlatMDP
-from uavirl_edu.regret import regret
 
 
 @pytest.fixture(scope="module")
@@ -82,17 +81,21 @@ def test_dqn_loss_right_wrong_and_malformed():
     assert check("06-dqn-loss", lambda q, t, loss: 1 / 0).status == "malformed"
 
 
-def test_normalised_regret_exercise():
-    env, w = UAVEnv(), np.array(DEFAULT_EXPERT_WEIGHTS)
-    model = DQN(n_episodes=5, random_state=0).fit(env, w)
-    reg = regret_from_dict(regret(model, env, w).to_dict())
-    right = [(reg.optimal[0] - reg.policy[0]) / (reg.optimal[0] - reg.random[0]),
-             np.mean(reg.optimal - reg.policy) / np.mean(reg.optimal - reg.random)]
-    assert check("06-normalised-regret", right, reg=reg).solved
-    mean_of_ratios = np.mean((reg.optimal - reg.policy) / (reg.optimal - reg.random))
-    assert check("06-normalised-regret", [right[0], mean_of_ratios], reg=reg).status == \
-        "not yet right"
-    assert check("06-normalised-regret", right[0], reg=reg).status == "malformed"
+def test_double_dqn_target_right_wrong_and_malformed(minibatch):
+    online, target, batch, phi = minibatch
+    _, _, r, s_next, done = batch
+    with torch.no_grad():
+        picked = online(phi[s_next]).argmax(dim=2, keepdim=True)
+        right = (r + 0.99 * target(phi[s_next]).gather(2, picked)[..., 0] * (1 - done)).numpy()
+        swapped = target(phi[s_next]).argmax(dim=2, keepdim=True)  # target picks, online values
+        wrong_way = (r + 0.99 * online(phi[s_next]).gather(2, swapped)[..., 0] * (1 - done)).numpy()
+    inputs = dict(online=online, target=target, batch=batch, phi=phi, gamma=0.99)
+    assert check("06-double-dqn-target", right, **inputs).solved
+    for wrong in (_by_hand(target, batch, phi), _by_hand(online, batch, phi), wrong_way):
+        assert check("06-double-dqn-target", wrong, **inputs).status == "not yet right"
+    assert check("06-double-dqn-target", right[0], **inputs).status == "malformed"
+    assert check("06-double-dqn-target", None, **inputs).status == "not solved yet"
+    assert (right <= _by_hand(target, batch, phi) + 1e-6).all()  # never above the plain max
 
 
 def test_the_stored_results_have_builders():

@@ -72,7 +72,7 @@ def test_tagging_marks_solutions_tests_and_written_answers() -> None:
         nbformat.v4.new_code_cell('v = 1\n"""# BEGIN HIDDEN TESTS"""\nassert v\n'
                                   '"""# END HIDDEN TESTS""";'),
         nbformat.v4.new_markdown_cell("### BEGIN SOLUTION\nBecause.\n### END SOLUTION"),
-        nbformat.v4.new_markdown_cell("Mentions `### BEGIN SOLUTION` in prose."),
+        nbformat.v4.new_markdown_cell("Plain prose."),
     ])
     assert tag_for_nbgrader(notebook, "ch") == 3
     meta = [c.metadata.get("nbgrader") for c in notebook.cells]

@@ -7,8 +7,9 @@ D = |w . (mu_E - mu_i)|; the loop stops when D < epsilon_IRL.
 
 Two ways to pick w (Abbeel and Ng, 2004):
 
-- ``"max-margin"``: the SVM-like QP of eq. (17), solved with cvxopt in the matrix form of
-  eqs. (19)-(22): P = 2 I, q = 0, G = [-mu_E; mu_1; ...; mu_n], h = -1;
+- ``"max-margin"``: the SVM problem of eq. (17) as the QP of eqs. (19a)-(19c), solved with
+  cvxopt in the standard form of eqs. (20a)-(22): P = 2 I, q = 0, G = [-mu_E; mu_1; ...;
+  mu_n], h = -1;
 - ``"projection"``: the projection method, which needs no QP solver.
 
 The learner plugs in through the learner contract: a scikit-learn estimator with
@@ -158,7 +159,7 @@ def _solve_qp(qp: QPMatrices) -> NDArray[np.float64] | None:
 
 
 def solve_max_margin(mu_expert: ArrayLike, mu_learners: ArrayLike) -> MaxMarginSolution:
-    """Eq. (17): min ||w||^2 s.t. w . mu_E >= 1 and w . mu_i <= -1 for every learner i.
+    """Eqs. (19a)-(19c): min ||w||^2 s.t. w . mu_E >= 1 and w . mu_i <= -1 for every learner i.
 
     **Infeasibility.** When no w separates mu_E from the learners through the origin (mu_E
     lies in the cone of the learners' mus, which happens as the learners approach the expert),
@@ -197,7 +198,7 @@ def solve_max_margin(mu_expert: ArrayLike, mu_learners: ArrayLike) -> MaxMarginS
 
 
 def max_margin_weights(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[np.float64]:
-    """The unit-norm w of eq. (17) (see :func:`solve_max_margin` for infeasible sets)."""
+    """The unit-norm w of eqs. (19a)-(19c) (see :func:`solve_max_margin` for infeasible sets)."""
     return solve_max_margin(mu_expert, mu_learners).weights
 
 
@@ -272,7 +273,7 @@ class ApprenticeshipLearning(BaseEstimator):
         random_states)`` trains many runs at once where the learner has it). It is cloned
         every iteration, with ``random_state`` set to a seed derived from ``random_state``
         when it has that parameter.
-    method : ``"max-margin"`` (eq. (17) with cvxopt) or ``"projection"``.
+    method : ``"max-margin"`` (eqs. (19a)-(19c) with cvxopt) or ``"projection"``.
     epsilon : epsilon_IRL, the loop stops once D < epsilon (paper: 0.1).
     max_iter : the most learner iterations (paper: 10).
     gamma : the discount of the feature expectations (eq. (15)).

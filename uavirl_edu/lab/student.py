@@ -7,7 +7,9 @@ as "not solved yet". A top-level solution sets names that the cell has set to ``
 before the marker, so a student version runs top to bottom. The lines from
 ``"""# BEGIN HIDDEN TESTS"""`` to ``"""# END HIDDEN TESTS"""`` (or ``...""";``, which
 IPython does not echo) are removed. In a markdown
-cell a solution region becomes ``YOUR ANSWER HERE``. Outputs and execution counts are cleared.
+cell a solution region becomes ``YOUR ANSWER HERE``. Outputs, execution counts and the saved
+widget state are cleared. As in nbgrader, any line holding a marker's text is a marker: one
+that is not the marker line alone (prose that mentions it) is refused.
 '''
 
 from __future__ import annotations
@@ -24,6 +26,9 @@ __all__ = ["student_notebook", "write_student_versions", "default_notebooks_dir"
 
 BEGIN_SOLUTION, END_SOLUTION = "### BEGIN SOLUTION", "### END SOLUTION"
 BEGIN_HIDDEN, END_HIDDEN = '"""# BEGIN HIDDEN TESTS"""', '"""# END HIDDEN TESTS"""'
+_TEXT = {BEGIN_SOLUTION: "BEGIN SOLUTION", END_SOLUTION: "END SOLUTION",
+         BEGIN_HIDDEN: "BEGIN HIDDEN TESTS", END_HIDDEN: "END HIDDEN TESTS"}
+"""The text nbgrader looks for: any line holding it is a marker to nbgrader."""
 
 
 def default_notebooks_dir() -> Path:
@@ -34,6 +39,15 @@ def default_notebooks_dir() -> Path:
 def _strip(source: str, begin: str, end: str, stub: list[str] | None, where: str) -> str:
     lines, out, inside, indent = source.splitlines(), [], False, ""
     for number, line in enumerate(lines, start=1):
+        if _TEXT[begin] in line:
+            if line.strip().rstrip(";").rstrip() != begin:
+                raise ValueError(f"{where}, line {number}: {line.strip()!r} holds the marker "
+                                 f"text {_TEXT[begin]!r}; nbgrader would take it for a marker, "
+                                 f"so write the marker line as {begin!r} alone (a \";\" may "
+                                 "follow) and reword prose that mentions it")
+        if _TEXT[end] in line and line.strip().rstrip(";").rstrip() != end:
+            raise ValueError(f"{where}, line {number}: {line.strip()!r} holds the marker text "
+                             f"{_TEXT[end]!r}; write the marker line as {end!r} alone")
         marker = line.strip().rstrip(";").rstrip()  # a ";" keeps a closing string unshown
         if marker == begin:
             if inside:
@@ -53,7 +67,7 @@ def _strip(source: str, begin: str, end: str, stub: list[str] | None, where: str
 
 
 def _has_marker(source: str, marker: str) -> bool:
-    return any(line.strip().rstrip(";").rstrip() == marker for line in source.splitlines())
+    return any(_TEXT[marker] in line for line in source.splitlines())
 
 
 def tag_for_nbgrader(notebook: nbformat.NotebookNode, name: str) -> int:
@@ -85,6 +99,7 @@ def student_notebook(notebook: nbformat.NotebookNode, name: str = "notebook"
     Unbalanced markers raise ``ValueError`` naming the notebook and the cell.
     """
     student = nbformat.from_dict(notebook)
+    student.metadata.pop("widgets", None)  # the saved widget state of the solved run
     for index, cell in enumerate(student.cells):
         where = f"{name}, cell {index}"
         if cell.cell_type == "code":

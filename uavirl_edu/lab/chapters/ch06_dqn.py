@@ -1,9 +1,10 @@
 """Chapter 6's exercises and stored results: the deep Q-network of section 3.4 (Algorithm 3).
 
 Exercises: the TD target of eq. (26) with a target network for a minibatch, the minibatch loss
-(eq. (29), the MSE loss, and the Huber loss of the defaults) and the normalised regret. Their
-references run the package's own code: :meth:`uavirl_edu.learners.dqn.DQN._gradient_step`
-(the training step of Algorithm 3) and :class:`uavirl_edu.regret.Regret`.
+(eq. (29), the MSE loss, and the Huber loss of the defaults) and the Double DQN target (the
+online network picks the next action, the target network values it). Their references run
+the package's own training step of Algorithm 3,
+:meth:`uavirl_edu.learners.dqn.DQN._gradient_step`.
 
 Stored results: ``06-comparison`` (Algorithm 3 with Table 2's values against the defaults, on
 the expert's reward, several seeds) and ``06-irl`` (the DQN inside apprenticeship learning,
@@ -130,21 +131,23 @@ register(Exercise(
 ))
 
 
-def _normalised_regret(reg: Any) -> np.ndarray:
-    from ...regret import Regret
+def _double_dqn_target(online: Any, target: Any, batch: tuple[Any, ...], phi: Any,
+                       gamma: float) -> np.ndarray:
+    from ...learners.dqn import DQN
 
-    reg = Regret(reg.optimal, reg.policy, reg.random, reg.start_cells)
-    return np.array([reg.normalised_source, reg.normalised_mean])
+    learner = DQN(gamma=gamma, target_update=1, double_q=True, loss="mse")
+    return training_step(learner, online, target, batch, phi)[0]
 
 
 register(Exercise(
-    key="06-normalised-regret",
-    title="the normalised regret from the source and over every start cell",
-    reference=_normalised_regret,
-    inputs=("reg",),
-    compare=close(rtol=1e-9),
-    hint="from the source: (V*[0] - V_pi[0]) / (V*[0] - V_rand[0]); over every start: "
-         "mean(V* - V_pi) / mean(V* - V_rand), a ratio of means; answer [source, mean]",
+    key="06-double-dqn-target",
+    title="the Double DQN target: the online network picks a', the target network values it",
+    reference=_double_dqn_target,
+    inputs=("online", "target", "batch", "phi", "gamma"),
+    compare=close(rtol=1e-5, atol=1e-6),
+    hint="a' = argmax over the ONLINE network's values of phi[s'] (dim 2); then "
+         "Q+ = R + gamma * Q_target(s', a') * (1 - done), reading a' out of the TARGET "
+         "network's values with gather; shape (R, B)",
 ))
 
 

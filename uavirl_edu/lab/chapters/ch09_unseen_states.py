@@ -1,8 +1,8 @@
 """Chapter 9's exercises: the wind experiment of section 4.6.
 
-Which cells look like the source to a learner at hop 0 (the features of eq. (11)), which
-neighbour a gust pushes the UAV into, and where a policy that plays the expert's first action
-from the source lands when it starts in the gust's cell.
+Which cells look alike to a learner at a given hop count (the features of eq. (11)), which
+neighbour a gust pushes the UAV into, and where a policy that copies the expert lands when a
+late gust pushes it into a cell that looks like the expert's.
 """
 
 from __future__ import annotations
@@ -15,11 +15,12 @@ from ...world import MOVES
 from ..checker import Exercise, equal, register
 
 
-def _feature_twins(*, env: UAVEnv) -> list[int]:
-    """The cells whose hop-0 features equal the source cell's at every power."""
+def feature_twins(cell: int, hops: int, *, env: UAVEnv) -> list[int]:
+    """The cells whose features at ``hops`` hops equal ``cell``'s at every power (eq. (11)),
+    in increasing order (``cell`` among them)."""
     values = env.features.values
-    source = env.config.source_cell
-    return [c for c in range(env.config.n_cells) if np.array_equal(values[c, 0], values[source, 0])]
+    return [c for c in range(env.config.n_cells)
+            if np.array_equal(values[c, int(hops)], values[int(cell), int(hops)])]
 
 
 def gust_cell(cell: int, direction: str, *, env: UAVEnv) -> int:
@@ -28,22 +29,30 @@ def gust_cell(cell: int, direction: str, *, env: UAVEnv) -> int:
     return env.world.grid.move(int(cell), MOVES[direction])
 
 
-def _clone_lands(*, env: UAVEnv, expert: OptimalExpert, wind_cell: int = 5) -> int:
-    """The cell reached from ``wind_cell`` by the expert's first action from the source."""
-    first = expert.plan(env.config.source_cell).actions[0]
-    env.reset(options={"start_cell": wind_cell})
-    _, _, _, _, info = env.step(int(first))
+def clone_lands(*, env: UAVEnv, expert: OptimalExpert, cell: int = 19,
+                direction: str = "SE") -> int:
+    """Where the expert's action from ``cell`` (on its path from the source) leads when a gust
+    towards ``direction`` has pushed the UAV into the neighbour on that side first."""
+    plan = expert.plan(env.config.source_cell)
+    if cell not in plan.cells[:-1]:
+        raise ValueError(f"cell={cell!r}: the expert's path from the source acts only in "
+                         f"cells {list(plan.cells[:-1])}")
+    action = int(plan.actions[plan.cells.index(cell)])
+    env.reset(options={"start_cell": gust_cell(cell, direction, env=env)})
+    _, _, _, _, info = env.step(action)
     return int(info["cell"])
 
 
 register(Exercise(
     key="09-feature-twins",
-    title="the cells that look like the source cell at hop 0 (the features of eq. (11))",
-    reference=_feature_twins,
+    title="the cells that look alike to a learner at a hop count (the features of eq. (11))",
+    reference=feature_twins,
+    cases=[(19, 6), (2, 2), (3, 5), (1, 1), (24, 7), (5, 4), (12, 3)],
     inputs=("env",),
     compare=equal(),
-    hint="compare env.features.values[c, 0] (every power at hop 0) with the source's "
-         "values[0, 0] using np.array_equal, for every cell c, and list the equal ones in order",
+    hint="compare env.features.values[c, hops] (every power) with values[cell, hops] using "
+         "np.array_equal, for every cell c, and return the equal ones as a sorted list of ints "
+         "(cell itself among them)",
 ))
 
 register(Exercise(
@@ -59,10 +68,11 @@ register(Exercise(
 
 register(Exercise(
     key="09-clone-lands",
-    title="where the expert's first action from the source leads from the gust's cell",
-    reference=_clone_lands,
+    title="where the expert's action from cell 19 leads after a late gust towards SE",
+    reference=clone_lands,
     inputs=("env", "expert"),
     compare=equal(),
-    hint="take a = expert.plan(0).actions[0] and look up env.tables.next_cell[5, a] (or reset "
-         "the environment in cell 5 and step it); return an int",
+    hint="the expert's action in cell 19 is nominal.actions[nominal.cells.index(19)]; look up "
+         "env.tables.next_cell[23, that action] (a move off the map leaves the UAV where it "
+         "is); return an int",
 ))
