@@ -10,6 +10,8 @@ from uavirl_edu import (MODEL_PRESETS, ApprenticeshipLearning, SimConfig, UAVEnv
                         feature_expectation)
 from uavirl_edu import reference_code as rc
 from uavirl_edu.expert import OptimalExpert
+from uavirl_edu.policies import ScriptedPolicy
+from uavirl_edu.trajectories import fly_authors_demonstration
 
 # Constants the authors' code typed into its config (Config_requirement), to check that ours,
 # derived from the UE layout, are the same.
@@ -23,7 +25,7 @@ def env():
 
 
 def test_demonstration_reproduces_the_stored_feature_expectation(env):
-    demo = rc.fly_demonstration(env)
+    demo = fly_authors_demonstration(env)
     assert demo.cells == list(rc.DEMO_CELLS) and demo.terminal
     assert [env.config.powers_mw[p] for p in demo.power_indices[1:]] == list(rc.DEMO_POWERS_MW)
     mu = feature_expectation([demo], gamma=rc.FEATURE_GAMMA)
@@ -58,7 +60,7 @@ def test_feature_expectation_matches_a_hand_computation(env):
                (rate(power) / rate(200.0)) ** 2,
                ((interference(cell, power) - i_min) / (i_max - i_min)) ** 2]
         mu += 0.999 ** t * np.array(phi)
-    np.testing.assert_allclose(feature_expectation([rc.fly_demonstration(env)], 0.999), mu,
+    np.testing.assert_allclose(feature_expectation([fly_authors_demonstration(env)], 0.999), mu,
                                rtol=1e-6)
 
 
@@ -89,14 +91,14 @@ def test_channel_and_throughput_known_values(env):
 def test_power_sets_with_the_codes_ends_all_reproduce_mu(powers):
     """The stored mu fixes only the powers used (150, 200 mW) and the ends (50, 200 mW)."""
     env = UAVEnv(SimConfig.from_model_preset("reference-code", powers_mw=powers))
-    mu = feature_expectation([rc.fly_demonstration(env)], rc.FEATURE_GAMMA)
+    mu = feature_expectation([fly_authors_demonstration(env)], rc.FEATURE_GAMMA)
     np.testing.assert_allclose(mu, rc.DEMO_MU, atol=1e-5)
 
 
 def test_other_ends_do_not_reproduce_mu():
     env = UAVEnv(SimConfig.from_model_preset("reference-code",
                                              powers_mw=(80.0, 110.0, 150.0, 200.0)))
-    mu = feature_expectation([rc.fly_demonstration(env)], rc.FEATURE_GAMMA)
+    mu = feature_expectation([fly_authors_demonstration(env)], rc.FEATURE_GAMMA)
     assert abs(mu[4] - rc.DEMO_MU[4]) > 1e-3
 
 
@@ -113,7 +115,7 @@ def test_demonstration_needs_150_mw_which_the_paper_default_lacks():
 
 def test_scripted_policy_rejects_hops_past_its_script():
     with pytest.raises(ValueError, match=r"info\['hops'\] = 2 is invalid"):
-        rc.ScriptedPolicy([0, 1]).act(np.zeros(5, np.float32), {"hops": 2})
+        ScriptedPolicy([0, 1]).act(np.zeros(5, np.float32), {"hops": 2})
 
 
 def test_observation_space_comes_from_the_feature_table(env):
@@ -154,7 +156,7 @@ def test_model_presets_select_whole_models():
 
 def test_apprenticeship_learning_with_the_codes_discounts(env):
     """Algorithm 1 with mu discounted by 0.999 and an exact learner discounting by 0.9."""
-    demo = rc.fly_demonstration(env)
+    demo = fly_authors_demonstration(env)
     al = ApprenticeshipLearning(OptimalExpert(gamma=rc.TD_GAMMA), gamma=rc.FEATURE_GAMMA,
                                 max_iter=10, random_state=0, progress=False).fit([demo], env)
     np.testing.assert_allclose(al.mu_expert_, rc.DEMO_MU, atol=1e-5)

@@ -18,7 +18,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import reference_code
 
 __all__ = ["EnvironmentPreset", "PRESETS", "CHANNELS", "RADIO_MODELS", "UE_LAYOUTS",
            "FEATURE_MODELS", "MODEL_PRESETS", "PhysicalRange", "PHYSICAL_RANGES",
@@ -61,12 +60,15 @@ FEATURE_MODELS = ("paper", "reference-code")
 """``"paper"``: the section 3.1 features in [0, 1]; ``"reference-code"``: the authors' code's
 five (squared) features, success = 5 (:mod:`uavirl_edu.reference_code`)."""
 
+REFERENCE_CODE_POWERS_MW = (50.0, 60.0, 80.0, 100.0, 150.0, 200.0)
+"""The authors' code's six UAV transmit powers in mW (``reference_code.POWERS_MW``)."""
+
 MODEL_PRESETS: dict[str, dict[str, object]] = {
     "paper": {},
     "reference-code": {
         "radio_model": "reference-code",
         "feature_model": "reference-code",
-        "powers_mw": reference_code.POWERS_MW,  # code: its six powers, 50 to 200 mW
+        "powers_mw": REFERENCE_CODE_POWERS_MW,  # code: its six powers, 50 to 200 mW
         "throughput_threshold_bps": 0.0,  # code: no throughput constraint
     },
 }

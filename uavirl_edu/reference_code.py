@@ -24,21 +24,17 @@ powers; either model can also be switched alone, to see what each difference doe
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-if TYPE_CHECKING:
-    from .env import UAVEnv
-    from .trajectories import Trajectory
+from .config import REFERENCE_CODE_POWERS_MW
 
 __all__ = ["POWERS_MW", "SUCCESS_VALUE", "FEATURE_GAMMA", "TD_GAMMA", "FEATURE_NAMES",
            "FEATURE_LOW", "FEATURE_HIGH", "DEMO_CELLS", "DEMO_POWERS_MW", "DEMO_MU",
            "channel_gain", "throughput", "interference_mw", "interference_bounds",
-           "feature_values", "demonstration_actions", "ScriptedPolicy", "fly_demonstration"]
+           "feature_values", "demonstration_actions"]
 
-POWERS_MW = (50.0, 60.0, 80.0, 100.0, 150.0, 200.0)
+POWERS_MW = REFERENCE_CODE_POWERS_MW
 """The code's six UAV transmit powers (mW). The demonstration uses 150 and 200 mW, which the
 evenly spaced paper default (50, 80, ..., 200) lacks; the stored feature expectation is
 reproduced with this set (its ends 50 and 200 mW fix the interference and throughput scales)."""
@@ -161,26 +157,3 @@ def demonstration_actions(neighbour_table: ArrayLike, powers_mw: Sequence[float]
                              f"config's set {tuple(powers)}")
         actions.append(powers.index(float(power)) * table.shape[1] + int(moves[0]))
     return actions
-
-
-class ScriptedPolicy:
-    """Replays a fixed list of joint actions: the action at ``info["hops"]``."""
-
-    def __init__(self, actions: Sequence[int]) -> None:
-        self.actions = [int(a) for a in actions]
-
-    def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
-        hops = int(info["hops"])
-        if not 0 <= hops < len(self.actions):
-            raise ValueError(f"info['hops'] = {hops} is invalid: the script has "
-                             f"{len(self.actions)} actions")
-        return self.actions[hops]
-
-
-def fly_demonstration(env: UAVEnv) -> Trajectory:
-    """The authors' stored demonstration (:data:`DEMO_CELLS`, :data:`DEMO_POWERS_MW`) flown in
-    ``env``, whose power set must hold its powers (the code's :data:`POWERS_MW` does)."""
-    from .trajectories import rollout  # not at the top: config imports this module first
-
-    actions = demonstration_actions(env.world.grid.neighbour_table, env.config.powers_mw)
-    return rollout(env, ScriptedPolicy(actions))

@@ -15,9 +15,10 @@ from numpy.typing import DTypeLike, NDArray
 from .env import UAVEnv
 from .io import atomic_write
 from .loading import FileCheck
-from .policies import Policy
+from .policies import Policy, ScriptedPolicy
+from .reference_code import demonstration_actions
 
-__all__ = ["Trajectory", "rollout", "save_trajectories", "load_trajectories",
+__all__ = ["Trajectory", "rollout", "fly_authors_demonstration", "save_trajectories", "load_trajectories",
            "TRAJECTORY_FORMAT_VERSION"]
 
 TRAJECTORY_FORMAT_VERSION = 1
@@ -103,6 +104,14 @@ def rollout(env: UAVEnv, policy: Policy, *, start_cell: int | None = None,
         infos.append(info)
     return Trajectory(np.array(observations), np.array(actions, dtype=np.int64), tuple(infos),
                       terminal=bool(terminated))
+
+
+def fly_authors_demonstration(env: UAVEnv) -> Trajectory:
+    """The authors' stored human demonstration (``reference_code.DEMO_CELLS`` at
+    ``reference_code.DEMO_POWERS_MW``) flown in ``env``, whose power set must hold its powers
+    (the code's ``reference_code.POWERS_MW`` does)."""
+    actions = demonstration_actions(env.world.grid.neighbour_table, env.config.powers_mw)
+    return rollout(env, ScriptedPolicy(actions))
 
 
 def _info_arrays(trajs: Sequence[Trajectory]) -> tuple[list[str], dict[str, NDArray]]:

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from ..checks import is_number
 from .. import reference_code as rc
+from ..trajectories import fly_authors_demonstration
 from ..config import FEATURE_MODELS, RADIO_MODELS, SimConfig
 from ..env import UAVEnv
 from ..irl import feature_expectation
@@ -47,7 +48,7 @@ class ModelComparison:
                            feature_model=models.get("feature_model", self.feature_model))
         self.env = UAVEnv(config)
         self.radio_model, self.feature_model = config.radio_model, config.feature_model
-        self.trajectory = rc.fly_demonstration(self.env)
+        self.trajectory = fly_authors_demonstration(self.env)
 
     def set_radio_model(self, name: str) -> None:
         """One of :data:`~uavirl_edu.config.RADIO_MODELS`."""
