@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sklearn.exceptions import NotFittedError
 from sklearn.tree import DecisionTreeClassifier
 
 from uavirl_edu import Trajectory, UAVEnv, rollout
@@ -139,7 +140,7 @@ def test_bad_trajectories_raise():
 
 
 def test_unfitted_act_raises():
-    with pytest.raises(RuntimeError, match="not fitted"):
+    with pytest.raises(NotFittedError, match="not fitted"):
         BehavioralCloning().act(np.zeros(5), {})
 
 

@@ -198,7 +198,7 @@ def _wait_for(predicate, what: str) -> None:
 
 def _replace_readme_screenshot(png: bytes) -> bool:
     """Write ``png`` over the README's picture if its pixels differ; True if it did."""
-    from uavirl_edu.io import atomic_write
+    from uavirl_edu.atomic_files import atomic_write
 
     if README_SCREENSHOT.is_file():
         old = _pixels(README_SCREENSHOT.read_bytes())

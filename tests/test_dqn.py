@@ -102,7 +102,7 @@ def test_run_of_a_batch_equals_that_run_alone(tiny_env):
         torch.testing.assert_close(flat(batch[run]), flat(alone), rtol=1e-5, atol=1e-6)
         np.testing.assert_allclose(batch[run].episode_returns_, alone.episode_returns_,
                                    rtol=1e-5, atol=1e-6)
-        np.testing.assert_array_equal(batch[run].reward_weights_, w[run])
+        np.testing.assert_array_equal(batch[run].weights_, w[run])
         assert batch[run].random_state == seed
         assert batch[run].n_gradient_steps_ == alone.n_gradient_steps_
     assert not torch.equal(flat(batch[0]), flat(batch[1]))
@@ -291,7 +291,7 @@ def test_weights_default_to_env_weights(tiny_env):
     a = DQN(n_episodes=20, random_state=0).fit(tiny_env)
     b = DQN(n_episodes=20, random_state=0).fit(UAVEnv(TINY), weights=W_TINY)
     assert torch.equal(flat(a), flat(b))
-    np.testing.assert_array_equal(a.reward_weights_, W_TINY)
+    np.testing.assert_array_equal(a.weights_, W_TINY)
     with pytest.raises(ValueError, match="weights = None"):
         DQN(n_episodes=5).fit(UAVEnv(TINY))
 
@@ -330,7 +330,7 @@ def test_save_load_round_trip(fitted, tmp_path, tiny_env):
         assert torch.equal(a, b)
     np.testing.assert_array_equal(loaded.episode_returns_, fitted.episode_returns_)
     np.testing.assert_array_equal(loaded.episode_losses_, fitted.episode_losses_)
-    np.testing.assert_array_equal(loaded.reward_weights_, fitted.reward_weights_)
+    np.testing.assert_array_equal(loaded.weights_, fitted.weights_)
     assert loaded.n_gradient_steps_ == fitted.n_gradient_steps_
     assert rollout(tiny_env, loaded).acts.tolist() == rollout(tiny_env, fitted).acts.tolist()
     assert [p.name for p in tmp_path.iterdir()] == ["dqn.pt"]  # no temp file left behind

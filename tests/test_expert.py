@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from sklearn.base import clone
+from sklearn.exceptions import NotFittedError
 
 from uavirl_edu import (DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Plan, SimConfig, UAVEnv,
                         demonstrate, paper_cost, rollout)
@@ -313,7 +314,7 @@ def test_bad_parameters_raise(env, kwargs, match):
 
 
 def test_bad_calls_raise(env):
-    with pytest.raises(RuntimeError, match="not fitted"):
+    with pytest.raises(NotFittedError, match="not fitted"):
         OptimalExpert().plan()
     expert = OptimalExpert().fit(env)
     with pytest.raises(ValueError, match="start_cell = 25 is invalid"):

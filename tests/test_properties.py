@@ -72,7 +72,7 @@ def same_dqn(a: DQN, b: Any) -> bool:
             and all(torch.equal(x[k], y[k]) for k in x)
             and np.array_equal(a.episode_losses_, b.episode_losses_, equal_nan=True)
             and all(np.array_equal(getattr(a, n), getattr(b, n))
-                    for n in ("reward_weights_", "episode_returns_"))
+                    for n in ("weights_", "episode_returns_"))
             and (a.n_gradient_steps_, a.best_episode_) == (b.n_gradient_steps_, b.best_episode_))
 
 

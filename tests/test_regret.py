@@ -276,7 +276,7 @@ def test_default_weights_come_from_the_policy_then_the_env(env):
     w = np.array(RNG_WEIGHTS[2])
     blank = UAVEnv(weights=None)
     trained = TableQ(blank, np.zeros((1350, 36)))
-    trained.reward_weights_ = w
+    trained.weights_ = w
     assert regret(trained, blank).to_dict() == regret(trained, blank, weights=w).to_dict()
     with pytest.raises(ValueError, match="weights"):
         regret(FixedAction(0), blank)

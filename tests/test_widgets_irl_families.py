@@ -36,7 +36,7 @@ def test_maximum_entropy_recovers_the_expert_s_behaviour(families):
 def test_the_dqn_and_bc_give_one_flight_per_seed_and_are_cached(families):
     dqns = families.policies("projection", "DQN")
     assert len(dqns) == 2 and dqns is families.policies("projection", "DQN")
-    np.testing.assert_array_equal(dqns[0].reward_weights_, families.weights("projection"))
+    np.testing.assert_array_equal(dqns[0].weights_, families.weights("projection"))
     bc = families.policies("max-margin", "behavioural cloning")
     assert bc is families.policies("maximum entropy", "behavioural cloning")  # no reward
     assert len(families.flights("max-margin", "behavioural cloning", start_cell=5)) == 2

@@ -26,7 +26,7 @@ __all__ = [
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "fast_mode": "_fast",
+    "fast_mode": "fast",
     "RandomPolicy": "baselines",
     "ShortestPathPolicy": "baselines",
     "BehavioralCloning": "bc",

@@ -130,7 +130,7 @@ def serve(port: int = DEFAULT_PORT, ip: str = DEFAULT_IP, *, open_browser: bool 
 
     Raises ``ValueError`` for a bad ``ip`` or a port in use, and ``RuntimeError`` when Voila is
     not installed, before anything starts. SIGTERM (``SystemExit`` via
-    :func:`uavirl_edu.io.exit_on_sigterm`) stops the server too.
+    :func:`uavirl_edu.atomic_files.exit_on_sigterm`) stops the server too.
     """
     check_ip(ip)
     if importlib.util.find_spec("voila") is None:

@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator
 from sklearn.model_selection import train_test_split
 from sklearn.tree import DecisionTreeClassifier
+from sklearn.utils.validation import check_is_fitted
 
 from .trajectories import Trajectory
 
@@ -104,8 +105,7 @@ class BehavioralCloning(BaseEstimator):
 
     def predict(self, obs: ArrayLike) -> NDArray[np.int64]:
         """The tree's action for each row of ``obs`` (n, 5)."""
-        if not hasattr(self, "tree_"):
-            raise RuntimeError("BehavioralCloning is not fitted: call fit(trajectories) first")
+        check_is_fitted(self, "tree_")
         return self.tree_.predict(np.atleast_2d(np.asarray(obs, dtype=float))).astype(np.int64)
 
     def act(self, obs: ArrayLike, info: dict[str, Any] | None = None) -> int:

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
 
-from .io import atomic_write, exit_on_sigterm
+from .atomic_files import atomic_write, exit_on_sigterm
 
 __all__ = ["main", "demo", "check_out_dir", "reproduce_command", "app_command",
            "lab_command", "CommandError"]
@@ -171,7 +171,7 @@ def reproduce_command(args: argparse.Namespace) -> int:
     problem = check_out_dir(args.out)
     if problem is not None:
         raise CommandError(problem)
-    from ._fast import fast_mode  # the experiment's modules: only once the arguments are good
+    from .fast import fast_mode  # the experiment's modules: only once the arguments are good
     from .reproduce import claims, reproduce
     budget = {name: value for name, value in (("qlfa_episodes", args.qlfa_episodes),
                                               ("dqn_episodes", args.dqn_episodes))

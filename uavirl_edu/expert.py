@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator
+from sklearn.utils.validation import check_is_fitted
 
 from .checks import is_integer, is_number
 from .config import SimConfig
@@ -300,8 +301,7 @@ class OptimalExpert(BaseEstimator):
 
     # -- using the policy --------------------------------------------------------------------
     def _check_fitted(self) -> None:
-        if not hasattr(self, "policy_"):
-            raise RuntimeError("OptimalExpert is not fitted: call fit(env) first")
+        check_is_fitted(self, "policy_")
 
     def action(self, cell: int, hops: int) -> int:
         """The optimal joint action in state ``(cell, hops)``."""

@@ -31,7 +31,7 @@ from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 from tqdm.auto import tqdm
 
-from ._callback import callback_points
+from .callbacks import callback_points
 from .baselines import RandomPolicy
 from .env import UAVEnv
 from .regret import Regret, regret

@@ -176,10 +176,6 @@ def _call(policy: object, method: str, *args: Any) -> Any:
         return getattr(policy, method)(*args)
     except NotFittedError as exc:
         raise _not_fitted(policy, exc) from exc
-    except RuntimeError as exc:
-        if "not fitted" in str(exc).lower():
-            raise _not_fitted(policy, exc) from exc
-        raise
 
 
 def _state_info(env: UAVEnv, cell: int, hops: int, power: int) -> dict[str, Any]:
@@ -321,13 +317,12 @@ def random_policy_values(env: UAVEnv, weights: ArrayLike,
 
 
 def _training_weights(policy: Any, env: UAVEnv) -> NDArray[np.float64]:
-    for name in ("weights_", "reward_weights_"):
-        chosen = getattr(policy, name, None)
-        if chosen is not None:
-            return check_weights(chosen)
+    chosen = getattr(policy, "weights_", None)
+    if chosen is not None:
+        return check_weights(chosen)
     if env.weights is None:
         raise ValueError(f"weights = None is invalid here: {type(policy).__name__} has no "
-                         "training weights (weights_ or reward_weights_) and env.weights is "
+                         "training weights (weights_) and env.weights is "
                          f"None; expected {N_FEATURES} reward weights (regret(policy, env, "
                          "weights=w) or env.set_weights(w))")
     return check_weights(env.weights)
@@ -343,7 +338,7 @@ def regret(policy: Any, env: UAVEnv, weights: ArrayLike | None = None,
         each state is read).
     env : the environment (its ``env.tables`` at call time).
     weights : the reward weights w of eq. (12) that score every policy. None: the policy's own
-        training weights (its ``weights_`` or ``reward_weights_`` attribute), else
+        training weights (its ``weights_`` attribute), else
         ``env.weights``.
     gamma : the discount of eq. (14), ``0 < gamma <= 1``; default 0.99 (Table 2).
 

@@ -40,7 +40,7 @@ from .checks import is_integer, is_number
 from .evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentConfig,
                          ExperimentResult, channel_feature_gap, make_scenarios, run_experiment,
                          step_statistics)
-from .io import atomic_folder, atomic_write
+from .atomic_files import atomic_folder, atomic_write
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
            "count_text", "arrival_summary", "BEYOND_THE_PAPER", "beyond_the_paper",
@@ -983,7 +983,7 @@ def write_results(result: ExperimentResult, out_dir: str | Path,
                   command: str = "uavirl_edu.reproduce.write_results") -> list[Path]:
     """Write every figure, ``results.json`` and ``results.md`` into ``out_dir``.
 
-    Each file is written atomically (:func:`~uavirl_edu.io.atomic_write`): interrupted at any
+    Each file is written atomically (:func:`~uavirl_edu.atomic_files.atomic_write`): interrupted at any
     point, the folder holds only complete files, some of them possibly from an earlier run.
     """
     out = Path(out_dir)
@@ -1002,7 +1002,7 @@ def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: in
     ``timings.json`` (the seconds of each phase).
 
     The files are written into a temporary folder beside ``out_dir`` that replaces it only
-    once all are complete (:func:`~uavirl_edu.io.atomic_folder`; files of ``out_dir`` that
+    once all are complete (:func:`~uavirl_edu.atomic_files.atomic_folder`; files of ``out_dir`` that
     this run does not write are kept): interrupted, ``out_dir`` stays as it was and no
     temporary folder is left behind."""
     config = reproduce_config(fast, n_runs, paper_dqn=paper_dqn, **budget)

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import DTypeLike, NDArray
 
 from .env import UAVEnv
-from .io import atomic_write
+from .atomic_files import atomic_write
 from .loading import FileCheck
 from .policies import Policy, ScriptedPolicy
 from .reference_code import demonstration_actions

@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from ..io import atomic_write
+from ..atomic_files import atomic_write
 
 __all__ = ["register_stored", "stored_builders", "load_stored", "build_stored", "STORED_DIR"]
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import nbformat
 
-from ..io import atomic_folder
+from ..atomic_files import atomic_folder
 
 __all__ = ["student_notebook", "write_student_versions", "default_notebooks_dir", "tag_for_nbgrader",
            "BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN"]
@@ -116,7 +116,7 @@ def student_notebook(notebook: nbformat.NotebookNode, name: str = "notebook"
 def write_student_versions(out: str | Path, notebooks: str | Path | None = None) -> list[Path]:
     """Write the student version of every chapter of ``notebooks`` (default: this clone's)
     into ``out``, with the chapters' other files (the lab guide); all or nothing
-    (:func:`~uavirl_edu.io.atomic_folder`). Returns the notebooks written."""
+    (:func:`~uavirl_edu.atomic_files.atomic_folder`). Returns the notebooks written."""
     source = Path(notebooks) if notebooks is not None else default_notebooks_dir()
     chapters = sorted(source.glob("*.ipynb")) if source.is_dir() else []
     if not chapters:

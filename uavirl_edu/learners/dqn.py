@@ -37,13 +37,13 @@ import torch
 import torch.nn.functional as F
 from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, clone
-from sklearn.exceptions import NotFittedError
+from sklearn.utils.validation import check_is_fitted
 from torch import nn
 
-from .._callback import TrainingCallback, callback_points
+from ..callbacks import TrainingCallback, callback_points
 from ..env import N_MOVES, UAVEnv
 from ..features import N_FEATURES
-from ..io import atomic_write
+from ..atomic_files import atomic_write
 from ..loading import FileCheck, check_params, digest, plain_params, short_repr
 from .flat_mdp import FlatMDP, greedy_returns, resolve_weights
 from .qlearning_lfa import TRUNCATIONS, epsilon_schedule
@@ -224,7 +224,7 @@ class DQN(BaseEstimator):
     Attributes
     ----------
     q_network_ : the trained network of Fig. 4 (``torch.nn.Sequential``).
-    reward_weights_ : the weights w of the reward w . phi(s') it was trained for.
+    weights_ : the weights w of the reward w . phi(s') it was trained for.
     episode_returns_ : accumulated reward of each training episode (Fig. 8).
     episode_losses_ : mean minibatch loss of each episode (NaN while no step trained).
     episode_cells_, episode_powers_ : (n_episodes, hop_limit + 1) cells and power indices of
@@ -478,7 +478,7 @@ class DQN(BaseEstimator):
             single.load_state_dict({name: value[None] for name, value in
                                     state["final"][run].items()})
         model.q_network_ = single.sequential(0)
-        model.reward_weights_ = w
+        model.weights_ = w
         model.episode_returns_ = state["returns"][run]
         model.episode_losses_ = state["losses"][run]
         visited = state["visited"][run]
@@ -509,8 +509,8 @@ class DQN(BaseEstimator):
         return int(self.q_values(obs).argmax())
 
     def _check_fitted(self) -> None:
-        if not hasattr(self, "q_network_"):
-            raise NotFittedError("this DQN is not fitted yet: call fit(env) or DQN.load(path)")
+        check_is_fitted(self, "q_network_", msg="this DQN is not fitted yet: call fit(env) or "
+                        "DQN.load(path)")
 
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
@@ -527,7 +527,7 @@ class DQN(BaseEstimator):
             "format": _FILE_FORMAT, "version": _FILE_VERSION,
             "params": plain_params(self.get_params()),
             "state_dict": state,
-            "reward_weights": torch.from_numpy(np.array(self.reward_weights_, dtype=float)),
+            "reward_weights": torch.from_numpy(np.array(self.weights_, dtype=float)),
             "episode_returns": torch.from_numpy(np.array(self.episode_returns_, dtype=float)),
             "episode_losses": torch.from_numpy(np.array(self.episode_losses_, dtype=float)),
             "n_gradient_steps": int(self.n_gradient_steps_),
@@ -569,7 +569,7 @@ class DQN(BaseEstimator):
         model = check_params(check, cls, payload["params"], DQN._validate_params)
         n_episodes = model.n_episodes
         net = _network(check, fields["state_dict"], model.hidden_sizes)
-        model.reward_weights_ = check.array("reward_weights", fields["reward_weights"], float,
+        model.weights_ = check.array("reward_weights", fields["reward_weights"], float,
                                             (N_FEATURES,))
         model.episode_returns_ = check.array("episode_returns", fields["episode_returns"],
                                              float, (n_episodes,))

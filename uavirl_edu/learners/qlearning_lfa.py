@@ -35,10 +35,10 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
-from .._callback import TrainingCallback, callback_points
+from ..callbacks import TrainingCallback, callback_points
 from ..env import N_MOVES, UAVEnv
 from ..features import N_FEATURES, check_weights
-from ..io import atomic_write
+from ..atomic_files import atomic_write
 from ..loading import FileCheck, check_params, digest, plain_params, short_repr
 from .basis import (BASES, basis_table, check_basis, distinct_observations, fit_basis,
                     has_bias, transform)

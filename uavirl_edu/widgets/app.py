@@ -28,7 +28,7 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from ..checks import is_integer, is_number
-from .._fast import fast_mode
+from ..fast import fast_mode
 from ..baselines import RandomPolicy, ShortestPathPolicy
 from ..bc import BehavioralCloning
 from ..config import CHANNELS, MODEL_PRESETS, PRESETS, SimConfig
@@ -673,7 +673,7 @@ class SimulatorApp(WidgetView):
 
     def screenshot(self, path: str) -> None:
         """Save the app's picture (map and running plots) as a PNG, atomically."""
-        from ..io import atomic_write
+        from ..atomic_files import atomic_write
 
         png = figure_png(self.figure, dpi=100)
         atomic_write(path, lambda handle: handle.write(png))

@@ -21,7 +21,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
-from .._fast import fast_mode
+from ..fast import fast_mode
 from ..checks import is_integer, is_number
 from ..env import UAVEnv
 from ..expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert

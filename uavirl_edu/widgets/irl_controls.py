@@ -20,7 +20,7 @@ from matplotlib.ticker import MaxNLocator
 from numpy.typing import ArrayLike
 
 from ..checks import is_number
-from .._fast import fast_mode
+from ..fast import fast_mode
 from ..env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
 from ..irl import METHODS, ApprenticeshipLearning

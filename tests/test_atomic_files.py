@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from uavirl_edu.io import atomic_folder, atomic_write, exit_on_sigterm
+from uavirl_edu.atomic_files import atomic_folder, atomic_write, exit_on_sigterm
 
 
 def test_atomic_folder_replaces_its_own_files_and_keeps_the_others(tmp_path):
@@ -74,7 +74,7 @@ def test_sigterm_during_a_write_leaves_no_temp_file(tmp_path):
     # a real SIGTERM to a process that is halfway through an atomic write
     script = textwrap.dedent(f"""
         import sys, time
-        from uavirl_edu.io import atomic_write
+        from uavirl_edu.atomic_files import atomic_write
         def slow(handle):
             handle.write(b"x" * 1_000_000)
             print("writing", flush=True)
