@@ -27,7 +27,7 @@ __version__ = "0.1.0"
 
 _EXPORTS = {
     "fast_mode": "fast",
-    "RandomPolicy": "baselines",
+    "RandomPolicy": "policies",
     "ShortestPathPolicy": "baselines",
     "BehavioralCloning": "bc",
     "CHANNELS": "config",

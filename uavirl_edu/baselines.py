@@ -1,4 +1,5 @@
-"""Baselines of section 4.3: the shortest path with the fewest turns, and a random policy."""
+"""Baselines of section 4.5: the shortest path with the fewest turns, and the random policy
+(:class:`~uavirl_edu.policies.RandomPolicy`, with the other policies)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .env import N_MOVES, UAVEnv, encode_action
+from .env import UAVEnv, encode_action
+from .policies import RandomPolicy
 from .world import HexGrid
 
 __all__ = ["fewest_turn_moves", "ShortestPathPolicy", "RandomPolicy"]
@@ -78,16 +80,3 @@ class ShortestPathPolicy:
         power = (int(self.rng.integers(self.n_powers)) if self.power_index is None
                  else self.power_index)
         return encode_action(move, power, self.n_powers)
-
-
-class RandomPolicy:
-    """A random valid move (one that stays on the grid) and a random power, each step."""
-
-    def __init__(self, env: UAVEnv, random_state: int | np.random.Generator | None = None) -> None:
-        self.grid, self.n_powers = env.world.grid, env.config.n_powers
-        self.rng = np.random.default_rng(random_state)
-
-    def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
-        valid = np.flatnonzero(self.grid.neighbour_table[info["cell"]] >= 0)
-        move = int(self.rng.choice(valid)) if valid.size else int(self.rng.integers(N_MOVES))
-        return encode_action(move, int(self.rng.integers(self.n_powers)), self.n_powers)

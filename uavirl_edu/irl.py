@@ -34,6 +34,7 @@ from tqdm.auto import tqdm
 from .callbacks import callback_points
 from .baselines import RandomPolicy
 from .env import UAVEnv
+from .policies import BatchLearner, Learner
 from .regret import Regret, regret
 from .trajectories import Trajectory, rollout
 
@@ -313,7 +314,7 @@ class ApprenticeshipLearning(BaseEstimator):
                                                    and self.max_iter >= 1):
             raise ValueError(f"max_iter = {self.max_iter!r} is invalid: expected an integer "
                              ">= 1")
-        if not all(hasattr(self.learner, name) for name in ("fit", "act", "get_params")):
+        if not isinstance(self.learner, Learner):
             raise ValueError(f"learner = {self.learner!r} is invalid: expected a scikit-learn "
                              "style learner with fit(env, weights) and act(obs, info)")
         if not isinstance(env, UAVEnv):
@@ -441,7 +442,7 @@ class ApprenticeshipLearning(BaseEstimator):
         has_seed = "random_state" in learner.get_params()
         report = None if callback is None else (
             lambda done, returns: callback(iteration, done, returns))
-        if hasattr(learner, "fit_runs"):
+        if isinstance(learner, BatchLearner):
             return learner.fit_runs(env, weights, seeds if has_seed else [None] * len(seeds),
                                     callback=report, callback_every=callback_every)
         fitted = []

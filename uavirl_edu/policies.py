@@ -1,5 +1,11 @@
-"""The policy interface shared by the expert, the learners and the baselines, and a policy
-that replays a script."""
+"""Policies and learners: the interfaces every method of the package meets, and the simple
+policies (random, scripted, the human pilot's).
+
+A :class:`Policy` picks a joint action from what :class:`~uavirl_edu.UAVEnv` returns; a
+:class:`Learner` is a scikit-learn estimator that becomes a policy for a reward
+``w . phi(s')`` once fitted; a :class:`BatchLearner` also trains many runs at once
+(``fit_runs``), which Algorithm 1 uses when the learner has it.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +13,11 @@ from collections.abc import Sequence
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Policy", "ScriptedPolicy"]
+from .env import N_MOVES, UAVEnv, decode_action, encode_action
+
+__all__ = ["Policy", "Learner", "BatchLearner", "RandomPolicy", "ScriptedPolicy", "HumanPolicy"]
 
 
 @runtime_checkable
@@ -21,6 +29,42 @@ class Policy(Protocol):
     """
 
     def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int: ...
+
+
+@runtime_checkable
+class Learner(Policy, Protocol):
+    """A policy learner: ``fit(env, weights)`` trains it on the reward ``weights . phi(s')``
+    (None: ``env.weights``) and returns it, fitted; scikit-learn's ``get_params`` /
+    ``set_params`` let Algorithm 1 clone it for every iteration. Fitted, it holds
+    ``weights_``, the reward weights it was trained for."""
+
+    def fit(self, env: UAVEnv, weights: ArrayLike | None = None) -> Learner: ...
+
+    def get_params(self, deep: bool = True) -> dict[str, Any]: ...
+
+    def set_params(self, **params: Any) -> Learner: ...
+
+
+@runtime_checkable
+class BatchLearner(Learner, Protocol):
+    """A learner that trains one run per row of ``weights`` (and seed) at once and returns the
+    fitted runs, each what ``fit`` would give alone."""
+
+    def fit_runs(self, env: UAVEnv, weights: ArrayLike, random_states: Any, *,
+                 callback: Any = None, callback_every: int = 100) -> list[Any]: ...
+
+
+class RandomPolicy:
+    """A random valid move (one that stays on the grid) and a random power, each step."""
+
+    def __init__(self, env: UAVEnv, random_state: int | np.random.Generator | None = None) -> None:
+        self.grid, self.n_powers = env.world.grid, env.config.n_powers
+        self.rng = np.random.default_rng(random_state)
+
+    def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
+        valid = np.flatnonzero(self.grid.neighbour_table[info["cell"]] >= 0)
+        move = int(self.rng.choice(valid)) if valid.size else int(self.rng.integers(N_MOVES))
+        return encode_action(move, int(self.rng.integers(self.n_powers)), self.n_powers)
 
 
 class ScriptedPolicy:
@@ -35,3 +79,26 @@ class ScriptedPolicy:
             raise ValueError(f"info['hops'] = {hops} is invalid: the script has "
                              f"{len(self.actions)} actions")
         return self.actions[hops]
+
+
+class HumanPolicy:
+    """The human pilot: the move and power chosen in the app, the same at every step."""
+
+    def __init__(self, n_powers: int, move: int = 0, power_index: int = 0) -> None:
+        self.n_powers = n_powers
+        self.action = encode_action(move, power_index, n_powers)
+
+    def set(self, move: int, power_index: int) -> None:
+        """Choose the next move (0..5, N NE SE S SW NW) and power index."""
+        self.action = encode_action(move, power_index, self.n_powers)
+
+    @property
+    def move(self) -> int:
+        return decode_action(self.action, self.n_powers)[0]
+
+    @property
+    def power_index(self) -> int:
+        return decode_action(self.action, self.n_powers)[1]
+
+    def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
+        return self.action

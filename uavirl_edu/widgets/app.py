@@ -32,10 +32,10 @@ from ..fast import fast_mode
 from ..baselines import RandomPolicy, ShortestPathPolicy
 from ..bc import BehavioralCloning
 from ..config import CHANNELS, MODEL_PRESETS, PRESETS, SimConfig
-from ..env import UAVEnv, decode_action, encode_action
+from ..env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
 from ..irl import ApprenticeshipLearning
-from ..policies import Policy
+from ..policies import HumanPolicy, Policy
 from ..trajectories import Trajectory
 from ..world import MOVE_NAMES, World
 from .playback import draw_trajectory_frame, figure_png, trajectory_html
@@ -99,29 +99,6 @@ class TrainingBudget:
             return cls(demonstrations=15, qlearning_episodes=1_000, dqn_episodes=100,
                        irl_iterations=2)
         return cls()
-
-
-class HumanPolicy:
-    """The human pilot: the move and power chosen in the app, the same at every step."""
-
-    def __init__(self, n_powers: int, move: int = 0, power_index: int = 0) -> None:
-        self.n_powers = n_powers
-        self.action = encode_action(move, power_index, n_powers)
-
-    def set(self, move: int, power_index: int) -> None:
-        """Choose the next move (0..5, N NE SE S SW NW) and power index."""
-        self.action = encode_action(move, power_index, self.n_powers)
-
-    @property
-    def move(self) -> int:
-        return decode_action(self.action, self.n_powers)[0]
-
-    @property
-    def power_index(self) -> int:
-        return decode_action(self.action, self.n_powers)[1]
-
-    def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
-        return self.action
 
 
 Listener = Callable[["SimulatorController"], None]
