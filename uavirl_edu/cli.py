@@ -30,16 +30,10 @@ def demo(out_dir: Path, seed: int = 0) -> list[dict]:
     from .baselines import ShortestPathPolicy
     from .env import UAVEnv
     from .plots import draw_path, draw_world
+    from .trajectories import rollout
 
     env = UAVEnv()
-    policy = ShortestPathPolicy(env, random_state=seed)
-    obs, info = env.reset(seed=seed)
-    rows = [info]
-    done = False
-    while not done:
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
-        rows.append(info)
-        done = terminated or truncated
+    rows = list(rollout(env, ShortestPathPolicy(env, random_state=seed), seed=seed).infos)
     print(f"{'step':>4} {'cell':>4} {'power mW':>8} {'throughput Mbit/s':>17} "
           f"{'interference uW':>15} {'hops to go':>10}")
     for t, row in enumerate(rows[1:], start=1):

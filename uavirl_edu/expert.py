@@ -31,7 +31,8 @@ from .checks import is_integer, is_number
 from .config import SimConfig
 from .env import UAVEnv
 from .features import check_weights
-from .trajectories import Trajectory
+from .trajectories import Trajectory, rollout
+from .wind import RandomWind
 
 __all__ = ["DEFAULT_EXPERT_WEIGHTS", "REFERENCE_CODE_EXPERT_WEIGHTS", "default_expert_weights",
            "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
@@ -370,19 +371,4 @@ def demonstrate(env: UAVEnv, expert: OptimalExpert, n: int, rng: np.random.Gener
 
 def _windy_rollout(env: UAVEnv, expert: OptimalExpert, rng: np.random.Generator,
                    wind: float) -> Trajectory:
-    obs, info = env.reset()
-    observations, actions, infos = [obs], [], [info]
-    done = info["cell"] == env.config.destination_cell
-    while not done:
-        action = expert.act(obs, info)
-        obs, _, terminated, truncated, info = env.step(action)
-        if wind > 0.0 and not (terminated or truncated) and rng.random() < wind:
-            neighbours = env.world.grid.neighbour_table[info["cell"]]
-            obs, _, terminated, truncated, info = env.push(
-                int(rng.choice(neighbours[neighbours >= 0])))
-        observations.append(obs)
-        actions.append(action)
-        infos.append(info)
-        done = terminated or truncated
-    return Trajectory(np.array(observations), np.array(actions, dtype=np.int64), tuple(infos),
-                      terminal=bool(terminated))
+    return rollout(RandomWind(env, wind, rng), expert)

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from numpy.typing import DTypeLike, NDArray
 
@@ -89,13 +90,16 @@ class Trajectory:
         return np.array([float(info[key]) for info in self.infos])
 
 
-def rollout(env: UAVEnv, policy: Policy, *, start_cell: int | None = None,
+def rollout(env: UAVEnv | gym.Wrapper, policy: Policy, *, start_cell: int | None = None,
             seed: int | None = None) -> Trajectory:
-    """Run ``policy`` in ``env`` for one episode from ``start_cell`` (default: the source)."""
+    """Run ``policy`` in ``env`` for one episode from ``start_cell`` (default: the source).
+
+    ``env`` is a :class:`~uavirl_edu.env.UAVEnv` or a wrapper of one, e.g. the wind of
+    :mod:`uavirl_edu.wind`: every flight of the package goes through this loop."""
     options = None if start_cell is None else {"start_cell": start_cell}
     obs, info = env.reset(seed=seed, options=options)
     observations, actions, infos = [obs], [], [info]
-    terminated = truncated = info["cell"] == env.config.destination_cell
+    terminated = truncated = info["cell"] == env.unwrapped.config.destination_cell
     while not (terminated or truncated):
         action = int(policy.act(obs, info))
         obs, _, terminated, truncated, info = env.step(action)

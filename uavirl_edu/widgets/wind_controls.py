@@ -16,7 +16,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import FancyArrowPatch
@@ -27,7 +26,8 @@ from ..evaluation import METHOD_LABELS, Episode, ExperimentResult, episode_from_
 from ..plots import draw_path, draw_world
 from ..policies import Policy
 from ..reproduce import _COLOURS, CHANNEL_LABELS, arrival_summary, count_text, plot_step_metric
-from ..trajectories import Trajectory
+from ..trajectories import Trajectory, rollout
+from ..wind import Gust
 from ..world import MOVE_NAMES, MOVES, World
 from .playback import figure_png
 from .view import WidgetView
@@ -70,32 +70,9 @@ def gust_rollout(env: UAVEnv, policy: Policy, *, start_cell: int, gust_step: int
     None when the episode ended before the gust). ``start_cell`` = source, ``gust_step`` = 0
     and the direction of cell 5 is the paper's wind scenario.
     """
-    grid = env.world.grid
-    obs, info = env.reset(seed=seed, options={"start_cell": int(start_cell)})
-    observations, actions, infos = [obs], [], [info]
-    terminated = info["cell"] == env.config.destination_cell
-    done = terminated
-    hit = landed = None
-    if gust_step == 0 and not done:
-        hit = info["cell"]
-        landed = grid.move(hit, MOVES[direction])
-        obs, _, terminated, truncated, info = env.push(landed)
-        observations[0], infos[0] = obs, info
-        done = terminated or truncated
-    while not done:
-        action = int(policy.act(obs, info))
-        obs, _, terminated, truncated, info = env.step(action)
-        if len(actions) + 1 == gust_step and not (terminated or truncated):
-            hit = info["cell"]
-            landed = grid.move(hit, MOVES[direction])
-            obs, _, terminated, truncated, info = env.push(landed)
-        observations.append(obs)
-        actions.append(action)
-        infos.append(info)
-        done = terminated or truncated
-    trajectory = Trajectory(np.array(observations), np.array(actions, dtype=np.int64),
-                            tuple(infos), terminal=bool(terminated))
-    return trajectory, hit, landed
+    gusty = Gust(env, gust_step, direction)
+    trajectory = rollout(gusty, policy, start_cell=int(start_cell), seed=seed)
+    return trajectory, gusty.hit, gusty.landed
 
 
 def plot_gust_paths(ax: Axes, world: World, flights: Sequence[GustFlight], method: str) -> list:
