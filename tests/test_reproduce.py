@@ -8,8 +8,9 @@ import pytest
 from matplotlib.figure import Figure
 
 from uavirl_edu import reproduce as reproduce_module
+from uavirl_edu.reproduce.report import _verdict
 from uavirl_edu.cli import main
-from uavirl_edu.evaluation import run_experiment
+from uavirl_edu.evaluation import METHOD_LABELS, run_experiment
 from uavirl_edu.reproduce import (CLAIM_IDS, FIGURES, _clean, arrival_summary, count_text,
                                   plot_regret, reproduce, reproduce_config, wilson_interval,
                                   write_results)
@@ -191,9 +192,9 @@ def test_theclaim_verdict_of_a_pairing():
     assert verdict("yes", expected_to_arrive=False) == "contradicted"  # BC arrives
     assert verdict("no", expected_to_arrive=False) == "supported"
     assert verdict("undecided", expected_to_arrive=False) == "undecided"
-    assert reproduce_module._verdict(25, 25) == "yes"
-    assert reproduce_module._verdict(0, 25) == "no"
-    assert reproduce_module._verdict(13, 25) == "undecided"
+    assert _verdict(25, 25) == "yes"
+    assert _verdict(0, 25) == "no"
+    assert _verdict(13, 25) == "undecided"
 
 
 def test_count_claims_carry_their_interval(out_dir):
@@ -229,7 +230,7 @@ def test_plot_regret_draws_every_learner(result):
     artists = plot_regret(ax, result, "probabilistic")
     labels = [line.get_label() for line in ax.get_lines()]
     for learner in result.config.learners:
-        label = reproduce_module.METHOD_LABELS[learner]
+        label = METHOD_LABELS[learner]
         assert f"{label}, from the source" in labels
         assert f"{label}, mean over start cells" in labels
     record = result.irl_records("probabilistic", "irl_dqn")[0]

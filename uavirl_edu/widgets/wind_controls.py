@@ -25,7 +25,7 @@ from ..env import UAVEnv
 from ..evaluation import METHOD_LABELS, Episode, ExperimentResult, episode_from_trajectory
 from ..plots import draw_path, draw_world
 from ..policies import Policy
-from ..reproduce import _COLOURS, CHANNEL_LABELS, arrival_summary, count_text, plot_step_metric
+from ..reproduce import COLOURS, CHANNEL_LABELS, arrival_summary, count_text, plot_step_metric
 from ..trajectories import Trajectory, rollout
 from ..wind import Gust
 from ..world import MOVE_NAMES, MOVES, World
@@ -80,7 +80,7 @@ def plot_gust_paths(ax: Axes, world: World, flights: Sequence[GustFlight], metho
     most frequent path bold with its power circles, the others faint, each gust a dashed purple
     arrow from the cell it struck in to the cell it pushed the UAV into."""
     artists = draw_world(ax, world, show_ues=True)
-    colour = _COLOURS[method]
+    colour = COLOURS[method]
     counts = Counter((f.episode.cells, f.hit) for f in flights)
     (main_key, main_count), *others = counts.most_common()
     drawn = [next(f for f in flights if (f.episode.cells, f.hit) == key)

@@ -1,0 +1,135 @@
+"""``python -m uavirl_edu reproduce``: the figures, numbers and claims of the paper's section 4.
+
+:func:`reproduce` runs :func:`~uavirl_edu.evaluation.run_experiment` and writes, atomically,
+into one folder (``figures/`` by default):
+
+- one PNG per results figure of section 4 (:data:`FIGURES`, named by the paper's figure
+  numbers: Fig. 6 hyper distance, Figs. 7-8 the learners' reward, Fig. 9 training phase,
+  Figs. 10-11 nominal, Figs. 12-13 wind), each titled with what it shows, plus two of ours:
+  the optimality gaps and the learners' regret per IRL iteration;
+- ``results.json``: every number measured, machine-readable and deterministic (the same seeds
+  give the same file; no timings in it);
+- ``results.md``: every numeric claim of the paper beside our measured value, agree or differ,
+  and why (counts over runs with a 95 % Wilson score interval), then the per-learner and
+  per-method tables;
+- ``timings.json``: the wall-clock seconds of each phase (not results: they vary).
+
+The package holds one job a module: :mod:`.claims` (the paper's claims, checked),
+:mod:`.counts` (counts over runs and their intervals), :mod:`.report` (``results.json`` and
+``results.md``) and :mod:`.figures` (the drawing functions, each on an ``ax`` as in
+:mod:`uavirl_edu.plots`, and the figures); this module holds the budgets and the writing.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+from matplotlib.figure import Figure
+
+from ..evaluation import ExperimentConfig, ExperimentResult, run_experiment
+from ..atomic_files import atomic_folder, atomic_write
+from .claims import (CHANNEL_LABELS, CLAIM_IDS, MAIN_CHANNEL, MAIN_LEARNERS, Check, Claim,
+                     arrival_summary, claims)
+from .counts import count_text, wilson_interval
+from .figures import (COLOURS, FIGURES, METRIC_LABELS, make_figures, plot_hyper_distance,
+                      plot_optimality_gaps, plot_paths, plot_regret, plot_reward_convergence,
+                      plot_step_metric, plot_training_metric)
+from .report import (BEYOND_THE_PAPER, _clean, beyond_the_paper, claim_verdict,
+                     claims_markdown, results_dict, results_markdown)
+
+__all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
+           "count_text", "arrival_summary", "BEYOND_THE_PAPER", "beyond_the_paper",
+           "claim_verdict", "claims", "claims_markdown", "results_dict", "results_markdown",
+           "plot_step_metric", "plot_hyper_distance", "plot_reward_convergence",
+           "plot_training_metric", "plot_paths", "plot_optimality_gaps", "plot_regret",
+           "make_figures", "write_results", "reproduce", "COLOURS", "CHANNEL_LABELS",
+           "MAIN_CHANNEL", "MAIN_LEARNERS", "METRIC_LABELS"]
+
+
+# -- budgets ------------------------------------------------------------------------------------
+def reproduce_config(fast: bool = False, n_runs: int | None = None, *, paper_dqn: bool = False,
+                     **budget: Any) -> ExperimentConfig:
+    """The experiment ``reproduce`` runs.
+
+    Full: the paper's budget, 25 runs (seeds 0..24) on both channels, Q-learning and the DQN
+    at Table 2's 1e4 training episodes per IRL iteration, at most 10 IRL iterations with
+    epsilon_IRL = 0.1 (section 4.2). Beside the package's two learners it trains the
+    paper's own Q-learning setting (Algorithm 2 with Table 2's values,
+    ``"irl_qlearning_paper"``); ``paper_dqn=True`` adds the paper's Algorithm 3 with Table 2's
+    values (``"irl_dqn_paper"``), which takes far longer than every other method together.
+    The learners of a run are trained once, in the probabilistic channel, and flown in both
+    channels: on the default map the two channels' float32 observations are identical, so
+    training again in the LoS channel would repeat the same computation (pass
+    ``train_per_channel=True`` to do it anyway). Learners train on up to two processes.
+    ``fast``: 3 runs and tiny budgets, for tests and notebooks (every step still runs).
+    ``budget`` overrides any field of :class:`~uavirl_edu.evaluation.ExperimentConfig`
+    (e.g. ``dqn_episodes=1_000``).
+    """
+    jobs = min(2, os.cpu_count() or 1)
+    paper = ("irl_qlearning_paper", "irl_dqn_paper") if paper_dqn else ("irl_qlearning_paper",)
+    if fast:
+        config = ExperimentConfig(n_runs=3, qlfa_episodes=300, dqn_episodes=100,
+                                  irl_max_iter=3, maxent_iterations=100, n_bc_demos=40,
+                                  train_per_channel=False,
+                                  paper_methods=paper, n_jobs=jobs)
+    else:
+        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=10_000,
+                                  irl_max_iter=10, irl_epsilon=0.1, train_per_channel=False,
+                                  paper_methods=paper, n_jobs=jobs)
+    if n_runs is not None:
+        budget["n_runs"] = n_runs
+    return config.replace(**budget)
+
+
+# -- writing ------------------------------------------------------------------------------------
+def _save_figure(fig: Figure, path: Path) -> Path:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)
+    return atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=110))
+
+
+def write_results(result: ExperimentResult, out_dir: str | Path,
+                  command: str = "uavirl_edu.reproduce.write_results") -> list[Path]:
+    """Write every figure, ``results.json`` and ``results.md`` into ``out_dir``.
+
+    Each file is written atomically (:func:`~uavirl_edu.atomic_files.atomic_write`): interrupted at any
+    point, the folder holds only complete files, some of them possibly from an earlier run.
+    """
+    out = Path(out_dir)
+    written = [_save_figure(fig, out / f"{stem}.png")
+               for stem, fig in make_figures(result).items()]
+    text = json.dumps(results_dict(result), indent=1, sort_keys=True) + "\n"
+    written.append(atomic_write(out / "results.json", lambda h: h.write(text.encode())))
+    md = results_markdown(result, command)
+    written.append(atomic_write(out / "results.md", lambda h: h.write(md.encode())))
+    return written
+
+
+def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: int | None = None,
+              paper_dqn: bool = False, progress: bool = True, **budget: Any) -> ExperimentResult:
+    """Run the section-4 experiment (:func:`reproduce_config`) and write its files, then
+    ``timings.json`` (the seconds of each phase).
+
+    The files are written into a temporary folder beside ``out_dir`` that replaces it only
+    once all are complete (:func:`~uavirl_edu.atomic_files.atomic_folder`; files of ``out_dir`` that
+    this run does not write are kept): interrupted, ``out_dir`` stays as it was and no
+    temporary folder is left behind."""
+    config = reproduce_config(fast, n_runs, paper_dqn=paper_dqn, **budget)
+    start = time.perf_counter()
+    result = run_experiment(config, progress=progress)
+    result.seconds["experiment_s"] = time.perf_counter() - start
+    command = "python -m uavirl_edu reproduce" + (" --fast" if fast else "") + (
+        f" --runs {n_runs}" if n_runs is not None else "") + (
+        " --paper-dqn" if paper_dqn else "")
+    start = time.perf_counter()
+    with atomic_folder(out_dir) as staging:
+        write_results(result, staging, command)
+        result.seconds["writing_s"] = time.perf_counter() - start
+        timings = json.dumps(_clean(result.seconds, 4), indent=1, sort_keys=True) + "\n"
+        atomic_write(staging / "timings.json", lambda h: h.write(timings.encode()))
+    return result

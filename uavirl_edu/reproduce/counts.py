@@ -1,0 +1,91 @@
+"""Counts over runs: the 95 % Wilson score interval and the "k/n [lo-hi]" text of every
+count the report gives, and the helpers that read a result's learners."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..checks import is_integer, is_number
+from ..evaluation import (STEP_METRICS, ExperimentConfig, ExperimentResult, step_statistics)
+
+
+# -- counts over runs ---------------------------------------------------------------------------
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of a proportion k/n (z = 1.96: 95 %).
+
+    ``(p + z^2/2n -+ z sqrt(p(1 - p)/n + z^2/4n^2)) / (1 + z^2/n)`` with ``p = k/n``, clipped
+    to [0, 1]; unlike the normal approximation it stays informative at k = 0 and k = n
+    (0/25 gives (0, 0.133)).
+    """
+    if not is_integer(n) or n < 1:
+        raise ValueError(f"n = {n!r} is invalid: expected a positive integer (runs)")
+    if not is_integer(k) or not 0 <= k <= n:
+        raise ValueError(f"k = {k!r} is invalid: expected an integer with 0 <= k <= n = {n}")
+    if not (is_number(z) and math.isfinite(z) and z > 0):
+        raise ValueError(f"z = {z!r} is invalid: expected a positive finite number")
+    p, z2 = k / n, z * z
+    denominator = 1.0 + z2 / n
+    centre = (p + z2 / (2 * n)) / denominator
+    half = z / denominator * math.sqrt(p * (1.0 - p) / n + z2 / (4 * n * n))
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def count_text(k: int, n: int) -> str:
+    """``"k/n [lo-hi]"``: a count over runs with its 95 % Wilson score interval."""
+    lo, hi = wilson_interval(k, n)
+    return f"{k}/{n} [{lo:.2f}-{hi:.2f}]"
+
+
+def _count(k: int, n: int) -> dict[str, Any]:
+    """A count over runs for results.json: k, n and the 95 % Wilson interval."""
+    return {"k": int(k), "n": int(n), "interval_95": list(wilson_interval(int(k), int(n)))}
+
+
+def _episodes_per_iteration(config: ExperimentConfig, learner: str) -> int:
+    """Training episodes per IRL iteration (0 for the exact planner, which trains none)."""
+    if learner == "irl_planner":
+        return 0
+    return config.qlfa_episodes if learner.startswith("irl_qlearning") else config.dqn_episodes
+
+
+def _returned_regrets(records: Sequence[Any], mean: bool = False) -> NDArray[np.float64]:
+    """Per run: the normalised regret (from the source, or the mean over start cells) of the
+    policy apprenticeship learning returned (the iteration ``best_iteration``)."""
+    return np.array([(r.mean_regrets if mean else r.regrets)[r.best_iteration]
+                     for r in records], dtype=float)
+
+
+def _median(values: NDArray[np.float64]) -> float:
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    return float(np.median(finite)) if finite.size else float("nan")
+
+
+def _binned(values: NDArray[np.float64], n_bins: int = 100) -> NDArray[np.float64]:
+    """Means of ``n_bins`` consecutive blocks of a per-episode curve (fewer if it is short)."""
+    values = np.asarray(values, dtype=float)
+    if values.size == 0:  # a learner that trains no episodes (the exact planner)
+        return values
+    return np.array([b.mean() for b in np.array_split(values, min(n_bins, values.size))])
+
+
+def _trained_learners(config: ExperimentConfig) -> list[str]:
+    """The apprenticeship learners that train episodes (all but the exact planner)."""
+    return [name for name in config.learners if _episodes_per_iteration(config, name) > 0]
+
+
+def _training_curves(result: ExperimentResult, channel: str, learner: str
+                     ) -> dict[str, dict[str, NDArray[np.float64]]]:
+    """Per metric: the mean and std over runs of the binned per-episode training curve."""
+    out = {}
+    for metric in STEP_METRICS:
+        binned = np.array([_binned(r.training[metric])
+                           for r in result.irl_records(channel, learner)])
+        stats = step_statistics(binned)
+        out[metric] = {"mean": stats.mean, "std": stats.std}
+    return out

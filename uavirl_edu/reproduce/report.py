@@ -1,0 +1,331 @@
+"""``results.json`` and ``results.md``: every number of an experiment, and every claim of the
+paper beside our measured value (counts over runs with a 95 % Wilson score interval)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..checks import is_integer
+from ..evaluation import (METHOD_LABELS, SCENARIOS, STEP_METRICS, ExperimentConfig, ExperimentResult,
+                         channel_feature_gap, make_scenarios)
+from .claims import CHANNEL_LABELS, Claim, MAIN_CHANNEL, MAIN_LEARNERS, arrival_summary, claims
+from .counts import _binned, _count, _episodes_per_iteration, _median, _returned_regrets, _training_curves, count_text, wilson_interval
+
+
+# -- results.json and results.md ----------------------------------------------------------------
+def _clean(value: Any, digits: int = 6) -> Any:
+    """JSON-ready copy: floats to ``digits`` significant digits, NaN and inf to None."""
+    if isinstance(value, dict):
+        return {str(k): _clean(v, digits) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v, digits) for v in value]
+    if isinstance(value, np.ndarray):
+        return _clean(value.tolist(), digits)
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if is_integer(value):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(f"{value:.{digits}g}") if math.isfinite(value) else None
+    return value
+
+
+def _stats(values: NDArray[np.float64]) -> dict[str, Any]:
+    finite = values[np.isfinite(values)]
+    return {"mean": float(finite.mean()) if finite.size else None,
+            "std": float(finite.std()) if finite.size else None,
+            "n": int(finite.size), "per_run": values}
+
+
+BEYOND_THE_PAPER = (("Abbeel-Ng (max-margin)", "DQN, reads the features", "irl_dqn"),
+                    ("Abbeel-Ng (max-margin)", "Q-learning, one-hot features", "irl_qlearning"),
+                    ("Abbeel-Ng (max-margin)", "exact planner, reads the state", "irl_planner"),
+                    ("maximum causal entropy", "DQN, reads the features", "maxent_dqn"),
+                    ("maximum causal entropy", "exact planner, reads the state",
+                     "maxent_planner"),
+                    ("none (behavioural cloning)", "decision tree, reads the features", "bc"))
+"""The pairings of a reward family and who flies its reward, compared after the gust."""
+
+
+def _verdict(k: int, n: int) -> str:
+    """A majority outcome beyond the noise of n runs: ``"yes"`` when the Wilson interval of
+    k/n lies above 1/2, ``"no"`` when below, else ``"undecided"``."""
+    lo, hi = wilson_interval(k, n)
+    return "yes" if lo > 0.5 else "no" if hi < 0.5 else "undecided"
+
+
+def beyond_the_paper(result: ExperimentResult, channel: str) -> list[dict[str, Any]]:
+    """Per pairing of :data:`BEYOND_THE_PAPER` that ran: arrivals in both scenarios (counts
+    with intervals), the median optimality gaps, and whether it arrives after the gust (the
+    paper's section 4.6 claim: IRL does, BC does not), :func:`_verdict` of the wind count."""
+    rows = []
+    for family, executor, method in BEYOND_THE_PAPER:
+        if method not in result.config.methods:
+            continue
+        counts = {name: (sum(a is not None for a in result.arrival_steps(channel, name, method)),
+                         len(result.runs[channel])) for name in SCENARIOS}
+        rows.append({"family": family, "executor": executor, "method": method,
+                     "label": METHOD_LABELS[method],
+                     "arrivals": {name: _count(*counts[name]) for name in SCENARIOS},
+                     "optimality_gap_median": {name: _median(result.optimality_gaps(
+                         channel, name, method)) for name in SCENARIOS},
+                     "arrives_after_gust": _verdict(*counts["wind"])})
+    return rows
+
+
+def results_dict(result: ExperimentResult) -> dict[str, Any]:
+    """Every number of the experiment as plain JSON types (deterministic for fixed seeds).
+
+    Per channel, ``irl[learner]`` for every learner of ``config.learners`` (the package's two
+    and the paper settings that ran) holds, per run, D of every IRL iteration (Fig. 6) and
+    the normalised regret of every iteration's learner on its own reward w_i (``regrets``:
+    from the source, ``mean_regrets``: over every start cell; 0 = optimal, 1 = no better than
+    random), the returned policy's (``returned_regret``, at ``best_iteration``) and their
+    median; counts over runs (``stopped``: D < epsilon_IRL; ``arrivals`` per scenario) as
+    ``{"k", "n", "interval_95"}`` with the Wilson score interval. ``scenarios[s][method]``
+    holds every method of ``config.methods``. ``n_jobs`` (processes, not a result) is left
+    out of ``config``.
+    """
+    cfg = result.config
+    config = {f.name: getattr(cfg, f.name) for f in fields(cfg)
+              if f.name not in ("base_config", "n_jobs")}
+    config["base_config"] = {f.name: getattr(cfg.base_config, f.name)
+                             for f in fields(cfg.base_config) if f.init}
+    channels: dict[str, Any] = {}
+    for channel, runs in result.runs.items():
+        setup = result.setups[channel]
+        scenarios = make_scenarios(setup.env.config, cfg.wind_cell)
+        expert = {}
+        for name, scenario in scenarios.items():
+            plan = setup.expert.plan(scenario.start_cell)
+            paper = setup.paper_expert.plan(scenario.start_cell)
+            expert[name] = {"start_cell": scenario.start_cell, "cells": plan.cells,
+                            "power_indices": plan.power_indices, "return": plan.value,
+                            "paper_optimum_cells": paper.cells, "paper_optimum_cost": paper.value}
+        irl = {}
+        for learner in cfg.learners:
+            records = result.irl_records(channel, learner)
+            returned = _returned_regrets(records)
+            irl[learner] = {
+                "label": METHOD_LABELS[learner],
+                "episodes_per_iteration": _episodes_per_iteration(cfg, learner),
+                "n_iterations": [r.n_iterations for r in records],
+                "converged": [r.converged for r in records],
+                "stopped": _count(sum(r.converged for r in records), len(records)),
+                "best_iteration": [r.best_iteration for r in records],
+                "hyper_distances": [r.hyper_distances for r in records],
+                "feature_distances": [r.distances for r in records],
+                "regrets": [r.regrets for r in records],
+                "mean_regrets": [r.mean_regrets for r in records],
+                "returned_regret": returned,
+                "returned_mean_regret": _returned_regrets(records, mean=True),
+                "returned_regret_median": _median(returned),
+                "arrivals": {name: _count(sum(a is not None for a in
+                                              result.arrival_steps(channel, name, learner)),
+                                          len(records)) for name in SCENARIOS},
+                "optimality_gap_median": {name: _median(result.optimality_gaps(
+                    channel, name, learner)) for name in SCENARIOS},
+                "weights": [r.weights for r in records],
+                "first_seed_episode_returns_binned": [_binned(x) for x in
+                                                      records[0].episode_returns[:3]],
+                "training_binned": _training_curves(result, channel, learner),
+            }
+        bc = result.bc_records(channel)
+        per_scenario: dict[str, Any] = {}
+        for name in SCENARIOS:
+            per_scenario[name] = {}
+            for method in cfg.methods:
+                episodes = result.episodes(channel, name, method)
+                arrivals = result.arrival_steps(channel, name, method)
+                per_scenario[name][method] = {
+                    "arrival_steps": arrivals,
+                    "success_rate": float(np.mean([a is not None for a in arrivals])),
+                    "arrivals": _count(sum(a is not None for a in arrivals), len(arrivals)),
+                    "optimality_gap": _stats(result.optimality_gaps(channel, name, method)),
+                    "paper_cost_gap": _stats(result.paper_cost_gaps(channel, name, method)),
+                    "steps": {m: result.step_stats(channel, name, method, m).to_dict()
+                              for m in STEP_METRICS},
+                    "cells": [e.cells for e in episodes],
+                    "power_indices": [e.powers for e in episodes],
+                }
+        maxent_weights = [run.policies["maxent_planner"].weights_ for run in runs
+                          if "maxent_planner" in run.policies]
+        channels[channel] = {
+            "expert": expert, "irl": irl,
+            "beyond_the_paper": {"pairings": beyond_the_paper(result, channel),
+                                 "maxent_weights": maxent_weights},
+            "bc": {"accuracy": [r.accuracy for r in bc], "depth": [r.depth for r in bc],
+                   "n_leaves": [r.n_leaves for r in bc]},
+            "scenarios": per_scenario,
+        }
+    return _clean({"format": "uavirl_edu.results", "version": 1, "config": config,
+                   "claims": [asdict(c) for c in claims(result)], "channels": channels})
+
+
+def _md_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
+    cells = [[str(c).replace("|", "/") for c in row] for row in rows]
+    return (["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            + ["| " + " | ".join(row) + " |" for row in cells])
+
+
+def claims_markdown(rows: Sequence[Claim]) -> str:
+    """The claims as a Markdown table (the first table of ``results.md``)."""
+    return "\n".join(_md_table(
+        ("#", "claim", "paper", "ours (probabilistic)", "ours (LoS)", "verdict", "reason"),
+        [(i + 1, c.claim, c.paper, c.measured, c.measured_los, "agree" if c.agree else "differ",
+          c.reason) for i, c in enumerate(rows)]))
+
+
+def results_markdown(result: ExperimentResult,
+                     command: str = "uavirl_edu.reproduce.write_results") -> str:
+    """``results.md``: the claims table, then per channel and scenario one row per method."""
+    cfg = result.config
+    lines = [
+        "# Section 4 of the paper, reproduced", "",
+        f"Produced by `{command}`: {cfg.n_runs} runs (seeds {cfg.seeds[0]}..{cfg.seeds[-1]}; "
+        "run k trains every learner on seed k) on the channels "
+        f"{', '.join(result.runs)}; IRL: max-margin, epsilon_IRL = {cfg.irl_epsilon:g}, at most "
+        f"{cfg.irl_max_iter} iterations; Q-learning {cfg.qlfa_episodes} and DQN "
+        f"{cfg.dqn_episodes} training episodes per IRL iteration (the paper: 1e4); BC on "
+        f"{cfg.n_bc_demos} expert demonstrations with wind p = {cfg.bc_wind:g}. Means and "
+        "standard deviations (ddof = 0) are over runs; a count over runs reads "
+        "\"k/n [lo-hi]\", [lo-hi] its 95 % Wilson score interval, the spread the runs "
+        "alone would give. " + (
+            "Every channel trains its own learners." if cfg.train_per_channel else
+            f"The learners of a run are trained once, in the {next(iter(result.runs))} "
+            "channel, and flown in every channel: the channels' normalised features differ by "
+            f"at most {channel_feature_gap(result.setups):.1e}, below float32 resolution, so "
+            "the observations, and the training, would be the same."), "",
+        "", _settings_text(cfg), "",
+        "## The paper's numeric claims", "",
+    ]
+    lines.append(claims_markdown(claims(result)))
+    for channel in result.runs:
+        lines += ["", f"## The apprenticeship learners, {CHANNEL_LABELS[channel]}", ""]
+        lines += _md_table(
+            ("learner", "episodes per IRL iteration",
+             f"runs stopping with D < {cfg.irl_epsilon:g}", "nominal: arrives",
+             "wind: arrives", "median regret of the returned policy",
+             "median optimality gap, nominal / wind"),
+            [_learner_row(result, channel, learner) for learner in cfg.learners])
+    lines += ["", "The regret is normalised, from the source, on the learner's own reward "
+              "w_i of the returned iteration: 0 for an optimal policy of that reward, 1 for "
+              "one no better than uniformly random moves and powers (every iteration's in "
+              "regret_per_iteration.png). The optimality gap scores the flown path with the "
+              "expert's weights instead."]
+    lines += _beyond_the_paper_markdown(result)
+    for channel in result.runs:
+        for scenario in SCENARIOS:
+            start = make_scenarios(cfg.base_config, cfg.wind_cell)[scenario].start_cell
+            lines += ["", f"## {scenario.capitalize()} scenario (start in cell {start}), "
+                      f"{CHANNEL_LABELS[channel]}", ""]
+            rows = []
+            for method in cfg.methods:
+                _, arrivals = arrival_summary(result.arrival_steps(channel, scenario, method))
+                gap = result.optimality_gaps(channel, scenario, method)
+                cost = result.paper_cost_gaps(channel, scenario, method)
+                feasible = np.isfinite(cost)
+                rows.append((
+                    METHOD_LABELS[method], arrivals,
+                    _fmt(_episode_mean(result, channel, scenario, method, "throughput_bps")
+                         * 1e-6),
+                    _fmt(_episode_mean(result, channel, scenario, method, "interference_mw")
+                         * 1e3),
+                    f"{gap.mean():.4f} +- {gap.std():.4f}",
+                    (f"{cost[feasible].mean():.3f} ({feasible.sum()}/{cost.size} feasible)"
+                     if feasible.any() else f"infeasible in all {cost.size} runs")))
+            lines += _md_table(("method", "arrival", "mean throughput (Mbit/s)",
+                                "mean interference (uW)", "optimality gap (return)",
+                                "gap on problem (10)"), rows)
+    lines += ["", "The optimality gap is the exact expert's discounted return minus the "
+              "method's, both scored with the expert's reward weights (0 for the expert); the "
+              "gap on problem (10) is the method's cost minus the exact minimum of (10), over "
+              "the runs whose path is feasible for (10).", ""]
+    return "\n".join(lines)
+
+
+def _beyond_the_paper_markdown(result: ExperimentResult) -> list[str]:
+    """The section "Beyond the paper" of ``results.md``: every reward family x executor
+    pairing in both scenarios, and the paper's unseen-state claim checked per pairing."""
+    channel = MAIN_CHANNEL if MAIN_CHANNEL in result.runs else next(iter(result.runs))
+    rows = beyond_the_paper(result, channel)
+    if not rows:
+        return []
+    n = len(result.runs[channel])
+    lines = ["", f"## Beyond the paper: who flies the recovered reward, {CHANNEL_LABELS[channel]}",
+             "", "The same demonstrations, two IRL families (Abbeel and Ng's Algorithm 1 with "
+             "the max-margin QP; maximum causal entropy IRL), and who flies the reward each "
+             "recovers: a learner that reads the five features (the paper's DQN and "
+             "Q-learning) or the exact planner, which reads the state (cell, hops). Behavioural "
+             "cloning has no reward.", ""]
+    lines += _md_table(("reward", "flown by", "nominal: arrives", "wind: arrives",
+                        "median optimality gap, nominal / wind"),
+                       [(r["family"], r["executor"],
+                         count_text(r["arrivals"]["nominal"]["k"], n),
+                         count_text(r["arrivals"]["wind"]["k"], n),
+                         f"{r['optimality_gap_median']['nominal']:.4g} / "
+                         f"{r['optimality_gap_median']['wind']:.4g}") for r in rows])
+    lines += ["", "The paper's claim for unseen states (section 4.6): after the gust into cell "
+              f"{result.config.wind_cell}, IRL reaches the destination and BC does not. "
+              "Checked per pairing (a majority of runs beyond the noise: the 95 % interval of "
+              "the count above or below one half):", ""]
+    lines += _md_table(("condition", "after the gust", "arrives (majority)",
+                        "the paper's claim for it"),
+                       [(f"{r['family']}, {r['executor']}",
+                         count_text(r["arrivals"]["wind"]["k"], n), r["arrives_after_gust"],
+                         claim_verdict(r["arrives_after_gust"], expected_to_arrive=(
+                             r["method"] != "bc"))) for r in rows])
+    return lines
+
+
+def claim_verdict(arrives: str, expected_to_arrive: bool) -> str:
+    """Section 4.6's claim for one pairing: IRL arrives after the gust, BC does not."""
+    if arrives == "undecided":
+        return "undecided"
+    return "supported" if (arrives == "yes") == expected_to_arrive else "contradicted"
+
+
+def _settings_text(cfg: ExperimentConfig) -> str:
+    """Which learner settings ran, and how to add the ones that did not."""
+    ran = [f"{METHOD_LABELS[m]} (package defaults)" for m in MAIN_LEARNERS]
+    ran += [f"{METHOD_LABELS[m]} (Table 2's values)" for m in cfg.paper_methods]
+    text = "Learners that ran: " + "; ".join(ran) + "."
+    flags = {"irl_dqn_paper": "add --paper-dqn",
+             "irl_qlearning_paper": "add paper_methods=('irl_qlearning_paper',)"}
+    for method in ("irl_qlearning_paper", "irl_dqn_paper"):
+        if method not in cfg.paper_methods:
+            text += f" {METHOD_LABELS[method]}: not run; {flags[method]}."
+    return text
+
+
+def _learner_row(result: ExperimentResult, channel: str, learner: str) -> tuple[str, ...]:
+    """One row of the learners' table of ``results.md``."""
+    cfg = result.config
+    records = result.irl_records(channel, learner)
+    n = len(records)
+    arrivals = [count_text(sum(a is not None for a in
+                               result.arrival_steps(channel, scenario, learner)), n)
+                for scenario in SCENARIOS]
+    gaps = " / ".join(_fmt(_median(result.optimality_gaps(channel, scenario, learner)))
+                      for scenario in SCENARIOS)
+    return (METHOD_LABELS[learner], str(_episodes_per_iteration(cfg, learner)),
+            count_text(sum(r.converged for r in records), n), *arrivals,
+            _fmt(_median(_returned_regrets(records))), gaps)
+
+
+def _episode_mean(result: ExperimentResult, channel: str, scenario: str, method: str,
+                  metric: str) -> float:
+    """Mean over runs of the per-episode mean of a per-step metric (flown steps only)."""
+    return float(np.mean([np.nanmean(e.steps[metric])
+                          for e in result.episodes(channel, scenario, method)]))
+
+
+def _fmt(x: float, digits: int = 4) -> str:
+    return "n/a" if not math.isfinite(x) else f"{x:.{digits}g}"
+
