@@ -1,0 +1,72 @@
+"""Evaluation of section 4: scenarios, rollouts, per-step metrics and statistics over runs.
+
+The paper compares five ways to fly (IRL + Q-learning, IRL + DQN, behavioural cloning, the
+shortest path, a random policy) on two scenarios, each under the two UAV channels:
+
+- **nominal** (section 4.5): the UAV starts in the source cell;
+- **wind** (section 4.6): a gust pushes the UAV into cell 5 before it starts, a start state the
+  expert never demonstrated.
+
+Every method is trained and flown once per *run*; run ``k`` uses seed ``k`` for everything it
+draws (the learners, the IRL loop, the demonstrations, the baselines' random powers). The
+exact optimum (:class:`~uavirl_edu.expert.OptimalExpert`) is flown beside them as the
+reference, and each method's *optimality gap* is the expert's discounted return minus the
+method's, both scored with the expert's reward weights (``w_E . phi`` of eq. (12)).
+
+Per-step curves have one column per step ``t = 1 .. hop_limit`` (the state after the t-th
+action): throughput and interference are NaN once the episode is over (nothing is
+transmitted); the distance keeps its final value (the UAV stays where it stopped).
+
+The package holds one job a module: :mod:`.scoring` (methods, scenarios, one episode scored,
+statistics over runs), :mod:`.records` (the experiment's configuration and records),
+:mod:`.training` (every method of a run trained) and :mod:`.experiment` (the runs, the result).
+"""
+
+from __future__ import annotations
+
+from .scoring import (Episode, IRL_LEARNERS, MAXENT_METHODS, METHODS,
+                      METHOD_LABELS, PAPER_METHODS, SCENARIOS, STEP_METRICS,
+                      Scenario, Scoring, StepStats, discounted_return,
+                      episode_from_trajectory, evaluate_policy,
+                      make_scenarios, paper_cost_or_none, step_statistics)
+from .records import (BCRecord, ExperimentConfig, IRLRecord, RunResult)
+from .training import (ChannelSetup, TrainedMethods, channel_feature_gap,
+                       make_learner, setup_channel, train_irl, train_maxent,
+                       train_methods, training_metrics)
+from .experiment import (ExperimentResult, run_experiment, run_once)
+
+__all__ = [
+    "SCENARIOS",
+    "METHODS",
+    "MAXENT_METHODS",
+    "PAPER_METHODS",
+    "IRL_LEARNERS",
+    "METHOD_LABELS",
+    "make_learner",
+    "STEP_METRICS",
+    "Scenario",
+    "make_scenarios",
+    "Scoring",
+    "discounted_return",
+    "paper_cost_or_none",
+    "Episode",
+    "episode_from_trajectory",
+    "evaluate_policy",
+    "StepStats",
+    "step_statistics",
+    "ExperimentConfig",
+    "IRLRecord",
+    "BCRecord",
+    "RunResult",
+    "training_metrics",
+    "ChannelSetup",
+    "setup_channel",
+    "channel_feature_gap",
+    "TrainedMethods",
+    "train_methods",
+    "train_irl",
+    "train_maxent",
+    "run_once",
+    "ExperimentResult",
+    "run_experiment",
+]

@@ -1,0 +1,140 @@
+"""The experiment of section 4: every method trained and flown once per run, in both channels
+(:func:`run_experiment`), and its records."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..baselines import RandomPolicy, ShortestPathPolicy
+from ..policies import Policy
+from .scoring import (SCENARIOS, STEP_METRICS, Episode, StepStats, evaluate_policy, make_scenarios,
+                      step_statistics)
+
+from .records import BCRecord, ExperimentConfig, IRLRecord, RunResult
+from .training import (ChannelSetup, TrainedMethods, _irl_record, setup_channel,
+                       train_methods)
+
+def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentConfig,
+             seed: int) -> RunResult:
+    """Fly every method of one run in both scenarios of ``setup``'s channel.
+
+    The exact expert is the channel's; the shortest path and the random policy draw their
+    powers from ``seed``; the training-phase metrics of the IRL learners are measured with
+    the channel's radio tables.
+    """
+    env = setup.env
+    policies: dict[str, Policy] = {"expert": setup.expert}
+    policies.update({name: irl.policy_ for name, irl in trained.irl.items()})
+    policies.update(trained.maxent)
+    policies["bc"] = trained.bc
+    policies["shortest_path"] = ShortestPathPolicy(env, random_state=seed)
+    policies["random"] = RandomPolicy(env, random_state=seed)
+    scenarios = make_scenarios(env.config, config.wind_cell)
+    episodes = {name: {method: evaluate_policy(env, policies[method], scenario,
+                                               setup.scoring, seed=seed)
+                       for method in config.methods}
+                for name, scenario in scenarios.items()}
+    records = {name: _irl_record(env, irl) for name, irl in trained.irl.items()}
+    bc = BCRecord(float(trained.bc.accuracy_), int(trained.bc.depth_),
+                  int(trained.bc.n_leaves_))
+    return RunResult(seed, records, bc, episodes, policies)
+
+
+@dataclass
+class ExperimentResult:
+    """All runs of :func:`run_experiment`, with the statistics of section 4.
+
+    ``runs[channel]`` lists the :class:`RunResult` of every seed; ``setups[channel]`` the
+    shared :class:`ChannelSetup`; ``seconds`` the wall-clock time per phase (not results).
+    """
+
+    config: ExperimentConfig
+    setups: dict[str, ChannelSetup]
+    runs: dict[str, list[RunResult]]
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    def episodes(self, channel: str, scenario: str, method: str) -> list[Episode]:
+        """The episode of ``method`` in ``scenario`` of every run of ``channel``."""
+        self._check(channel, scenario, method)
+        return [run.episodes[scenario][method] for run in self.runs[channel]]
+
+    def step_stats(self, channel: str, scenario: str, method: str, metric: str) -> StepStats:
+        """Mean and std over runs of one per-step metric (Figs. 10, 11 and 13)."""
+        if metric not in STEP_METRICS:
+            raise ValueError(f"metric = {metric!r} is invalid: expected one of "
+                             f"{list(STEP_METRICS)}")
+        return step_statistics([e.steps[metric] for e in self.episodes(channel, scenario,
+                                                                       method)])
+
+    def arrival_steps(self, channel: str, scenario: str, method: str) -> list[int | None]:
+        return [e.arrival_step for e in self.episodes(channel, scenario, method)]
+
+    def optimality_gaps(self, channel: str, scenario: str, method: str) -> NDArray[np.float64]:
+        """Per run: the expert's discounted return minus the method's (both scored with the
+        expert's weights); 0 for the expert, >= 0 for every method."""
+        optimum = self.episodes(channel, scenario, "expert")
+        return np.array([o.expert_return - e.expert_return
+                         for o, e in zip(optimum, self.episodes(channel, scenario, method))])
+
+    def paper_cost_gaps(self, channel: str, scenario: str, method: str) -> NDArray[np.float64]:
+        """Per run: the method's cost of problem (10) minus the exact optimum of (10) from the
+        same start; NaN when the method's path is infeasible for (10)."""
+        start = make_scenarios(self.config.base_config, self.config.wind_cell)[scenario]
+        optimum = self.setups[channel].paper_expert.plan(start.start_cell).value
+        return np.array([np.nan if e.paper_cost is None else e.paper_cost - optimum
+                         for e in self.episodes(channel, scenario, method)])
+
+    def irl_records(self, channel: str, learner: str) -> list[IRLRecord]:
+        if learner not in self.config.learners:
+            raise ValueError(f"learner = {learner!r} is invalid: expected one of "
+                             f"{list(self.config.learners)}")
+        self._check(channel, SCENARIOS[0], learner)
+        return [run.irl[learner] for run in self.runs[channel]]
+
+    def bc_records(self, channel: str) -> list[BCRecord]:
+        self._check(channel, SCENARIOS[0], "bc")
+        return [run.bc for run in self.runs[channel]]
+
+    def _check(self, channel: str, scenario: str, method: str) -> None:
+        if channel not in self.runs:
+            raise ValueError(f"channel = {channel!r} is invalid: expected one of "
+                             f"{list(self.runs)}")
+        if scenario not in SCENARIOS:
+            raise ValueError(f"scenario = {scenario!r} is invalid: expected one of "
+                             f"{list(SCENARIOS)}")
+        if method not in self.config.methods:
+            raise ValueError(f"method = {method!r} is invalid: expected one of "
+                             f"{list(self.config.methods)}")
+
+
+def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = True
+                   ) -> ExperimentResult:
+    """Section 4 end to end: train every method on every run's seed (each IRL learner's runs
+    as one batch) and fly it in both scenarios of every channel. tqdm shows the channels
+    trained and the runs flown.
+
+    With ``config.train_per_channel`` every channel trains its own learners; otherwise they
+    are trained once in the first channel and flown in every channel (see
+    :class:`ExperimentConfig`).
+    """
+    from tqdm.auto import tqdm
+
+    config = config if config is not None else ExperimentConfig()
+    setups = {channel: setup_channel(config, channel) for channel in config.channels}
+    runs: dict[str, list[RunResult]] = {channel: [] for channel in config.channels}
+    seconds: dict[str, float] = {}
+    trained: list[TrainedMethods] = []
+    for channel, setup in setups.items():
+        if not trained or config.train_per_channel:
+            trained = train_methods(setup, config, config.seeds, progress=progress)
+            for run in trained:
+                for name, value in run.seconds.items():
+                    seconds[f"{name}_s"] = seconds.get(f"{name}_s", 0.0) + value
+        for seed, methods in tqdm(list(zip(config.seeds, trained)), unit="run",
+                                  desc=f"flying, {channel} channel", disable=not progress):
+            runs[channel].append(run_once(setup, methods, config, seed))
+    return ExperimentResult(config, setups, runs, seconds)
+

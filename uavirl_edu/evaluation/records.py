@@ -1,0 +1,163 @@
+"""The experiment's configuration and what one run records (section 4): the IRL runs, the
+behavioural-cloning tree, the flown episodes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..checks import is_integer
+from ..config import CHANNELS, SimConfig
+from ..policies import Policy
+from .scoring import (METHODS, PAPER_METHODS, Episode, make_scenarios)
+
+# -- the experiment -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """Budgets and seeds of the section-4 experiment (run ``k`` uses seed ``first_seed + k``).
+
+    ``qlfa_episodes`` and ``dqn_episodes`` are the training episodes of every policy learner
+    inside the IRL loop (the paper's Table 2: 1e4 epochs); behavioural cloning learns from
+    ``n_bc_demos`` expert demonstrations flown with wind probability ``bc_wind``.
+
+    ``train_per_channel``: True trains the learners of every run once per channel; False
+    trains them once per run in the first channel and flies the same policies in every
+    channel. On the default map both give the same policies up to float noise: the channel
+    changes the normalised features by about 1e-8, below float32 resolution, so the
+    observations are bit-identical (see :func:`channel_feature_gap`).
+    """
+
+    n_runs: int = 25
+    first_seed: int = 0
+    channels: tuple[str, ...] = CHANNELS
+    wind_cell: int = 5
+    gamma: float = 0.99
+    irl_epsilon: float = 0.1
+    irl_max_iter: int = 10
+    qlfa_episodes: int = 10_000
+    dqn_episodes: int = 10_000
+    maxent_iterations: int = 600
+    n_bc_demos: int = 200
+    bc_wind: float = 0.2
+    train_per_channel: bool = True
+    paper_methods: tuple[str, ...] = ()
+    n_jobs: int = 1
+    base_config: SimConfig = field(default_factory=SimConfig)
+
+    def __post_init__(self) -> None:
+        paper = tuple(self.paper_methods)
+        if any(m not in PAPER_METHODS for m in paper) or len(set(paper)) != len(paper):
+            raise ValueError(f"ExperimentConfig.paper_methods = {self.paper_methods!r} is "
+                             f"invalid: expected distinct names from {list(PAPER_METHODS)}")
+        object.__setattr__(self, "paper_methods", paper)
+        if not is_integer(self.n_jobs) \
+                or self.n_jobs < 1:
+            raise ValueError(f"ExperimentConfig.n_jobs = {self.n_jobs!r} is invalid: expected "
+                             "a positive integer (processes training the learners)")
+        for name in ("n_runs", "irl_max_iter", "qlfa_episodes", "dqn_episodes",
+                     "maxent_iterations", "n_bc_demos"):
+            value = getattr(self, name)
+            if not is_integer(value) or value < 1:
+                raise ValueError(f"ExperimentConfig.{name} = {value!r} is invalid: expected a "
+                                 "positive integer")
+        if not is_integer(self.first_seed) or self.first_seed < 0:
+            raise ValueError(f"ExperimentConfig.first_seed = {self.first_seed!r} is invalid: "
+                             "expected an integer >= 0")
+        channels = tuple(self.channels)
+        if not channels or any(c not in CHANNELS for c in channels) or len(set(channels)) != len(
+                channels):
+            raise ValueError(f"ExperimentConfig.channels = {self.channels!r} is invalid: "
+                             f"expected distinct names from {list(CHANNELS)}")
+        object.__setattr__(self, "channels", channels)
+        if not 0.0 < self.gamma <= 1.0:
+            raise ValueError(f"ExperimentConfig.gamma = {self.gamma!r} is invalid: expected a "
+                             "number in (0, 1]")
+        if not self.irl_epsilon > 0.0:
+            raise ValueError(f"ExperimentConfig.irl_epsilon = {self.irl_epsilon!r} is invalid: "
+                             "expected a number > 0")
+        if not isinstance(self.train_per_channel, bool):
+            raise ValueError(f"ExperimentConfig.train_per_channel = {self.train_per_channel!r} "
+                             "is invalid: expected True or False")
+        if not 0.0 <= self.bc_wind <= 1.0:
+            raise ValueError(f"ExperimentConfig.bc_wind = {self.bc_wind!r} is invalid: expected "
+                             "a probability in [0, 1]")
+        make_scenarios(self.base_config, self.wind_cell)  # validates wind_cell
+
+    @property
+    def seeds(self) -> list[int]:
+        return list(range(self.first_seed, self.first_seed + self.n_runs))
+
+    @property
+    def learners(self) -> tuple[str, ...]:
+        """The apprenticeship learners this experiment trains."""
+        return ("irl_qlearning", "irl_dqn", "irl_planner", *self.paper_methods)
+
+    @property
+    def methods(self) -> tuple[str, ...]:
+        """Every method this experiment flies: :data:`METHODS`, then the paper settings."""
+        return (*METHODS, *self.paper_methods)
+
+    def replace(self, **changes: Any) -> "ExperimentConfig":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class IRLRecord:
+    """One run of apprenticeship learning (Algorithm 1) with one policy learner.
+
+    ``hyper_distances[i]`` is D of iteration i + 1 (Fig. 6), ``episode_returns[i]`` its
+    learner's accumulated reward per training episode (Figs. 7 and 8). ``regrets[i]`` is the
+    normalised regret of that iteration's learner on its own reward w_i from the source, and
+    ``mean_regrets[i]`` averaged over every start cell (:mod:`uavirl_edu.regret`; above 1
+    is worse than flying at random). ``training``
+    holds per-episode metrics of the training of the returned policy (Fig. 9): the mean
+    throughput and interference over the episode's steps and the hop distance where it ended.
+    """
+
+    hyper_distances: NDArray[np.float64]
+    regrets: NDArray[np.float64]
+    mean_regrets: NDArray[np.float64]
+    distances: NDArray[np.float64]
+    converged: bool
+    best_iteration: int
+    weights: NDArray[np.float64]
+    episode_returns: tuple[NDArray[np.float64], ...] = field(repr=False)
+    training: dict[str, NDArray[np.float64]] = field(repr=False)
+
+    @property
+    def n_iterations(self) -> int:
+        return int(self.hyper_distances.size)
+
+    @property
+    def final_hyper_distance(self) -> float:
+        """D of the last iteration run (below epsilon_IRL when the loop stopped on it)."""
+        return float(self.hyper_distances[-1])
+
+
+@dataclass(frozen=True)
+class BCRecord:
+    """The fitted decision tree of behavioural cloning (section 3.5)."""
+
+    accuracy: float
+    depth: int
+    n_leaves: int
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Everything one run (one seed, one channel) trained and measured.
+
+    ``episodes[scenario][method]``; ``policies[method]`` are the trained objects (kept for
+    notebooks, not compared or serialised).
+    """
+
+    seed: int
+    irl: dict[str, IRLRecord]
+    bc: BCRecord
+    episodes: dict[str, dict[str, Episode]]
+    policies: dict[str, Policy] = field(default_factory=dict, compare=False, repr=False)
+
+

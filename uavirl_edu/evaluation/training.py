@@ -1,0 +1,206 @@
+"""Training every method of one run in one channel: the channel setups, the learners at the
+experiment's budget, apprenticeship learning, maximum causal entropy IRL and behavioural
+cloning."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..env import UAVEnv
+from ..expert import OptimalExpert, demonstrate
+from ..trajectories import Trajectory
+from .scoring import (IRL_LEARNERS, Scoring)
+
+from .records import ExperimentConfig, IRLRecord
+
+def training_metrics(env: UAVEnv, learner: Any) -> dict[str, NDArray[np.float64]]:
+    """Per training episode of ``learner`` (Fig. 9): the mean throughput (bit/s) and mean
+    interference (mW) over the episode's steps, and the hop distance to the destination of
+    the cell where the episode ended.
+
+    Reads the learner's ``episode_cells_`` and ``episode_powers_`` ((n_episodes,
+    hop_limit + 1) arrays of the states visited, -1 after the episode's end).
+    """
+    cells = np.asarray(learner.episode_cells_)
+    powers = np.asarray(learner.episode_powers_)
+    flown = cells[:, 1:] >= 0
+    tables = env.world.tables
+    c, p = np.maximum(cells[:, 1:], 0), np.maximum(powers[:, 1:], 0)
+    n_steps = np.maximum(flown.sum(axis=1), 1)
+    last_cell = cells[np.arange(cells.shape[0]), flown.sum(axis=1)]
+    return {
+        "throughput_bps": np.where(flown, tables.throughput_bps[c, p], 0.0).sum(axis=1) / n_steps,
+        "interference_mw": np.where(flown, tables.interference_mw[c, p], 0.0).sum(axis=1)
+        / n_steps,
+        "distance_to_destination":
+            env.world.hop_distance_to_destination[last_cell].astype(float),
+    }
+
+
+def _irl_record(env: UAVEnv, irl: Any) -> IRLRecord:
+    history = irl.history_
+    best = history[irl.best_iteration_]
+    return IRLRecord(
+        hyper_distances=np.array([r.hyper_distance for r in history]),
+        regrets=np.array([r.regret.normalised_source for r in history]),
+        mean_regrets=np.array([r.regret.normalised_mean for r in history]),
+        distances=np.array([r.distance for r in history]),
+        converged=bool(irl.converged_),
+        best_iteration=int(irl.best_iteration_),
+        weights=np.asarray(irl.weights_, dtype=float),
+        episode_returns=tuple(np.asarray(r.episode_returns, dtype=float) for r in history),
+        training=training_metrics(env, best.policy),
+    )
+
+
+@dataclass(frozen=True)
+class ChannelSetup:
+    """What every run of one channel shares: the environment, the two exact experts (reward
+    and problem (10)), the demonstrations for IRL and the scoring."""
+
+    channel: str
+    env: UAVEnv
+    expert: OptimalExpert
+    paper_expert: OptimalExpert
+    demonstrations: tuple[Trajectory, ...]
+    scoring: Scoring
+
+
+def setup_channel(config: ExperimentConfig, channel: str) -> ChannelSetup:
+    """Build the environment of ``channel`` and fit both experts on it (once per channel)."""
+    env = UAVEnv(config.base_config.replace(channel=channel))
+    expert = OptimalExpert(gamma=config.gamma).fit(env)
+    paper_expert = OptimalExpert(objective="paper").fit(env)
+    # without wind the expert's demonstrations are its single optimal trajectory
+    demos = tuple(demonstrate(env, expert, 1, np.random.default_rng(0)))
+    return ChannelSetup(channel, env, expert, paper_expert, demos,
+                        Scoring.of(expert, paper_expert))
+
+
+def channel_feature_gap(setups: dict[str, ChannelSetup]) -> float:
+    """The largest difference between the feature tables of the channels (0 for one)."""
+    tables = [setup.env.features.values for setup in setups.values()]
+    return float(max(np.abs(t - tables[0]).max() for t in tables))
+
+
+@dataclass(frozen=True)
+class TrainedMethods:
+    """The learning methods of one run: the fitted apprenticeship learners, the behavioural
+    cloning tree, and the seconds each took to train (a batch's time split evenly over its
+    runs)."""
+
+    irl: dict[str, Any]
+    bc: Any
+    seconds: dict[str, float]
+    maxent: dict[str, Any] = field(default_factory=dict)
+    maxent_weights: NDArray[np.float64] | None = None
+
+
+def make_learner(name: str, config: ExperimentConfig) -> Any:
+    """The policy learner of ``name`` (one of :data:`IRL_LEARNERS`) at ``config``'s budget."""
+    from ..learners import ALGORITHM_2, DQN, QLearningLFA  # the learners pull in torch
+
+    if name == "irl_qlearning":
+        return QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma)
+    if name == "irl_qlearning_paper":
+        return QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma, **ALGORITHM_2)
+    if name == "irl_dqn":
+        return DQN(n_episodes=config.dqn_episodes, gamma=config.gamma)
+    if name == "irl_dqn_paper":
+        return DQN.paper(n_episodes=config.dqn_episodes, gamma=config.gamma)
+    if name == "irl_planner":
+        return OptimalExpert(gamma=config.gamma)
+    raise ValueError(f"learner = {name!r} is invalid: expected one of {list(IRL_LEARNERS)}")
+
+
+def _training_cost(name: str) -> int:
+    """Rank of a learner's training time: the DQN settings (and MaxEnt's DQN) first."""
+    return 1 if "dqn" in name or name == "maxent" else 0
+
+
+def train_irl(setup: ChannelSetup, config: ExperimentConfig, name: str,
+              seeds: Sequence[int], progress: bool = False) -> tuple[list[Any], float]:
+    """Algorithm 1 with learner ``name`` for every seed at once (one batch); returns the
+    fitted apprenticeship learners and the seconds taken."""
+    from ..irl import ApprenticeshipLearning
+
+    start = time.perf_counter()
+    irl = ApprenticeshipLearning(make_learner(name, config), epsilon=config.irl_epsilon,
+                                 max_iter=config.irl_max_iter, gamma=config.gamma,
+                                 progress=progress)
+    fitted = irl.fit_runs(setup.demonstrations, setup.env, list(seeds))
+    return fitted, time.perf_counter() - start
+
+
+def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int],
+                  progress: bool = False) -> list[TrainedMethods]:
+    """Train every learning method of the runs ``seeds`` in ``setup``'s channel.
+
+    The IRL learners (``config.learners``): Algorithm 1 on the expert's demonstrations with
+    each learner's budget; maximum causal entropy IRL and its reward's two executors
+    (:func:`train_maxent`); each learner's runs in ``config.n_jobs`` batches spread over as
+    many processes (joblib; each process runs torch on one thread); behavioural
+    cloning: a decision tree per run on ``config.n_bc_demos`` expert demonstrations flown
+    with wind probability ``config.bc_wind``.
+    """
+    from joblib import Parallel, delayed
+
+    from ..bc import BehavioralCloning
+
+    seeds = list(seeds)
+    # every learner's runs in n_jobs batches, the slowest learners first; a run's result does
+    # not depend on the batch it is trained in
+    chunks = [list(c) for c in np.array_split(seeds, min(config.n_jobs, len(seeds))) if len(c)]
+    tasks = [(name, chunk) for name in sorted((*config.learners, "maxent"), key=_training_cost,
+                                              reverse=True)
+             for chunk in chunks]
+    done = Parallel(n_jobs=config.n_jobs)(
+        delayed(train_maxent)(setup, config, chunk) if name == "maxent" else
+        delayed(train_irl)(setup, config, name, chunk, progress) for name, chunk in tasks)
+    fitted: dict[str, dict[int, Any]] = {name: {} for name in (*config.learners, "maxent")}
+    seconds_of: dict[str, float] = dict.fromkeys((*config.learners, "maxent"), 0.0)
+    for (name, chunk), (models, elapsed) in zip(tasks, done):
+        fitted[name].update(zip(chunk, models))
+        seconds_of[name] += elapsed
+    per_run = {name: value / len(seeds) for name, value in seconds_of.items()}
+    trained = []
+    for seed in seeds:
+        start = time.perf_counter()
+        demos = demonstrate(setup.env, setup.expert, config.n_bc_demos,
+                            np.random.default_rng(seed), wind=config.bc_wind)
+        bc = BehavioralCloning(random_state=seed).fit(demos)
+        seconds = {**per_run, "bc": time.perf_counter() - start}
+        weights, maxent = fitted["maxent"][seed]
+        trained.append(TrainedMethods({name: fitted[name][seed] for name in config.learners},
+                                      bc, seconds, maxent, weights))
+    return trained
+
+
+def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int]
+                 ) -> tuple[list[tuple[NDArray[np.float64], dict[str, Any]]], float]:
+    """Maximum causal entropy IRL on the expert's demonstrations for every seed, then its
+    reward learned by the DQN (the runs as one batch) and planned exactly
+    (:data:`MAXENT_METHODS`); returns, per seed, the unit weights and the two policies, and
+    the seconds taken."""
+    from ..learners import DQN  # loads torch
+    from ..maxent import MaxEntIRL
+
+    start = time.perf_counter()
+    weights = np.array([MaxEntIRL(gamma=config.gamma, max_iter=config.maxent_iterations,
+                                  random_state=seed).fit(setup.demonstrations,
+                                                         setup.env).unit_weights_
+                        for seed in seeds])
+    learners = DQN(n_episodes=config.dqn_episodes, gamma=config.gamma).fit_runs(
+        setup.env, weights, list(seeds))
+    planners = [OptimalExpert(gamma=config.gamma).fit(setup.env, w) for w in weights]
+    out = [(w, {"maxent_dqn": dqn, "maxent_planner": plan})
+           for w, dqn, plan in zip(weights, learners, planners)]
+    return out, time.perf_counter() - start
+
+
