@@ -1,0 +1,55 @@
+"""Chapter 8's exercises: the Wilson interval, the fewest unanimous runs, a flight's return."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from uavirl_edu import lab
+from uavirl_edu.evaluation import ExperimentConfig, discounted_return, setup_channel
+from uavirl_edu.lab.experiment_file import replay_path
+
+
+def _wilson(k: int, n: int) -> tuple[float, float]:
+    z, p = 1.96, k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def test_the_wilson_interval(capsys: pytest.CaptureFixture[str]) -> None:
+    assert lab.check("08-wilson-interval", _wilson).solved
+    assert lab.check("08-wilson-interval", lambda k, n: (k / n, k / n)).status == "not yet right"
+    assert lab.check("08-wilson-interval", lambda k, n: k / n).status == "malformed"
+    assert lab.check("08-wilson-interval", lambda k: k).status == "malformed"
+    assert lab.check("08-wilson-interval", None).status == "not solved yet"
+    assert "Traceback" not in capsys.readouterr().out
+
+
+def test_the_fewest_unanimous_runs() -> None:
+    n = next(n for n in range(1, 50) if n / (n + 1.96 ** 2) > 0.5)
+    assert lab.check("08-unanimous-runs", n).solved
+    assert lab.check("08-unanimous-runs", n + 1).status == "not yet right"
+    assert lab.check("08-unanimous-runs", float(n)).status == "malformed"
+    assert lab.check("08-unanimous-runs", True).status == "malformed"
+
+
+def test_the_discounted_return_of_a_flown_path() -> None:
+    setup = setup_channel(ExperimentConfig(n_runs=1), "probabilistic")
+
+    def by_hand(cells, powers):
+        values, w, gamma = setup.env.features.values, setup.scoring.weights, setup.scoring.gamma
+        return sum(gamma ** (t - 1) * float(values[cells[t], t, powers[t]] @ w)
+                   for t in range(1, len(cells)))
+
+    assert lab.check("08-discounted-return", by_hand, setup=setup).solved
+    flown = replay_path(setup.env, [0, 1, 2, 3, 9, 14, 19, 24], [0, 4, 3, 3, 2, 5, 3, 5])
+    assert by_hand([0, 1, 2, 3, 9, 14, 19, 24], [0, 4, 3, 3, 2, 5, 3, 5]) == pytest.approx(
+        discounted_return(setup.env, flown, setup.scoring.weights, setup.scoring.gamma))
+    undiscounted = lab.check("08-discounted-return", lambda cells, powers: sum(
+        float(setup.env.features.values[cells[t], t, powers[t]] @ setup.scoring.weights)
+        for t in range(1, len(cells))), setup=setup)
+    assert undiscounted.status == "not yet right"
+    with pytest.raises(ValueError, match="missing setup"):
+        lab.check("08-discounted-return", by_hand)
