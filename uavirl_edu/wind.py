@@ -63,9 +63,10 @@ class Gust(gym.Wrapper):
     """
 
     def __init__(self, env: UAVEnv, step: int, direction: str) -> None:
-        if not (is_integer(step) and 0 <= step <= env.config.hop_limit):
+        hop_limit = env.unwrapped.config.hop_limit
+        if not (is_integer(step) and 0 <= step <= hop_limit):
             raise ValueError(f"step = {step!r} is invalid: expected an integer in "
-                             f"0..{env.config.hop_limit} (the hop limit)")
+                             f"0..{hop_limit} (the hop limit)")
         if direction not in MOVES:
             raise ValueError(f"direction = {direction!r} is invalid: expected one of "
                              f"{list(MOVES)}")

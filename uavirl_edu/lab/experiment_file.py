@@ -29,7 +29,8 @@ from ..env import UAVEnv
 from ..evaluation import (SCENARIOS, BCRecord, ChannelSetup, Episode, ExperimentConfig,
                           ExperimentResult, IRLRecord, RunResult, episode_from_trajectory,
                           make_scenarios, setup_channel)
-from ..trajectories import Trajectory
+from ..policies import ScriptedPolicy
+from ..trajectories import Trajectory, rollout
 
 __all__ = ["RESULTS_PATH", "load_results", "experiment_from_results", "replay_path"]
 
@@ -63,22 +64,15 @@ def replay_path(env: UAVEnv, cells: list[int], powers: list[int]) -> Trajectory:
     """Fly the path ``cells`` (power index ``powers[t]`` in ``cells[t]``; ``powers[0]`` is the
     reset value) again in ``env``, one action per hop, and return its trajectory with infos."""
     tables = env.tables
-    obs, info = env.reset(options={"start_cell": int(cells[0])})
-    observations, actions, infos = [obs], [], [info]
-    terminated = False
-    for cell, power in zip(cells[1:], powers[1:]):
-        here = infos[-1]["cell"]
+    actions = []
+    for here, cell, power in zip(cells, cells[1:], powers[1:]):
         fits = np.flatnonzero((tables.next_cell[here] == cell)
                               & (tables.power_of_action == power))
         if fits.size == 0:
             raise ValueError(f"cells = {list(cells)!r} is invalid: no action leads from cell "
                              f"{here} to cell {cell} at power index {power}")
-        obs, _, terminated, _, info = env.step(int(fits[0]))
-        observations.append(obs)
         actions.append(int(fits[0]))
-        infos.append(info)
-    return Trajectory(np.array(observations), np.array(actions, dtype=np.int64), tuple(infos),
-                      terminal=bool(terminated))
+    return rollout(env, ScriptedPolicy(actions), start_cell=int(cells[0]))
 
 
 def _irl_record(entry: dict[str, Any], run: int) -> IRLRecord:

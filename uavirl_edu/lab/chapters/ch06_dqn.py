@@ -23,7 +23,7 @@ from ..checker import Exercise, close, register
 from ..stored import register_stored
 
 __all__ = ["COMPARISON_EPISODES", "COMPARISON_SEEDS", "IRL_EPISODES", "IRL_ITERATIONS",
-           "training_step", "build_comparison", "build_irl", "regret_from_dict"]
+           "training_step", "build_comparison", "build_irl"]
 
 COMPARISON_EPISODES = 10_000
 """NUM_EPS of the stored comparison (Table 2: 1e4 episodes)."""
@@ -73,11 +73,18 @@ def training_step(learner: Any, online: Any, target: Any, batch: tuple[Any, ...]
     return seen[0].numpy().astype(float), np.asarray(losses, dtype=float)
 
 
-def _dqn_target(target: Any, batch: tuple[Any, ...], phi: Any, gamma: float) -> np.ndarray:
+def _td_targets(online: Any, target: Any, batch: tuple[Any, ...], phi: Any, gamma: float,
+                double_q: bool) -> np.ndarray:
+    """The targets the DQN's own training step computes for ``batch`` (Double DQN: ``online``
+    picks a', ``target`` values it)."""
     from ...learners.dqn import DQN
 
-    learner = DQN(gamma=gamma, target_update=1, double_q=False, loss="mse")
-    return training_step(learner, target, target, batch, phi)[0]
+    learner = DQN(gamma=gamma, target_update=1, double_q=double_q, loss="mse")
+    return training_step(learner, online, target, batch, phi)[0]
+
+
+def _dqn_target(target: Any, batch: tuple[Any, ...], phi: Any, gamma: float) -> np.ndarray:
+    return _td_targets(target, target, batch, phi, gamma, double_q=False)
 
 
 register(Exercise(
@@ -133,10 +140,7 @@ register(Exercise(
 
 def _double_dqn_target(online: Any, target: Any, batch: tuple[Any, ...], phi: Any,
                        gamma: float) -> np.ndarray:
-    from ...learners.dqn import DQN
-
-    learner = DQN(gamma=gamma, target_update=1, double_q=True, loss="mse")
-    return training_step(learner, online, target, batch, phi)[0]
+    return _td_targets(online, target, batch, phi, gamma, double_q=True)
 
 
 register(Exercise(
@@ -152,14 +156,6 @@ register(Exercise(
 
 
 # -- stored results -----------------------------------------------------------------------
-def regret_from_dict(data: dict[str, Any]) -> Any:
-    """A :class:`~uavirl_edu.regret.Regret` from its ``to_dict()``."""
-    from ...regret import Regret
-
-    return Regret(np.array(data["optimal"]), np.array(data["policy"]), np.array(data["random"]),
-                  np.array(data["start_cells"]))
-
-
 def _floats(values: Any) -> list[float | None]:
     """Floats with 7 significant digits for JSON (NaN as None)."""
     return [None if not np.isfinite(v) else float(f"{v:.7g}") for v in np.asarray(values)]
