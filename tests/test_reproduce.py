@@ -169,8 +169,8 @@ def test_beyond_the_paper_compares_every_pairing_in_json_and_md(out_dir):
     data = json.loads((out_dir / "results.json").read_text())
     beyond = data["channels"]["probabilistic"]["beyond_the_paper"]
     methods = [row["method"] for row in beyond["pairings"]]
-    assert methods == ["irl_dqn", "irl_qlearning", "irl_planner", "maxent_dqn",
-                       "maxent_planner", "bc"]
+    assert methods == ["irl_qlearning", "irl_dqn", "irl_planner", "maxent_dqn",
+                       "maxent_planner", "bc"]  # the registry's order
     scenarios = data["channels"]["probabilistic"]["scenarios"]
     for row in beyond["pairings"]:
         k = row["arrivals"]["wind"]["k"]

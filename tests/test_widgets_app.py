@@ -16,8 +16,10 @@ from uavirl_edu.bc import BehavioralCloning
 from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.irl import ApprenticeshipLearning
 from uavirl_edu.learners import DQN, QLearningLFA
-from uavirl_edu.widgets.app import (MAX_TRAINING_UPDATES, METRICS, POLICIES, HumanPolicy,
-                                    SimulatorApp, SimulatorController, TrainingBudget)
+from uavirl_edu.widgets.simulator import MAX_TRAINING_UPDATES
+from uavirl_edu.widgets.app import (METRICS, HumanPolicy,
+                                    SimulatorApp, SimulatorController, TrainingBudget,
+                                    policy_names)
 from uavirl_edu.widgets.playback import (draw_trajectory_frame, figure_png,
                                          trajectory_animation, trajectory_html)
 
@@ -43,7 +45,7 @@ def app() -> SimulatorApp:
 
 # -- controller -----------------------------------------------------------------------------
 def test_reset_starts_at_the_source_with_an_empty_history(controller):
-    assert controller.policy_name == "shortest path"
+    assert controller.policy_name == "shortest_path"
     assert controller.info["cell"] == controller.config.source_cell == 0
     assert not controller.done and len(controller.trajectory) == 0
     assert controller.metrics()["hops"].tolist() == [0.0]
@@ -89,7 +91,7 @@ def test_human_flies_the_chosen_move_and_power(controller):
     assert isinstance(controller.policy, HumanPolicy)
 
 
-@pytest.mark.parametrize("name", POLICIES)
+@pytest.mark.parametrize("name", policy_names())
 def test_every_policy_flies_a_valid_episode(controller, name):
     controller.set_policy(name)
     assert controller.policy_name == name
@@ -111,7 +113,7 @@ def test_the_expert_flies_its_optimal_plan(controller):
 
 def test_irl_with_the_exact_planner_flies_the_recovered_reward_over_the_true_state():
     c = SimulatorController(budget=TINY, random_state=0, wind=1.0)  # the gust, every time
-    c.set_policy("IRL + exact planner")
+    c.set_policy("irl_planner")
     irl = c.policy
     assert isinstance(irl, ApprenticeshipLearning) and isinstance(irl.learner, OptimalExpert)
     assert all(len(record.episode_returns) == 0 for record in irl.history_)  # no training
@@ -121,7 +123,7 @@ def test_irl_with_the_exact_planner_flies_the_recovered_reward_over_the_true_sta
 
 
 def test_maxent_with_the_exact_planner_flies_the_expert_s_path(controller):
-    controller.set_policy("MaxEnt IRL + exact planner")
+    controller.set_policy("maxent_planner")
     assert isinstance(controller.policy, OptimalExpert)
     controller.play()
     expert = OptimalExpert().fit(UAVEnv())
@@ -129,10 +131,10 @@ def test_maxent_with_the_exact_planner_flies_the_expert_s_path(controller):
 
 
 def test_learned_policies_come_from_the_paper_s_methods_with_the_budget(controller):
-    controller.set_policy("behavioural cloning")
+    controller.set_policy("bc")
     assert isinstance(controller.policy, BehavioralCloning) and 0 < controller.policy.accuracy_
-    for name, learner, episodes in (("Q-learning", QLearningLFA, TINY.qlearning_episodes),
-                                    ("DQN", DQN, TINY.dqn_episodes)):
+    for name, learner, episodes in (("irl_qlearning", QLearningLFA, TINY.qlearning_episodes),
+                                    ("irl_dqn", DQN, TINY.dqn_episodes)):
         controller.set_policy(name)
         irl = controller.policy
         assert isinstance(irl, ApprenticeshipLearning) and isinstance(irl.policy_, learner)
@@ -198,10 +200,10 @@ def test_live_training_view_updates_every_n_episodes_and_can_be_switched_off(con
     calls = []
     controller.on_training.append(lambda c: calls.append(c.training_returns.size))
     controller.set_live_training(True, every=20)
-    controller.set_policy("Q-learning")  # 60 episodes, one IRL iteration
+    controller.set_policy("irl_qlearning")  # 60 episodes, one IRL iteration
     assert calls == [0, 20, 40, 60, 60]  # started, the learner's 3 reports, trained
-    assert controller.training_policy == "Q-learning"
-    assert controller.training_status.startswith("Q-learning: trained in")
+    assert controller.training_policy == "irl_qlearning"
+    assert controller.training_status.startswith("IRL + Q-learning: trained in")
     assert controller.training_segments == [0]
     assert np.array_equal(controller.training_returns,
                           controller.policy.history_[0].episode_returns)
@@ -235,7 +237,7 @@ def test_the_learner_reports_while_it_trains(controller, monkeypatch):
     controller.on_training.append(lambda c: seen.append((bool(fitting),
                                                          c.training_returns.copy())))
     controller.set_live_training(True, every=25)
-    controller.set_policy("Q-learning")
+    controller.set_policy("irl_qlearning")
     assert [(live, r.size) for live, r in seen] == [(False, 0), (True, 25), (True, 50),
                                                     (True, 60), (False, 60)]
     final = controller.policy.history_[0].episode_returns
@@ -249,7 +251,7 @@ def test_apprenticeship_iterations_are_separate_segments():
     updates = []
     c.on_training.append(lambda c: updates.append((list(c.training_segments),
                                                    c.training_returns.size)))
-    c.set_policy("Q-learning")
+    c.set_policy("irl_qlearning")
     n_iter = c.policy.n_iter_
     assert c.training_segments == [30 * i for i in range(n_iter)]
     assert c.training_returns.size == 30 * n_iter
@@ -411,8 +413,8 @@ def test_dropdowns_and_checkboxes_change_the_controller(app):
     app.preset.value = "dense_urban"
     app.policy.value = "expert"
     assert c.policy_name == "expert" and c.is_cached("expert")
-    app.policy.value = "shortest path"
-    assert c.policy_name == "shortest path"
+    app.policy.value = "shortest_path"
+    assert c.policy_name == "shortest_path"
 
 
 def test_sliders_change_start_cell_wind_speed_and_training_view(app):
@@ -442,7 +444,7 @@ def test_human_controls(app):
     assert (c.human.move, c.human.power_index) == (2, 2)
     app.step_button.click()
     assert c.trajectory.cells == [0, 5] and c.trajectory.power_indices == [0, 2]
-    app.policy.value = "shortest path"
+    app.policy.value = "shortest_path"
     assert app.move.disabled
 
 
@@ -463,7 +465,7 @@ def test_no_qt_no_tk_and_the_backend_is_left_alone():
         "before = matplotlib.get_backend()\n"
         "from uavirl_edu.widgets.app import SimulatorApp, TrainingBudget\n"
         "app = SimulatorApp(budget=TrainingBudget(dqn_episodes=20, irl_iterations=1))\n"
-        "app.step_button.click(); app.replay_button.click(); app.policy.value = 'DQN'\n"
+        "app.step_button.click(); app.replay_button.click(); app.policy.value = 'irl_dqn'\n"
         "bad = [m for m in sys.modules if m.split('.')[0].lower() in "
         "('pyqt5', 'pyqt6', 'pyside2', 'pyside6', 'tkinter', '_tkinter', 'ipympl') "
         "or 'backend_qt' in m or 'backend_tk' in m]\n"

@@ -7,7 +7,7 @@ from matplotlib.figure import Figure
 from uavirl_edu import UAVEnv
 from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.learners import QLearningLFA
-from uavirl_edu.widgets.irl_controls import (LEARNERS, IRLBudget, IRLRunner, IRLRunnerView,
+from uavirl_edu.widgets.irl_controls import (irl_learners, IRLBudget, IRLRunner, IRLRunnerView,
                                              plot_episode_returns, plot_hyper_distance)
 
 SMALL = IRLBudget(qlearning_episodes=60, dqn_episodes=5, max_iter=2)
@@ -24,9 +24,9 @@ def test_button_runs_with_the_chosen_knobs(env):
     assert c.result is None and "not run yet" in c.summary()
     view.epsilon.value = 0.5
     view.method.value = "projection"
-    view.learner.value = "Q-learning (LFA)"
+    view.learner.value = "irl_qlearning"
     view.run_button.click()
-    assert c.result_knobs == (pytest.approx(0.5), "projection", "Q-learning (LFA)")
+    assert c.result_knobs == (pytest.approx(0.5), "projection", "irl_qlearning")
     assert c.result.method == "projection" and c.result.epsilon == pytest.approx(0.5)
     assert isinstance(c.result.policy_, QLearningLFA)
     assert c.result.policy_.episode_returns_.size == 60
@@ -36,7 +36,7 @@ def test_button_runs_with_the_chosen_knobs(env):
 
 def test_perfect_rl_converges(env):
     c = IRLRunner(env, budget=IRLBudget(max_iter=10))
-    c.set_learner("perfect RL")
+    c.set_learner("irl_planner")
     irl = c.run()
     assert isinstance(irl.policy_, OptimalExpert) and irl.converged_
     assert "converged after" in c.summary() and "reaches the destination" in c.summary()
@@ -44,7 +44,7 @@ def test_perfect_rl_converges(env):
 
 def test_every_learner_can_run(env):
     c = IRLRunner(env, budget=SMALL)
-    for learner in LEARNERS:
+    for learner in irl_learners():
         c.set_learner(learner)
         assert c.run().n_iter_ >= 1
         assert type(c.result.policy_) is type(c.make_learner())
@@ -78,7 +78,7 @@ def test_fast_budget_is_smaller():
 
 def test_plot_functions_return_artists(env):
     irl = IRLRunner(env, budget=SMALL)
-    irl.set_learner("Q-learning (LFA)")
+    irl.set_learner("irl_qlearning")
     result = irl.run()
     ax = Figure().add_subplot()
     artists = plot_hyper_distance(ax, result, label="D")

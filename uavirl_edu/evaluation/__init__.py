@@ -24,8 +24,10 @@ statistics over runs), :mod:`.records` (the experiment's configuration and recor
 
 from __future__ import annotations
 
-from .scoring import (Episode, IRL_LEARNERS, MAXENT_METHODS, METHODS,
-                      METHOD_LABELS, PAPER_METHODS, SCENARIOS, STEP_METRICS,
+from typing import Any
+
+from .. import methods as registry
+from .scoring import (Episode, METHOD_LABELS, SCENARIOS, STEP_METRICS,
                       Scenario, Scoring, StepStats, discounted_return,
                       episode_from_trajectory, evaluate_policy,
                       make_scenarios, paper_cost_or_none, step_statistics)
@@ -34,6 +36,22 @@ from .training import (ChannelSetup, TrainedMethods, channel_feature_gap,
                        make_learner, setup_channel, train_irl, train_maxent,
                        train_methods, training_metrics)
 from .experiment import (ExperimentResult, run_experiment, run_once)
+
+_NAME_LISTS = {
+    "METHODS": lambda: registry.names(experiment=True),
+    "MAXENT_METHODS": lambda: registry.names(registry.MAXENT, experiment=True),
+    "PAPER_METHODS": lambda: registry.names(optional=True),
+    "IRL_LEARNERS": lambda: registry.names(registry.APPRENTICESHIP),
+}
+"""The method names by role, read from the registry (:mod:`uavirl_edu.methods`) on every
+access: ``METHODS`` (flown by default), ``MAXENT_METHODS``, ``PAPER_METHODS`` (the optional
+paper settings) and ``IRL_LEARNERS`` (every apprenticeship learner)."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in _NAME_LISTS:
+        return _NAME_LISTS[name]()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [
     "SCENARIOS",

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from ..baselines import RandomPolicy, ShortestPathPolicy
+from .. import methods as registry
 from ..policies import Policy
 from .scoring import (SCENARIOS, STEP_METRICS, Episode, StepStats, evaluate_policy, make_scenarios,
                       step_statistics)
@@ -21,17 +21,19 @@ def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentCon
              seed: int) -> RunResult:
     """Fly every method of one run in both scenarios of ``setup``'s channel.
 
-    The exact expert is the channel's; the shortest path and the random policy draw their
-    powers from ``seed``; the training-phase metrics of the IRL learners are measured with
-    the channel's radio tables.
+    The exact expert is the channel's; the baselines (the shortest path, random) are built
+    with ``seed``, which draws their powers; the training-phase metrics of the IRL learners
+    are measured with the channel's radio tables.
     """
     env = setup.env
-    policies: dict[str, Policy] = {"expert": setup.expert}
-    policies.update({name: irl.policy_ for name, irl in trained.irl.items()})
-    policies.update(trained.maxent)
-    policies["bc"] = trained.bc
-    policies["shortest_path"] = ShortestPathPolicy(env, random_state=seed)
-    policies["random"] = RandomPolicy(env, random_state=seed)
+    policies: dict[str, Policy] = {}
+    for name in config.methods:
+        family = registry.get(name).family
+        policies[name] = (setup.expert if family == registry.REFERENCE
+                          else trained.irl[name].policy_ if family == registry.APPRENTICESHIP
+                          else trained.maxent[name] if family == registry.MAXENT
+                          else trained.bc if family == registry.CLONING
+                          else registry.get(name).build(env, seed))
     scenarios = make_scenarios(env.config, config.wind_cell)
     episodes = {name: {method: evaluate_policy(env, policies[method], scenario,
                                                setup.scoring, seed=seed)

@@ -12,7 +12,8 @@ from numpy.typing import NDArray
 from ..checks import is_integer
 from ..config import CHANNELS, SimConfig
 from ..policies import Policy
-from .scoring import (METHODS, PAPER_METHODS, Episode, make_scenarios)
+from .. import methods as registry
+from .scoring import Episode, make_scenarios
 
 # -- the experiment -----------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -48,10 +49,10 @@ class ExperimentConfig:
     base_config: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
-        paper = tuple(self.paper_methods)
-        if any(m not in PAPER_METHODS for m in paper) or len(set(paper)) != len(paper):
+        paper, optional = tuple(self.paper_methods), registry.names(optional=True)
+        if any(m not in optional for m in paper) or len(set(paper)) != len(paper):
             raise ValueError(f"ExperimentConfig.paper_methods = {self.paper_methods!r} is "
-                             f"invalid: expected distinct names from {list(PAPER_METHODS)}")
+                             f"invalid: expected distinct names from {list(optional)}")
         object.__setattr__(self, "paper_methods", paper)
         if not is_integer(self.n_jobs) \
                 or self.n_jobs < 1:
@@ -92,13 +93,23 @@ class ExperimentConfig:
 
     @property
     def learners(self) -> tuple[str, ...]:
-        """The apprenticeship learners this experiment trains."""
-        return ("irl_qlearning", "irl_dqn", "irl_planner", *self.paper_methods)
+        """The apprenticeship learners this experiment trains: the registered ones flown by
+        default, then the paper settings asked for."""
+        return (*registry.names(registry.APPRENTICESHIP, experiment=True), *self.paper_methods)
 
     @property
     def methods(self) -> tuple[str, ...]:
-        """Every method this experiment flies: :data:`METHODS`, then the paper settings."""
-        return (*METHODS, *self.paper_methods)
+        """Every method this experiment flies: the registered methods flown by default
+        (:func:`uavirl_edu.methods.names`), then the paper settings asked for."""
+        return (*registry.names(experiment=True), *self.paper_methods)
+
+    def episodes(self, key: str) -> int:
+        """Training episodes per fit of the learners of budget ``key`` (one of
+        :data:`~uavirl_edu.methods.BUDGET_KEYS`)."""
+        budgets = {"qlearning": self.qlfa_episodes, "dqn": self.dqn_episodes}
+        if key not in budgets:
+            raise ValueError(f"budget = {key!r} is invalid: expected one of {list(budgets)}")
+        return budgets[key]
 
     def replace(self, **changes: Any) -> "ExperimentConfig":
         return replace(self, **changes)

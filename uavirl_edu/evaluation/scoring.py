@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .. import methods as registry
 from ..config import SimConfig
 from ..env import UAVEnv
 from ..expert import OptimalExpert, paper_cost
@@ -20,38 +21,8 @@ from ..world import HexGrid
 SCENARIOS = ("nominal", "wind")
 """The two scenarios of section 4: start in the source cell, or pushed by wind into cell 5."""
 
-METHODS = ("expert", "irl_qlearning", "irl_dqn", "irl_planner", "maxent_dqn", "maxent_planner",
-           "bc", "shortest_path", "random")
-"""Every way to fly that the evaluation compares, the exact optimum first."""
-
-MAXENT_METHODS = ("maxent_dqn", "maxent_planner")
-"""Beyond the paper: the reward that maximum causal entropy IRL (:class:`~uavirl_edu.maxent.
-MaxEntIRL`) recovers from the same demonstrations, learned by the DQN of section 3.4 (which
-reads the five features) or planned exactly over the true state."""
-
-PAPER_METHODS = ("irl_qlearning_paper", "irl_dqn_paper")
-"""The IRL learners with the paper's own settings (Algorithm 2 and Algorithm 3 with Table 2's
-values, the raw features), run beside the package's defaults when asked for."""
-
-IRL_LEARNERS = ("irl_qlearning", "irl_dqn", "irl_planner", *PAPER_METHODS)
-"""Every apprenticeship learner the experiment can train. ``"irl_planner"`` is Algorithm 1 with
-the exact planner (:class:`~uavirl_edu.expert.OptimalExpert`) as its RL step: the recovered
-reward planned over the true state (cell, hops), not over the five features alone, which
-separates a wrong reward from a learner that cannot see where it is."""
-
-METHOD_LABELS = {
-    "expert": "expert (exact optimum)",
-    "irl_qlearning": "IRL + Q-learning",
-    "irl_dqn": "IRL + DQN",
-    "irl_planner": "IRL + exact planner",
-    "maxent_dqn": "MaxEnt IRL + DQN",
-    "maxent_planner": "MaxEnt IRL + exact planner",
-    "bc": "behavioural cloning",
-    "shortest_path": "shortest path",
-    "random": "random",
-    "irl_qlearning_paper": "IRL + Q-learning (paper's Algorithm 2)",
-    "irl_dqn_paper": "IRL + DQN (paper's Algorithm 3)",
-}
+METHOD_LABELS = registry.LABELS
+"""Every registered method's label, by name (:mod:`uavirl_edu.methods`)."""
 
 STEP_METRICS = ("throughput_bps", "interference_mw", "distance_to_destination")
 """The per-step quantities of Figs. 9-13, as named in the environment's ``info``."""

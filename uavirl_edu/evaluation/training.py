@@ -12,12 +12,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import methods as registry
 from ..env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
 from ..trajectories import Trajectory
-from .scoring import (IRL_LEARNERS, Scoring)
-
 from .records import ExperimentConfig, IRLRecord
+from .scoring import Scoring
+
 
 def training_metrics(env: UAVEnv, learner: Any) -> dict[str, NDArray[np.float64]]:
     """Per training episode of ``learner`` (Fig. 9): the mean throughput (bit/s) and mean
@@ -103,25 +104,17 @@ class TrainedMethods:
 
 
 def make_learner(name: str, config: ExperimentConfig) -> Any:
-    """The policy learner of ``name`` (one of :data:`IRL_LEARNERS`) at ``config``'s budget."""
-    from ..learners import ALGORITHM_2, DQN, QLearningLFA  # the learners pull in torch
-
-    if name == "irl_qlearning":
-        return QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma)
-    if name == "irl_qlearning_paper":
-        return QLearningLFA(n_episodes=config.qlfa_episodes, gamma=config.gamma, **ALGORITHM_2)
-    if name == "irl_dqn":
-        return DQN(n_episodes=config.dqn_episodes, gamma=config.gamma)
-    if name == "irl_dqn_paper":
-        return DQN.paper(n_episodes=config.dqn_episodes, gamma=config.gamma)
-    if name == "irl_planner":
-        return OptimalExpert(gamma=config.gamma)
-    raise ValueError(f"learner = {name!r} is invalid: expected one of {list(IRL_LEARNERS)}")
+    """The unfitted learner of the registered learner method ``name`` at ``config``'s budget."""
+    method = registry.get(name)
+    return method.make_learner(config, gamma=config.gamma)
 
 
 def _training_cost(name: str) -> int:
-    """Rank of a learner's training time: the DQN settings (and MaxEnt's DQN) first."""
-    return 1 if "dqn" in name or name == "maxent" else 0
+    """Rank of a task's training time: the learners on the DQN's budget (and MaxEnt IRL,
+    whose reward a DQN learns) first."""
+    if name == "maxent":
+        return 1
+    return 1 if registry.get(name).budget == "dqn" else 0
 
 
 def train_irl(setup: ChannelSetup, config: ExperimentConfig, name: str,
@@ -185,10 +178,9 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
 def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int]
                  ) -> tuple[list[tuple[NDArray[np.float64], dict[str, Any]]], float]:
     """Maximum causal entropy IRL on the expert's demonstrations for every seed, then its
-    reward learned by the DQN (the runs as one batch) and planned exactly
-    (:data:`MAXENT_METHODS`); returns, per seed, the unit weights and the two policies, and
-    the seconds taken."""
-    from ..learners import DQN  # loads torch
+    reward learned by every registered ``"maxent"`` method (a batch learner's runs as one
+    batch); returns, per seed, the unit weights and the fitted learners by name, and the
+    seconds taken."""
     from ..maxent import MaxEntIRL
 
     start = time.perf_counter()
@@ -196,11 +188,24 @@ def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[
                                   random_state=seed).fit(setup.demonstrations,
                                                          setup.env).unit_weights_
                         for seed in seeds])
-    learners = DQN(n_episodes=config.dqn_episodes, gamma=config.gamma).fit_runs(
-        setup.env, weights, list(seeds))
-    planners = [OptimalExpert(gamma=config.gamma).fit(setup.env, w) for w in weights]
-    out = [(w, {"maxent_dqn": dqn, "maxent_planner": plan})
-           for w, dqn, plan in zip(weights, learners, planners)]
+    per_method = {name: fit_on_rewards(registry.get(name).make_learner(config, config.gamma),
+                                       setup.env, weights, seeds)
+                  for name in registry.names(registry.MAXENT, experiment=True)}
+    out = [(w, {name: fitted[run] for name, fitted in per_method.items()})
+           for run, w in enumerate(weights)]
     return out, time.perf_counter() - start
 
 
+def fit_on_rewards(learner: Any, env: UAVEnv, weights: NDArray[np.float64],
+                   seeds: Sequence[int]) -> list[Any]:
+    """One fitted copy of ``learner`` per row of ``weights`` (and seed): one batch when it is
+    a :class:`~uavirl_edu.policies.BatchLearner`, else one fit per run."""
+    from sklearn.base import clone
+
+    from ..policies import BatchLearner
+
+    if isinstance(learner, BatchLearner):
+        return learner.fit_runs(env, weights, list(seeds))
+    seeded = "random_state" in learner.get_params()
+    return [(clone(learner).set_params(random_state=seed) if seeded else clone(learner)
+             ).fit(env, w) for w, seed in zip(weights, seeds)]

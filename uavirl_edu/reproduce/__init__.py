@@ -17,20 +17,20 @@ into one folder (``figures/`` by default):
 The package holds one job a module: :mod:`.claims` (the paper's claims, checked),
 :mod:`.counts` (counts over runs and their intervals), :mod:`.report` (``results.json`` and
 ``results.md``) and :mod:`.figures` (the drawing functions, each on an ``ax`` as in
-:mod:`uavirl_edu.plots`, and the figures); this module holds the budgets and the writing.
+:mod:`uavirl_edu.plots`, and the figures); this module holds the writing. The budgets live in :mod:`uavirl_edu.budgets`.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import time
 from pathlib import Path
 from typing import Any
 
 from matplotlib.figure import Figure
 
-from ..evaluation import ExperimentConfig, ExperimentResult, run_experiment
+from ..budgets import reproduce_config
+from ..evaluation import ExperimentResult, run_experiment
 from ..atomic_files import atomic_folder, atomic_write
 from .claims import (CHANNEL_LABELS, CLAIM_IDS, MAIN_CHANNEL, MAIN_LEARNERS, Check, Claim,
                      arrival_summary, claims)
@@ -38,51 +38,16 @@ from .counts import count_text, wilson_interval
 from .figures import (COLOURS, FIGURES, METRIC_LABELS, make_figures, plot_hyper_distance,
                       plot_optimality_gaps, plot_paths, plot_regret, plot_reward_convergence,
                       plot_step_metric, plot_training_metric)
-from .report import (BEYOND_THE_PAPER, _clean, beyond_the_paper, claim_verdict,
+from .report import (_clean, beyond_the_paper, claim_verdict,
                      claims_markdown, results_dict, results_markdown)
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
-           "count_text", "arrival_summary", "BEYOND_THE_PAPER", "beyond_the_paper",
+           "count_text", "arrival_summary", "beyond_the_paper",
            "claim_verdict", "claims", "claims_markdown", "results_dict", "results_markdown",
            "plot_step_metric", "plot_hyper_distance", "plot_reward_convergence",
            "plot_training_metric", "plot_paths", "plot_optimality_gaps", "plot_regret",
            "make_figures", "write_results", "reproduce", "COLOURS", "CHANNEL_LABELS",
            "MAIN_CHANNEL", "MAIN_LEARNERS", "METRIC_LABELS"]
-
-
-# -- budgets ------------------------------------------------------------------------------------
-def reproduce_config(fast: bool = False, n_runs: int | None = None, *, paper_dqn: bool = False,
-                     **budget: Any) -> ExperimentConfig:
-    """The experiment ``reproduce`` runs.
-
-    Full: the paper's budget, 25 runs (seeds 0..24) on both channels, Q-learning and the DQN
-    at Table 2's 1e4 training episodes per IRL iteration, at most 10 IRL iterations with
-    epsilon_IRL = 0.1 (section 4.2). Beside the package's two learners it trains the
-    paper's own Q-learning setting (Algorithm 2 with Table 2's values,
-    ``"irl_qlearning_paper"``); ``paper_dqn=True`` adds the paper's Algorithm 3 with Table 2's
-    values (``"irl_dqn_paper"``), which takes far longer than every other method together.
-    The learners of a run are trained once, in the probabilistic channel, and flown in both
-    channels: on the default map the two channels' float32 observations are identical, so
-    training again in the LoS channel would repeat the same computation (pass
-    ``train_per_channel=True`` to do it anyway). Learners train on up to two processes.
-    ``fast``: 3 runs and tiny budgets, for tests and notebooks (every step still runs).
-    ``budget`` overrides any field of :class:`~uavirl_edu.evaluation.ExperimentConfig`
-    (e.g. ``dqn_episodes=1_000``).
-    """
-    jobs = min(2, os.cpu_count() or 1)
-    paper = ("irl_qlearning_paper", "irl_dqn_paper") if paper_dqn else ("irl_qlearning_paper",)
-    if fast:
-        config = ExperimentConfig(n_runs=3, qlfa_episodes=300, dqn_episodes=100,
-                                  irl_max_iter=3, maxent_iterations=100, n_bc_demos=40,
-                                  train_per_channel=False,
-                                  paper_methods=paper, n_jobs=jobs)
-    else:
-        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=10_000,
-                                  irl_max_iter=10, irl_epsilon=0.1, train_per_channel=False,
-                                  paper_methods=paper, n_jobs=jobs)
-    if n_runs is not None:
-        budget["n_runs"] = n_runs
-    return config.replace(**budget)
 
 
 # -- writing ------------------------------------------------------------------------------------

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import methods as registry
 from ..checks import is_integer, is_number
 from ..evaluation import (STEP_METRICS, ExperimentConfig, ExperimentResult, step_statistics)
 
@@ -48,9 +49,7 @@ def _count(k: int, n: int) -> dict[str, Any]:
 
 def _episodes_per_iteration(config: ExperimentConfig, learner: str) -> int:
     """Training episodes per IRL iteration (0 for the exact planner, which trains none)."""
-    if learner == "irl_planner":
-        return 0
-    return config.qlfa_episodes if learner.startswith("irl_qlearning") else config.dqn_episodes
+    return registry.get(learner).episodes(config)
 
 
 def _returned_regrets(records: Sequence[Any], mean: bool = False) -> NDArray[np.float64]:

@@ -13,7 +13,8 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 from numpy.typing import NDArray
 
-from ..evaluation import (METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentResult,
+from .. import methods as registry
+from ..evaluation import (METHOD_LABELS, SCENARIOS, STEP_METRICS, ExperimentResult,
                          step_statistics)
 from .claims import CHANNEL_LABELS, MAIN_CHANNEL
 from .counts import _trained_learners, _training_curves
@@ -27,19 +28,18 @@ METRIC_LABELS = {
 _METRIC_SCALE = {"throughput_bps": 1e-6, "interference_mw": 1e3, "distance_to_destination": 1.0}
 _SHORT = {"throughput_bps": "throughput", "interference_mw": "interference",
           "distance_to_destination": "distance"}
-COLOURS = {"expert": "k", "irl_qlearning": "tab:blue", "irl_dqn": "tab:red",
-            "irl_planner": "tab:purple", "maxent_dqn": "tab:brown",
-            "maxent_planner": "tab:olive", "bc": "tab:green",
-            "shortest_path": "tab:orange", "random": "tab:gray",
-            "irl_qlearning_paper": "tab:cyan", "irl_dqn_paper": "tab:pink"}
-"""One colour per method of :data:`~uavirl_edu.evaluation.METHOD_LABELS`."""
+COLOURS = registry.COLOURS
+"""One colour per registered method (:data:`uavirl_edu.methods.COLOURS`)."""
 
 
 # -- drawing (each function takes an ax) --------------------------------------------------------
 def plot_step_metric(ax: Axes, result: ExperimentResult, channel: str, scenario: str,
-                     metric: str, methods: Sequence[str] = METHODS) -> list:
+                     metric: str, methods: Sequence[str] | None = None) -> list:
     """Mean and std over runs of ``metric`` at every step, one line per method (Figs. 10,
-    11, 13). Methods are shifted a little sideways so their error bars stay readable."""
+    11, 13; default: every method that ran except the optional paper settings). Methods are
+    shifted a little sideways so their error bars stay readable."""
+    if methods is None:
+        methods = [m for m in result.config.methods if not registry.get(m).optional]
     artists = []
     width = 0.5 / max(len(methods), 1)
     for k, method in enumerate(methods):

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import methods as registry
 from ..checks import is_integer
 from ..evaluation import (METHOD_LABELS, SCENARIOS, STEP_METRICS, ExperimentConfig, ExperimentResult,
                          channel_feature_gap, make_scenarios)
@@ -43,14 +44,6 @@ def _stats(values: NDArray[np.float64]) -> dict[str, Any]:
             "n": int(finite.size), "per_run": values}
 
 
-BEYOND_THE_PAPER = (("Abbeel-Ng (max-margin)", "DQN, reads the features", "irl_dqn"),
-                    ("Abbeel-Ng (max-margin)", "Q-learning, one-hot features", "irl_qlearning"),
-                    ("Abbeel-Ng (max-margin)", "exact planner, reads the state", "irl_planner"),
-                    ("maximum causal entropy", "DQN, reads the features", "maxent_dqn"),
-                    ("maximum causal entropy", "exact planner, reads the state",
-                     "maxent_planner"),
-                    ("none (behavioural cloning)", "decision tree, reads the features", "bc"))
-"""The pairings of a reward family and who flies its reward, compared after the gust."""
 
 
 def _verdict(k: int, n: int) -> str:
@@ -61,12 +54,14 @@ def _verdict(k: int, n: int) -> str:
 
 
 def beyond_the_paper(result: ExperimentResult, channel: str) -> list[dict[str, Any]]:
-    """Per pairing of :data:`BEYOND_THE_PAPER` that ran: arrivals in both scenarios (counts
+    """Per pairing of a reward family and who flies its reward (every method that ran whose
+    registry entry names its ``reward`` and ``executor``, :mod:`uavirl_edu.methods`): arrivals in both scenarios (counts
     with intervals), the median optimality gaps, and whether it arrives after the gust (the
     paper's section 4.6 claim: IRL does, BC does not), :func:`_verdict` of the wind count."""
     rows = []
-    for family, executor, method in BEYOND_THE_PAPER:
-        if method not in result.config.methods:
+    for method in result.config.methods:
+        family, executor = registry.get(method).reward, registry.get(method).executor
+        if not executor:
             continue
         counts = {name: (sum(a is not None for a in result.arrival_steps(channel, name, method)),
                          len(result.runs[channel])) for name in SCENARIOS}

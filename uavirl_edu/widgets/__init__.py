@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from ..lazy import lazy_exports
 
-__all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
+__all__ = ["policy_names", "irl_learners", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "draw_trajectory_frame", "trajectory_animation", "trajectory_html",
            "ModelComparison", "ModelComparisonApp",
            "WorldExplorer", "WorldExplorerView", "ChannelExplorer", "ChannelExplorerView",
@@ -20,7 +20,7 @@ __all__ = ["POLICIES", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "WidgetView"]
 
 _EXPORTS = {
-    "POLICIES": "app",
+    "policy_names": "app",
     "SimulatorApp": "app",
     "SimulatorController": "app",
     "TrainingBudget": "app",
@@ -40,6 +40,7 @@ _EXPORTS = {
     "ExpertExplorer": "expert_explorer",
     "ExpertExplorerView": "expert_explorer",
     "IRLBudget": "irl_controls",
+    "irl_learners": "irl_controls",
     "IRLRunner": "irl_controls",
     "IRLRunnerView": "irl_controls",
     "RewardFamilies": "irl_families",

@@ -10,7 +10,6 @@ distance per iteration) and Figs. 7-8 (accumulated reward per training episode) 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -19,8 +18,9 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 from numpy.typing import ArrayLike
 
+from .. import methods as registry
+from ..budgets import IRLBudget
 from ..checks import is_number
-from ..fast import fast_mode
 from ..env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
 from ..irl import METHODS, ApprenticeshipLearning
@@ -29,11 +29,15 @@ from ..trajectories import Trajectory
 from .playback import figure_png
 from .view import WidgetView
 
-__all__ = ["LEARNERS", "IRLBudget", "IRLRunner", "IRLRunnerView", "plot_hyper_distance",
+__all__ = ["irl_learners", "IRLBudget", "IRLRunner", "IRLRunnerView", "plot_hyper_distance",
            "plot_episode_returns"]
 
-LEARNERS = ("perfect RL", "Q-learning (LFA)", "DQN")
-"""The policy learners of line 9 of Algorithm 1: the exact planner, Algorithm 2, Algorithm 3."""
+
+def irl_learners() -> tuple[str, ...]:
+    """The policy learners line 9 of Algorithm 1 can use: every registered apprenticeship
+    learner flown by default (:mod:`uavirl_edu.methods`; the package's Q-learning of
+    Algorithm 2, the DQN of Algorithm 3 and the exact planner)."""
+    return registry.names(registry.APPRENTICESHIP, experiment=True)
 
 
 def plot_hyper_distance(ax: Axes, irl: ApprenticeshipLearning, *, label: str | None = None,
@@ -65,34 +69,10 @@ def plot_episode_returns(ax: Axes, returns: ArrayLike, *, colour: str = "tab:blu
     return artists
 
 
-@dataclass(frozen=True)
-class IRLBudget:
-    """Training budget of each learner per iteration, and the most iterations (paper: 1e4
-    episodes, 10 iterations). :meth:`default` shrinks it in fast mode."""
-
-    qlearning_episodes: int = 10_000
-    dqn_episodes: int = 1_000
-    max_iter: int = 10
-
-    def __post_init__(self) -> None:
-        for name in ("qlearning_episodes", "dqn_episodes", "max_iter"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                raise ValueError(f"IRLBudget.{name} = {value!r} is invalid: expected a "
-                                 "positive integer")
-
-    @classmethod
-    def default(cls, fast: bool | None = None) -> "IRLBudget":
-        """The paper's budget, or a small one when ``fast`` (default: :func:`fast_mode`)."""
-        if fast_mode() if fast is None else fast:
-            return cls(qlearning_episodes=300, dqn_episodes=30, max_iter=3)
-        return cls()
-
-
 class IRLRunner:
     """Apprenticeship learning with the knobs of the chapter: ``epsilon`` (epsilon_IRL),
     ``method`` (one of :data:`~uavirl_edu.irl.METHODS`) and ``learner`` (one of
-    :data:`LEARNERS`).
+    :func:`irl_learners`).
 
     ``demonstrations`` default to the default expert's trajectory in ``env``. :meth:`run` fits
     :class:`~uavirl_edu.irl.ApprenticeshipLearning` and keeps it in :attr:`result` (with the
@@ -108,7 +88,7 @@ class IRLRunner:
             self.env, OptimalExpert().fit(self.env), 1, np.random.default_rng(random_state)))
         self.budget = budget if budget is not None else IRLBudget.default()
         self.random_state = random_state
-        self.epsilon, self.method, self.learner = 0.1, METHODS[0], LEARNERS[0]
+        self.epsilon, self.method, self.learner = 0.1, METHODS[0], "irl_planner"
         self.result: ApprenticeshipLearning | None = None
         self.result_knobs: tuple[float, str, str] | None = None
         self.on_change: list[Callable[[IRLRunner], None]] = []
@@ -126,23 +106,15 @@ class IRLRunner:
         self.method = method
 
     def set_learner(self, learner: str) -> None:
-        """The policy learner of line 9 of Algorithm 1, one of :data:`LEARNERS`."""
-        if learner not in LEARNERS:
+        """The policy learner of line 9 of Algorithm 1, one of :func:`irl_learners`."""
+        if learner not in irl_learners():
             raise ValueError(f"learner = {learner!r} is invalid: expected one of "
-                             f"{list(LEARNERS)}")
+                             f"{list(irl_learners())}")
         self.learner = learner
 
     def make_learner(self) -> Any:
         """A fresh, unfitted learner of the current kind with the budget's episodes."""
-        if self.learner == "perfect RL":
-            return OptimalExpert()
-        if self.learner == "DQN":
-            from ..learners.dqn import DQN  # imports torch: only when chosen
-
-            return DQN(n_episodes=self.budget.dqn_episodes)
-        from ..learners.qlearning_lfa import QLearningLFA
-
-        return QLearningLFA(n_episodes=self.budget.qlearning_episodes)
+        return registry.get(self.learner).make_learner(self.budget)
 
     def run(self) -> ApprenticeshipLearning:
         """Algorithm 1 with the current knobs; the fitted run is kept in :attr:`result`."""
@@ -164,7 +136,7 @@ class IRLRunner:
         outcome = (f"converged after {irl.n_iter_} iteration(s)" if irl.converged_ else
                    f"no D < {epsilon:g} within {irl.n_iter_} iterations")
         reached = "reaches" if best.trajectory.terminal else "does not reach"
-        return (f"{learner}, {method}: {outcome}; last D = {irl.history_[-1].hyper_distance:.4f};"
+        return (f"{registry.LABELS[learner]}, {method}: {outcome}; last D = {irl.history_[-1].hyper_distance:.4f};"
                 f" the returned policy (iteration {best.iteration}, ||mu_E - mu|| = "
                 f"{best.distance:.3f}) {reached} the destination")
 
@@ -182,7 +154,8 @@ class IRLRunner:
         plot_hyper_distance(ax_d, self.result, label="D")
         ax_d.set_yscale("log")
         ax_d.legend(fontsize=8)
-        ax_d.set_title(f"{self.result_knobs[2]}, {self.result_knobs[1]}", fontsize=9)
+        ax_d.set_title(f"{registry.LABELS[self.result_knobs[2]]}, {self.result_knobs[1]}",
+                       fontsize=9)
         best = self.result.history_[self.result.best_iteration_].trajectory
         draw_path(ax_map, self.env.world, best.cells, best.power_indices, colour="tab:purple",
                   label="returned policy")
@@ -200,7 +173,9 @@ class IRLRunnerView(WidgetView):
         self.epsilon = W.FloatLogSlider(value=c.epsilon, base=10, min=-3, max=0, step=0.1,
                                         description="epsilon_IRL", readout_format=".3f")
         self.method = W.Dropdown(options=METHODS, value=c.method, description="method")
-        self.learner = W.Dropdown(options=LEARNERS, value=c.learner, description="learner")
+        self.learner = W.Dropdown(options=[(registry.LABELS[name], name) for name in
+                                           irl_learners()], value=c.learner,
+                                  description="learner")
         self.run_button = W.Button(description="run", icon="play", button_style="primary")
         self.image = W.Image(format="png")
         self.status = W.HTML(c.summary())
