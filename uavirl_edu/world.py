@@ -16,8 +16,9 @@ from importlib import resources
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import channel, reference_code
-from .config import MAX_TABLE_BYTES, SimConfig, _fail_together, _format_bytes
+from . import models
+from .config import MAX_TABLE_BYTES, SimConfig, _format_bytes
+from .models import RadioGeometry, RadioTables
 
 __all__ = ["MOVES", "MOVE_NAMES", "HexGrid", "BaseStation", "UserEquipment", "UAV",
            "RadioTables", "World", "reference_ue_positions"]
@@ -29,11 +30,9 @@ _MOVE_OFFSETS = np.array([  # (column step, row step from an even column, from a
     (0, 1, 1), (1, 1, 0), (1, 0, -1), (0, -1, -1), (-1, 0, -1), (-1, 1, 0)])
 """The offset-coordinate step of each move of :data:`MOVE_NAMES` (odd columns sit half a
 cell lower, so a diagonal move changes the row by 1 or 0 depending on the column's parity)."""
-_OPPOSITE_MOVE = (np.arange(len(MOVE_NAMES)) + len(MOVE_NAMES) // 2) % len(MOVE_NAMES)
-"""``_OPPOSITE_MOVE[m]``: the move that undoes move ``m`` (N and S, NE and SW, SE and NW)."""
 _OVERFLOW_REPORTED_BY_CHECK = {"over": "ignore", "divide": "ignore", "invalid": "ignore"}
 """``np.errstate`` of the radio computations: a non-finite table raises a ``ValueError`` naming
-the config fields (:func:`_check_finite`) instead of numpy warnings."""
+the config fields (:func:`~uavirl_edu.models.check_finite`) instead of numpy warnings."""
 
 
 def _check_dense_size(what: str, n_bytes: int, instead: str) -> None:
@@ -209,22 +208,6 @@ def _random_ue_positions(grid: HexGrid, cfg: SimConfig,
     return grid.centres_m[cells] + offsets
 
 
-@dataclass(frozen=True)
-class RadioTables:
-    """Everything that depends only on (cell, power index), precomputed (eqs. (3)-(9)).
-
-    Arrays are indexed ``[cell]`` or ``[cell, power_index]``.
-    """
-
-    serving_gain: NDArray[np.float64]  # h_{b_m,l} to the BS below the UAV, linear
-    snr_db: NDArray[np.float64]  # eq. (5) per RB, dB, [cell, power]
-    throughput_bps: NDArray[np.float64]  # eq. (6), [cell, power]
-    interference_mw: NDArray[np.float64]  # eq. (7) summed over neighbour UEs, [cell, power]
-    rate_loss_bps: NDArray[np.float64]  # eq. (9) losses summed over neighbour UEs, [cell, power]
-    neighbour_ue_counts: NDArray[np.int64]  # UEs served by the neighbour BSs of each cell
-    meets_threshold: NDArray[np.bool_]  # eq. (10d): throughput >= T_bar, [cell, power]
-
-
 class World:
     """The grid, its BSs and UEs, and the UAV (section 2); one BS per cell.
 
@@ -279,19 +262,9 @@ class World:
         return self.link_gain_at(np.linalg.norm(centres[:, None] - centres[None], axis=2))
 
     def link_gain_at(self, horizontal_m: ArrayLike) -> NDArray[np.float64]:
-        """Gain from the UAV (at the configured altitude) to a BS ``horizontal_m`` away: eq. (4)
-        and section 2.1, or the authors' ``2 G^2 / d^4`` under ``radio_model="reference-code"``.
-        """
-        cfg = self.config
-        horizontal = np.asarray(horizontal_m, dtype=float)
-        if cfg.radio_model == "reference-code":
-            return reference_code.channel_gain(np.hypot(cfg.altitude_m, horizontal),
-                                               cfg.antenna_gain)
-        env = cfg.environment
-        return channel.channel_gain(
-            channel.path_loss_db(cfg.altitude_m, horizontal, cfg.frequency_hz, env.c1, env.c2,
-                                 env.eta_los_db, env.eta_nlos_db, cfg.channel),
-            cfg.antenna_gain)
+        """Gain from the UAV (at the configured altitude) to a BS ``horizontal_m`` away, by the
+        configured radio model (eq. (4) and section 2.1 for ``radio_model="paper"``)."""
+        return models.radio_model(self.config.radio_model).link_gain(self.config, horizontal_m)
 
     @property
     def base_stations(self) -> list[BaseStation]:
@@ -328,133 +301,21 @@ class World:
         self.tables = self._radio_tables()
 
     # -- radio -----------------------------------------------------------------------------
-    def _neighbour_ue_pairs(self, ue_cells: NDArray[np.int64]) -> _NeighbourUEPairs:
-        """Every (UAV cell, UE) pair where the UE's BS is adjacent to the cell, UE by UE."""
-        table = self.grid.neighbour_table[ue_cells]  # [ue, move]: cells next to the UE's BS
-        ue, move = np.nonzero(table >= 0)
-        cell = table[ue, move]
-        # the UAV above `cell` reaches the UE's BS by the opposite move
-        return _NeighbourUEPairs(cell, ue, self.neighbour_link_gain[cell, _OPPOSITE_MOVE[move]])
-
-    def _neighbour_ue_counts(self, ue_cells: NDArray[np.int64]) -> NDArray[np.int64]:
-        """UEs served by the BSs adjacent to each cell."""
-        counts = np.bincount(ue_cells, minlength=self.grid.n_cells)
-        table = self.grid.neighbour_table
-        return np.where(table >= 0, counts[table], 0).sum(axis=1)
+    @property
+    def geometry(self) -> RadioGeometry:
+        """What the radio model reads of the world: BSs, UEs and link gains."""
+        return RadioGeometry(self.grid.centres_m, self.grid.neighbour_table, self.ue_positions_m,
+                             self.ue_cells, self.serving_link_gain, self.neighbour_link_gain)
 
     def _radio_tables(self) -> RadioTables:
         """The tables of the configured radio model; ``ValueError`` naming the config fields
         if one of them is not finite (an overflow is reported by that error, not a warning)."""
-        cfg = self.config
+        model = models.radio_model(self.config.radio_model)
         with np.errstate(**_OVERFLOW_REPORTED_BY_CHECK):
-            tables = (self._reference_code_tables() if cfg.radio_model == "reference-code"
-                      else self._paper_tables())
-        _check_finite(tables, cfg)
+            tables = model.tables(self.geometry, self.config)
+        models.check_finite(tables, self.config, model.table_fields)
         return tables
-
-    def _paper_tables(self) -> RadioTables:
-        """Eq. (5)-(9): SNR and throughput to the BS below, interference at the neighbour BSs
-        and the rate their UEs lose."""
-        cfg = self.config
-        env = cfg.environment
-        powers = np.asarray(cfg.powers_mw)
-        serving_gain = self.serving_link_gain.copy()
-        snr = channel.snr_per_rb(powers[None, :], serving_gain[:, None], cfg.noise_dbm,
-                                 cfg.n_resource_blocks)
-        throughput = channel.throughput_bps(snr, cfg.rb_bandwidth_hz, cfg.n_resource_blocks)
-        ue_cells = self.ue_cells
-        pairs = self._neighbour_ue_pairs(ue_cells)
-        # interference of a UAV above pairs.cell on the uplink of UE pairs.ue: [pair, power]
-        per_pair = channel.interference_per_ue_mw(powers[None, :], pairs.gain[:, None],
-                                                  cfg.n_resource_blocks, cfg.rbs_shared_per_ue)
-        ue_distance = np.linalg.norm(self.ue_positions_m - self.grid.centres_m[ue_cells], axis=1)
-        ue_gain = channel.channel_gain(
-            channel.path_loss_db(0.0, np.maximum(ue_distance, 1.0), cfg.frequency_hz, env.c1,
-                                 env.c2, env.eta_los_db, env.eta_nlos_db, cfg.channel), 1.0)
-        rate_loss = channel.ue_rate_loss_bps(cfg.ue_power_mw, ue_gain[pairs.ue][:, None],
-                                             per_pair, cfg.noise_dbm,
-                                             cfg.rb_bandwidth_hz * cfg.rbs_shared_per_ue)
-        return RadioTables(
-            serving_gain=serving_gain,
-            snr_db=10.0 * np.log10(snr),
-            throughput_bps=throughput,
-            interference_mw=pairs.sum_by_cell(per_pair, self.grid.n_cells),
-            rate_loss_bps=pairs.sum_by_cell(rate_loss, self.grid.n_cells),
-            neighbour_ue_counts=self._neighbour_ue_counts(ue_cells),
-            meets_threshold=throughput >= cfg.throughput_threshold_bps,
-        )
-
-    def _reference_code_tables(self) -> RadioTables:
-        """The authors' code's radio model (:mod:`uavirl_edu.reference_code`): throughput in
-        bit/s/Hz, SNR without noise, interference at the neighbour UEs themselves; the code has no
-        UE rates, so ``rate_loss_bps`` is 0."""
-        cfg = self.config
-        powers = np.asarray(cfg.powers_mw)
-        serving_gain = self.serving_link_gain.copy()
-        throughput = reference_code.throughput(powers[None, :], serving_gain[:, None])
-        ue_cells = self.ue_cells
-        pairs = self._neighbour_ue_pairs(ue_cells)
-        horizontal = np.linalg.norm(self.grid.centres_m[pairs.cell]
-                                    - self.ue_positions_m[pairs.ue], axis=1)
-        gain_to_ues = reference_code.channel_gain(np.hypot(cfg.altitude_m, horizontal),
-                                                  cfg.antenna_gain)
-        # reference_code.interference_mw sums the gains of a [cell, ue] matrix and scales them by
-        # the power; given the per-cell sums as a one-column matrix it only scales them
-        summed_gain = pairs.sum_by_cell(gain_to_ues[:, None], self.grid.n_cells)
-        return RadioTables(
-            serving_gain=serving_gain,
-            snr_db=10.0 * np.log10(powers[None, :] * serving_gain[:, None]),
-            throughput_bps=throughput,
-            interference_mw=reference_code.interference_mw(powers, summed_gain,
-                                                           np.ones_like(summed_gain, bool)),
-            rate_loss_bps=np.zeros_like(throughput),
-            neighbour_ue_counts=self._neighbour_ue_counts(ue_cells),
-            meets_threshold=throughput >= cfg.throughput_threshold_bps,
-        )
 
     def neighbour_ue_count(self, cell: int) -> int:
         """UEs served by the BSs adjacent to ``cell`` (the ones the UAV interferes with)."""
         return int(self.tables.neighbour_ue_counts[cell])
-
-
-@dataclass(frozen=True)
-class _NeighbourUEPairs:
-    """The (UAV cell, UE) pairs of :meth:`World._neighbour_ue_pairs`, ordered by UE."""
-
-    cell: NDArray[np.int64]  # the cell below the UAV
-    ue: NDArray[np.int64]  # a UE served by a BS adjacent to that cell
-    gain: NDArray[np.float64]  # gain from the UAV above `cell` to the UE's BS
-
-    def sum_by_cell(self, values: NDArray[np.float64], n_cells: int) -> NDArray[np.float64]:
-        """``values[pair, k]`` summed over each cell's pairs in UE order: ``[cell, k]``."""
-        return np.column_stack([np.bincount(self.cell, weights=values[:, k], minlength=n_cells)
-                                for k in range(values.shape[1])])
-
-
-_TABLE_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
-    # radio model -> radio table -> the config fields it depends on
-    "paper": {
-        "snr_db": ("powers_mw", "altitude_m", "antenna_gain", "frequency_hz", "noise_dbm",
-                   "n_resource_blocks"),
-        "throughput_bps": ("powers_mw", "altitude_m", "antenna_gain", "frequency_hz",
-                           "noise_dbm", "n_resource_blocks", "rb_bandwidth_hz"),
-        "interference_mw": ("powers_mw", "altitude_m", "antenna_gain", "frequency_hz",
-                            "cell_radius_m", "n_resource_blocks", "rbs_shared_per_ue"),
-        "rate_loss_bps": ("powers_mw", "altitude_m", "antenna_gain", "frequency_hz",
-                          "noise_dbm", "cell_radius_m", "n_resource_blocks",
-                          "rbs_shared_per_ue", "ue_power_mw", "rb_bandwidth_hz"),
-    },
-    "reference-code": {
-        "snr_db": ("powers_mw", "altitude_m", "antenna_gain"),
-        "throughput_bps": ("powers_mw", "altitude_m", "antenna_gain"),
-        "interference_mw": ("powers_mw", "altitude_m", "antenna_gain", "cell_radius_m"),
-    },
-}
-
-
-def _check_finite(tables: RadioTables, cfg: SimConfig) -> None:
-    """Reject a config whose radio tables hold inf or NaN, naming the fields they depend on."""
-    for name, fields in _TABLE_FIELDS[cfg.radio_model].items():
-        if not np.all(np.isfinite(getattr(tables, name))):
-            _fail_together({f: getattr(cfg, f) for f in fields},
-                           f"values that keep World.tables.{name} finite (it holds inf or NaN)")
