@@ -48,17 +48,19 @@ CHANNELS = ("probabilistic", "los")
 """``"probabilistic"``: the LoS/NLoS mix of eq. (4); ``"los"``: always line of sight."""
 
 RADIO_MODELS = ("paper", "reference-code")
-"""``"paper"``: eqs. (1)-(9) with the :data:`CHANNELS` scenario; ``"reference-code"``: the
-authors' code's ``|h|^2 = 2 G^2 / d^4``, throughput in bit/s/Hz and interference at the UEs
-(:mod:`uavirl_edu.reference_code`; the channel scenario, noise, frequency and resource blocks
-are not part of it, nor are the UEs' rates)."""
+"""The radio models a config may name (:func:`uavirl_edu.models.radio_model`): ``"paper"``:
+eqs. (1)-(9) with the :data:`CHANNELS` scenario; ``"reference-code"``: the authors' code's
+``|h|^2 = 2 G^2 / d^4``, throughput in bit/s/Hz and interference at the UEs
+(:mod:`uavirl_edu.models.reference_code`; the channel scenario, noise, frequency and resource
+blocks are not part of it, nor are the UEs' rates)."""
 
 UE_LAYOUTS = ("reference", "random")
 """``"reference"``: the authors' 75 fixed UE positions; ``"random"``: seeded uneven layout."""
 
 FEATURE_MODELS = ("paper", "reference-code")
-"""``"paper"``: the section 3.1 features in [0, 1]; ``"reference-code"``: the authors' code's
-five (squared) features, success = 5 (:mod:`uavirl_edu.reference_code`)."""
+"""The feature models a config may name (:func:`uavirl_edu.models.feature_model`): ``"paper"``:
+the section 3.1 features in [0, 1]; ``"reference-code"``: the authors' code's five (squared)
+features, success = 5 (:mod:`uavirl_edu.models.reference_code`)."""
 
 REFERENCE_CODE_POWERS_MW = (50.0, 60.0, 80.0, 100.0, 150.0, 200.0)
 """The authors' code's six UAV transmit powers in mW (``reference_code.POWERS_MW``)."""
