@@ -2,8 +2,9 @@
 
 The classes mirror the paper's object-oriented simulator (section 4.1): :class:`BaseStation`,
 :class:`UserEquipment` and :class:`UAV`, held together by :class:`World` on a :class:`HexGrid`.
-Everything that depends only on (cell, power) is precomputed in :class:`RadioTables`, so that
-the environment's step is a table look-up.
+Everything that depends only on (cell, power) is precomputed in :class:`RadioTables` by the
+radio model the config names (:mod:`uavirl_edu.models`), so that the environment's step is a
+table look-up.
 """
 
 from __future__ import annotations

@@ -58,23 +58,23 @@ class PaperRadio:
     def tables(self, geometry: RadioGeometry, config: SimConfig) -> RadioTables:
         """Eqs. (5)-(9): SNR and throughput to the BS below, interference at the neighbour
         BSs and the rate their UEs lose (a UE's own link: eq. (4) at height 0, gain 1)."""
-        cfg = config
-        powers = np.asarray(cfg.powers_mw)
+        powers = np.asarray(config.powers_mw)
         serving_gain = geometry.serving_link_gain.copy()
-        snr = channel.snr_per_rb(powers[None, :], serving_gain[:, None], cfg.noise_dbm,
-                                 cfg.n_resource_blocks)
-        throughput = channel.throughput_bps(snr, cfg.rb_bandwidth_hz, cfg.n_resource_blocks)
+        snr = channel.snr_per_rb(powers[None, :], serving_gain[:, None], config.noise_dbm,
+                                 config.n_resource_blocks)
+        throughput = channel.throughput_bps(snr, config.rb_bandwidth_hz, config.n_resource_blocks)
         ue_cells = geometry.ue_cells
         pairs = geometry.neighbour_ue_pairs()
         # interference of a UAV above pairs.cell on the uplink of UE pairs.ue: [pair, power]
         per_pair = channel.interference_per_ue_mw(powers[None, :], pairs.gain[:, None],
-                                                  cfg.n_resource_blocks, cfg.rbs_shared_per_ue)
+                                                  config.n_resource_blocks,
+                                                  config.rbs_shared_per_ue)
         ue_distance = np.linalg.norm(geometry.ue_positions_m - geometry.centres_m[ue_cells],
                                      axis=1)
-        ue_gain = self._gain(cfg, 0.0, np.maximum(ue_distance, 1.0), 1.0)
-        rate_loss = channel.ue_rate_loss_bps(cfg.ue_power_mw, ue_gain[pairs.ue][:, None],
-                                             per_pair, cfg.noise_dbm,
-                                             cfg.rb_bandwidth_hz * cfg.rbs_shared_per_ue)
+        ue_gain = self._gain(config, 0.0, np.maximum(ue_distance, 1.0), 1.0)
+        rate_loss = channel.ue_rate_loss_bps(config.ue_power_mw, ue_gain[pairs.ue][:, None],
+                                             per_pair, config.noise_dbm,
+                                             config.rb_bandwidth_hz * config.rbs_shared_per_ue)
         return RadioTables(
             serving_gain=serving_gain,
             snr_db=10.0 * np.log10(snr),
@@ -82,7 +82,7 @@ class PaperRadio:
             interference_mw=pairs.sum_by_cell(per_pair, geometry.n_cells),
             rate_loss_bps=pairs.sum_by_cell(rate_loss, geometry.n_cells),
             neighbour_ue_counts=geometry.neighbour_ue_counts(),
-            meets_threshold=throughput >= cfg.throughput_threshold_bps,
+            meets_threshold=throughput >= config.throughput_threshold_bps,
         )
 
 
@@ -101,18 +101,17 @@ class PaperFeatures:
     def table(self, config: SimConfig, hop_distance: NDArray[np.int64],
               radio: RadioTables) -> FeatureTable:
         """The features of every (cell, hops, power)."""
-        cfg = config
-        n_cells, n_hops, n_powers = cfg.n_cells, cfg.hop_limit + 1, cfg.n_powers
+        n_cells, n_hops, n_powers = config.n_cells, config.hop_limit + 1, config.n_powers
         hop_dist = hop_distance.astype(float)
         reachable = hop_dist >= 0
         max_dist = hop_dist[reachable].max() if reachable.any() else 1.0
         distance = np.where(reachable, hop_dist / max(max_dist, 1.0), 1.0)
-        success = (np.arange(n_cells) == cfg.destination_cell).astype(float)
+        success = (np.arange(n_cells) == config.destination_cell).astype(float)
         throughput = _min_max(radio.throughput_bps)
         interference = _min_max(radio.interference_mw)
         values = np.empty((n_cells, n_hops, n_powers, len(FEATURE_NAMES)))
         values[..., 0] = distance[:, None, None]
-        values[..., 1] = (np.arange(n_hops) / cfg.hop_limit)[None, :, None]
+        values[..., 1] = (np.arange(n_hops) / config.hop_limit)[None, :, None]
         values[..., 2] = success[:, None, None]
         values[..., 3] = throughput[:, None, :]
         values[..., 4] = interference[:, None, :]
