@@ -17,7 +17,7 @@ from uavirl_edu.lab.checker import (CORRECT, MALFORMED, NOT_SOLVED, WRONG, Exerc
                                     equal, register)
 from uavirl_edu.lab.student import student_notebook, write_student_versions
 
-NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 
 
 def _eq3(theta: float, c1: float, c2: float) -> float:

@@ -471,6 +471,6 @@ def test_no_qt_no_tk_and_the_backend_is_left_alone():
         "assert matplotlib.get_backend() == before, (before, matplotlib.get_backend())\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
-    package = Path(__file__).resolve().parents[1] / "uavirl_edu" / "widgets"
+    package = Path(__file__).resolve().parents[2] / "uavirl_edu" / "widgets"
     for source in package.glob("*.py"):
         assert "matplotlib.use(" not in source.read_text()
