@@ -7,21 +7,11 @@ import pytest
 from sklearn.exceptions import NotFittedError
 from sklearn.tree import DecisionTreeClassifier
 
-from uavirl_edu import Trajectory, UAVEnv, rollout
+from uavirl_edu import Trajectory, rollout
 from uavirl_edu.bc import BehavioralCloning, accuracy_by_depth, demonstration_dataset
-from uavirl_edu.expert import OptimalExpert, demonstrate
+from uavirl_edu.expert import demonstrate
 from uavirl_edu.widgets.bc_controls import (BCDepthExplorer, BCDepthView, action_label,
                                             plot_accuracy_by_depth)
-
-
-@pytest.fixture(scope="module")
-def env() -> UAVEnv:
-    return UAVEnv()
-
-
-@pytest.fixture(scope="module")
-def expert(env) -> OptimalExpert:
-    return OptimalExpert().fit(env)
 
 
 @pytest.fixture(scope="module")

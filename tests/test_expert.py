@@ -23,11 +23,6 @@ PAPER = {"alpha": 1e3, "beta": 1.0, "delta": 0.0}
 
 
 @pytest.fixture(scope="module")
-def env() -> UAVEnv:
-    return UAVEnv()
-
-
-@pytest.fixture(scope="module")
 def small_envs() -> dict[str, UAVEnv]:
     return {name: UAVEnv(cfg) for name, cfg in SMALL_GRIDS.items()}
 

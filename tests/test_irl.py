@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from sklearn.exceptions import NotFittedError
 
-from uavirl_edu import Trajectory, UAVEnv, rollout
+from uavirl_edu import Trajectory, rollout
 from uavirl_edu.expert import OptimalExpert, demonstrate
 from uavirl_edu.irl import (ApprenticeshipLearning, feature_expectation, max_margin_weights,
                             projection_points, projection_weights, solve_max_margin, svm_qp)
@@ -19,13 +19,8 @@ from uavirl_edu.learners import QLearningLFA
 
 
 @pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
-
-
-@pytest.fixture(scope="module")
-def demos(env):
-    return demonstrate(env, OptimalExpert().fit(env), 3, np.random.default_rng(0))
+def demos(env, expert):
+    return demonstrate(env, expert, 3, np.random.default_rng(0))
 
 
 def brute_force_qp(G, h):

@@ -40,16 +40,6 @@ def toy_demos(toy):
             rollout(toy, RandomPolicy(toy, random_state=2), start_cell=1)]
 
 
-@pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
-
-
-@pytest.fixture(scope="module")
-def demos(env):
-    return demonstrate(env, OptimalExpert().fit(env), 1, np.random.default_rng(0))
-
-
 def flat_index(env, cell, hops, power):
     n_cells, n_hops, n_powers = env.tables.features.values.shape[:3]
     return (cell * n_hops + hops) * n_powers + power
@@ -152,11 +142,11 @@ def test_l2_fixed_point(toy, toy_demos):
 
 
 # -- the default world and the exact expert -------------------------------------------------
-def test_recovers_the_experts_flight(env, demos):
+def test_recovers_the_experts_flight(env, expert_demos):
     """Measured: ||mu_E - mu|| < 0.03 after 123 iterations (about 0.3 s) from seed 0 at the
     default learning rate; asserted with a 3x margin on the budget."""
     tol = 0.03
-    model = MaxEntIRL(max_iter=400, tol=tol, random_state=0).fit(demos, env)
+    model = MaxEntIRL(max_iter=400, tol=tol, random_state=0).fit(expert_demos, env)
     assert model.converged_ and model.n_iter_ < 400
     assert np.linalg.norm(model.mu_expert_ - model.mu_) < tol
     assert model.distances_[-1] < tol <= model.distances_[:-1].min()
@@ -169,22 +159,22 @@ def test_recovers_the_experts_flight(env, demos):
     plan = OptimalExpert().fit(env).plan()
     assert flight.terminal and flight.cells == EXPERT_CELLS == list(plan.cells)
     assert flight.power_indices[1:] == list(plan.power_indices)
-    assert list(flight.acts) == list(demos[0].acts)
+    assert list(flight.acts) == list(expert_demos[0].acts)
 
 
-def test_same_seed_same_bits_other_seed_other_start(env, demos):
-    a = MaxEntIRL(max_iter=20, random_state=3).fit(demos, env)
-    b = MaxEntIRL(max_iter=20, random_state=3).fit(demos, env)
+def test_same_seed_same_bits_other_seed_other_start(env, expert_demos):
+    a = MaxEntIRL(max_iter=20, random_state=3).fit(expert_demos, env)
+    b = MaxEntIRL(max_iter=20, random_state=3).fit(expert_demos, env)
     for name in ("weights_", "mu_", "mu_expert_", "action_probabilities_", "soft_q_"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
     assert [r.distance for r in a.history_] == [r.distance for r in b.history_]
-    c = MaxEntIRL(max_iter=20, random_state=4).fit(demos, env)
+    c = MaxEntIRL(max_iter=20, random_state=4).fit(expert_demos, env)
     assert not np.array_equal(a.history_[0].weights, c.history_[0].weights)
     np.testing.assert_allclose(np.linalg.norm(c.history_[0].weights), 1.0)
     # nothing else is random: a fit is a function of its initial w
-    assert c.history_[0].log_likelihood == log_likelihood(c.history_[0].weights, demos, env)
+    assert c.history_[0].log_likelihood == log_likelihood(c.history_[0].weights, expert_demos, env)
     assert np.array_equal(a.mu_expert_, c.mu_expert_)
-    gen = MaxEntIRL(max_iter=20, random_state=np.random.default_rng(3)).fit(demos, env)
+    gen = MaxEntIRL(max_iter=20, random_state=np.random.default_rng(3)).fit(expert_demos, env)
     assert np.array_equal(gen.weights_, a.weights_)
 
 
@@ -233,7 +223,7 @@ def _tamper(traj, **fields):
     return out
 
 
-def test_bad_demonstrations(toy, toy_demos, env, demos):
+def test_bad_demonstrations(toy, toy_demos, env, expert_demos):
     fit = MaxEntIRL(max_iter=1).fit
     with pytest.raises(ValueError, match=r"demonstrations = \[\] is invalid: expected at least"):
         fit([], toy)
@@ -242,14 +232,14 @@ def test_bad_demonstrations(toy, toy_demos, env, demos):
     with pytest.raises(ValueError, match="env = .* is invalid: expected a UAVEnv"):
         fit(toy_demos, "env")
     with pytest.raises(ValueError, match=r"demonstrations\[0\] .*'cell'.*expected integers in"):
-        fit(demos, toy)  # the default world's flight in the toy world
+        fit(expert_demos, toy)  # the default world's flight in the toy world
     with pytest.raises(ValueError, match=r"demonstrations\[0\]\.obs is not env's features"):
-        fit(demos, UAVEnv(SimConfig(ue_layout="random", ue_seed=5)))  # another UE layout
+        fit(expert_demos, UAVEnv(SimConfig(ue_layout="random", ue_seed=5)))  # another UE layout
     with pytest.raises(ValueError, match=r"demonstrations\[0\]\.obs is not env's features"):
         fit([_tamper(toy_demos[0], obs=np.full_like(toy_demos[0].obs, np.nan))], toy)
     with pytest.raises(ValueError, match=r"demonstrations\[0\] has no infos"):
         fit([Trajectory(toy_demos[0].obs, toy_demos[0].acts)], toy)
-    full = demos[0]
+    full = expert_demos[0]
     with pytest.raises(ValueError, match=r"demonstrations\[0\] is not one complete episode"):
         fit([Trajectory(full.obs[:3], full.acts[:2], full.infos[:3])], env)
     with pytest.raises(ValueError, match=r"demonstrations\[0\]\.acts = .* expected actions"):
@@ -257,9 +247,9 @@ def test_bad_demonstrations(toy, toy_demos, env, demos):
     with pytest.raises(ValueError, match=r"demonstrations\[0\] has hops"):
         fit([_tamper(full, acts=(full.acts + 6) % 36)], env)  # powers disagree with acts
     with pytest.raises(ValueError, match=r"weights = .* is invalid"):
-        log_likelihood([0.0, np.inf, 0.0, 0.0, 0.0], demos, env)
+        log_likelihood([0.0, np.inf, 0.0, 0.0, 0.0], expert_demos, env)
     with pytest.raises(ValueError, match=r"gamma = .* is invalid"):
-        log_likelihood(np.zeros(5), demos, env, gamma=True)
+        log_likelihood(np.zeros(5), expert_demos, env, gamma=True)
 
 
 def test_a_demonstration_no_policy_can_fly_is_refused():

@@ -16,8 +16,7 @@ def ax():
     return Figure().add_subplot()
 
 
-def test_draw_world_adds_hexes_bss_and_ues(ax):
-    world = World()
+def test_draw_world_adds_hexes_bss_and_ues(ax, world):
     artists = draw_world(ax, world)
     hexes = [a for a in artists if isinstance(a, PatchCollection)]
     assert len(hexes) == 1 and len(hexes[0].get_paths()) == 25
@@ -36,8 +35,7 @@ def test_draw_world_options(ax):
     assert len(ax.collections) == 2  # hexes and BSs; no UEs to draw
 
 
-def test_draw_path_arrows_stays_and_power_circles(ax):
-    world = World()
+def test_draw_path_arrows_stays_and_power_circles(ax, world):
     cells, powers = [0, 0, 6, 11], [0, 5, 2, 3]
     artists = draw_path(ax, world, cells, powers, label="path")
     arrows = [a for a in artists if isinstance(a, FancyArrowPatch)]
@@ -50,8 +48,7 @@ def test_draw_path_arrows_stays_and_power_circles(ax):
     assert len(draw_path(ax, world, [3], show_uav=False)) == 0
 
 
-def test_power_radius_grows_with_power():
-    world = World()
+def test_power_radius_grows_with_power(world):
     radii = [power_radius_m(world, p) for p in range(world.config.n_powers)]
     assert np.all(np.diff(radii) > 0)
     assert radii[-1] == pytest.approx(0.9 * world.grid.radius_m)
@@ -64,8 +61,7 @@ def test_feature_bars(ax):
     assert ax.get_ylim() == (0.0, 1.0)
 
 
-def test_draw_world_shades_by_given_values(ax):
-    world = World()
+def test_draw_world_shades_by_given_values(ax, world):
     values = world.tables.interference_mw[:, 0]
     hexes = draw_world(ax, world, values=values, cmap="Reds")[0]
     np.testing.assert_array_equal(hexes.get_array(), values)
@@ -93,8 +89,7 @@ def test_plot_path_loss_orders_los_mix_nlos(ax):
     assert np.all(np.diff(mix.get_ydata()) > 0)
 
 
-def test_plot_power_sweep(ax):
-    world = World()
+def test_plot_power_sweep(ax, world):
     line, dots = plot_power_sweep(ax, world, cell=6)
     assert np.all(np.diff(line.get_ydata()) > 0)
     np.testing.assert_allclose(dots.get_offsets()[:, 1], world.tables.throughput_bps[6] / 1e6)

@@ -20,8 +20,9 @@ CODE_MIN_INTERFERENCE, CODE_MAX_INTERFERENCE = 0.5123281666343314, 14.6213350281
 
 
 @pytest.fixture(scope="module")
-def env():
-    return UAVEnv(SimConfig.from_model_preset("reference-code"))
+def env(code_env):
+    """In this module, ``env`` is the authors' code's world (conftest's ``code_env``)."""
+    return code_env
 
 
 def test_demonstration_reproduces_the_stored_feature_expectation(env):

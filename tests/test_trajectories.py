@@ -16,9 +16,7 @@ from uavirl_edu.trajectories import TRAJECTORY_FORMAT_VERSION
 
 
 @pytest.fixture(scope="module")
-def demos() -> list[Trajectory]:
-    env = UAVEnv()
-    expert = OptimalExpert().fit(env)
+def demos(env, expert) -> list[Trajectory]:
     windy = demonstrate(env, expert, 5, np.random.default_rng(0), wind=0.3)
     bare = Trajectory(np.zeros((3, 5)), np.array([1, 2]), terminal=False)  # no infos
     return [*windy, bare]

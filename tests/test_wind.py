@@ -12,11 +12,6 @@ from uavirl_edu.wind import Gust, RandomWind
 from uavirl_edu.world import MOVES
 
 
-@pytest.fixture(scope="module")
-def expert() -> OptimalExpert:
-    return OptimalExpert().fit(UAVEnv())
-
-
 def test_no_wind_is_the_plain_flight(expert: OptimalExpert) -> None:
     env = UAVEnv()
     calm = rollout(RandomWind(env, 0.0, np.random.default_rng(0)), expert)

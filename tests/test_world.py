@@ -79,8 +79,7 @@ def test_hop_distances_match_brute_force(rows, cols):
                                       brute_force_hops(adjacency, target))
 
 
-def test_default_hop_distance_source_to_destination_is_six():
-    world = World()
+def test_default_hop_distance_source_to_destination_is_six(world):
     assert world.hop_distance_to_destination[0] == 6
     assert world.hop_distance_to_destination[24] == 0
 
@@ -92,8 +91,7 @@ def test_hexgrid_rejects_bad_shapes():
         HexGrid(2, 2, -1.0)
 
 
-def test_default_world():
-    world = World()
+def test_default_world(world):
     counts = world.ue_counts()
     assert len(world.base_stations) == 25 and counts.sum() == 75
     assert len(world.user_equipments) == 75
@@ -142,9 +140,8 @@ def test_ues_are_served_by_their_nearest_bs():
         assert ue.serving_cell == gaps[ue.ue_id].argmin() and ue.power_mw == 2.0
 
 
-def test_radio_tables_match_the_channel_functions():
+def test_radio_tables_match_the_channel_functions(world):
     """Brute force eq. (4)-(7) for every cell and power of the default world."""
-    world = World()
     cfg, env = world.config, world.config.environment
     centres, adjacency = world.grid.centres_m, world.grid.adjacency()
     ue_cells = world.ue_cells
@@ -306,8 +303,7 @@ def test_radio_tables_match_the_dense_computation(radio_model):
     np.testing.assert_allclose(world.tables.interference_mw, expected, rtol=1e-12)
 
 
-def test_link_gains_are_the_dense_matrix_on_and_next_to_the_diagonal():
-    world = World()
+def test_link_gains_are_the_dense_matrix_on_and_next_to_the_diagonal(world):
     dense, table = world.link_gain, world.grid.neighbour_table
     np.testing.assert_array_equal(world.serving_link_gain, np.diag(dense))
     cell, move = np.nonzero(table >= 0)

@@ -16,13 +16,8 @@ from uavirl_edu.learners import QLearningLFA
 
 
 @pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
-
-
-@pytest.fixture(scope="module")
-def experts(env):
-    return OptimalExpert().fit(env), OptimalExpert(objective="paper").fit(env)
+def experts(env, expert):
+    return expert, OptimalExpert(objective="paper").fit(env)
 
 
 @pytest.fixture(scope="module")

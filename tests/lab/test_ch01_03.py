@@ -15,11 +15,6 @@ from uavirl_edu.lab.chapters import ch01_simulator, ch02_channel, ch03_features_
 MODULES = (ch01_simulator, ch02_channel, ch03_features_and_expert)
 
 
-@pytest.fixture(scope="module")
-def env() -> UAVEnv:
-    return UAVEnv()
-
-
 def _neighbour(cell: int, move: int) -> int:
     col, row = divmod(cell, 5)
     odd = col % 2

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavirl_edu import UAVEnv, lab
-from uavirl_edu.expert import OptimalExpert, demonstrate
+from uavirl_edu import lab
+from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.irl import ApprenticeshipLearning, max_margin_weights, svm_qp
 from uavirl_edu.lab.chapters.ch04_apprenticeship_qp import (QLEARNING_IRL_SETTINGS,
                                                              irl_runs_record)
@@ -16,9 +16,8 @@ from uavirl_edu.learners import QLearningLFA
 
 
 @pytest.fixture(scope="module")
-def setup():
-    env = UAVEnv()
-    demos = demonstrate(env, OptimalExpert().fit(env), 1, np.random.default_rng(0))
+def setup(env, expert_demos):
+    demos = expert_demos
     perfect = ApprenticeshipLearning(OptimalExpert(), random_state=0, progress=False).fit(demos, env)
     return env, demos, perfect
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, UAVEnv, lab
+from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, lab
 from uavirl_edu.env import encode_action
 from uavirl_edu.lab.chapters.ch05_qlearning_lfa import LEARNER_SETTINGS, SEEDS
 from uavirl_edu.lab.stored import load_stored, stored_builders
@@ -14,11 +14,6 @@ from uavirl_edu.learners.qlearning_lfa import exploration_draws
 from uavirl_edu.regret import regret
 
 W = np.array(DEFAULT_EXPERT_WEIGHTS)
-
-
-@pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
 
 
 @pytest.fixture(scope="module")

@@ -5,16 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavirl_edu import UAVEnv, lab, rollout
+from uavirl_edu import lab, rollout
 from uavirl_edu.bc import BehavioralCloning
-from uavirl_edu.expert import OptimalExpert, demonstrate
+from uavirl_edu.expert import demonstrate
 from uavirl_edu.lab.chapters.ch07_behavioral_cloning import root_gini
 
 
 @pytest.fixture(scope="module")
-def setup():
-    env = UAVEnv()
-    demos = demonstrate(env, OptimalExpert().fit(env), 20, np.random.default_rng(0), wind=0.3)
+def setup(env, expert):
+    demos = demonstrate(env, expert, 20, np.random.default_rng(0), wind=0.3)
     return env, demos, BehavioralCloning(random_state=0).fit(demos)
 
 

@@ -5,15 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavirl_edu import MOVE_NAMES, UAVEnv, lab
-from uavirl_edu.expert import OptimalExpert
+from uavirl_edu import MOVE_NAMES, lab
 from uavirl_edu.lab.chapters.ch09_unseen_states import clone_lands, feature_twins, gust_cell
 
 
 @pytest.fixture(scope="module")
-def setup():
-    env = UAVEnv()
-    return env, OptimalExpert().fit(env)
+def setup(env, expert):
+    return env, expert
 
 
 def test_feature_twins(setup, capsys):

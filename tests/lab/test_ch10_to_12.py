@@ -6,8 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavirl_edu import (DEFAULT_EXPERT_WEIGHTS, ApprenticeshipLearning, SimConfig, UAVEnv,
-                        rollout)
+from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, ApprenticeshipLearning, UAVEnv, rollout
 from uavirl_edu import reference_code as rc
 from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.irl import feature_expectation
@@ -19,18 +18,8 @@ from uavirl_edu.widgets.irl_families import REWARD_FAMILIES
 
 
 @pytest.fixture(scope="module")
-def env() -> UAVEnv:
-    return UAVEnv()
-
-
-@pytest.fixture(scope="module")
-def code_env() -> UAVEnv:
-    return UAVEnv(SimConfig.from_model_preset("reference-code"))
-
-
-@pytest.fixture(scope="module")
-def demo(env: UAVEnv):
-    return rollout(env, OptimalExpert().fit(env))
+def demo(env: UAVEnv, expert):
+    return rollout(env, expert)
 
 
 @pytest.fixture(scope="module")

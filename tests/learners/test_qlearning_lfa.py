@@ -27,11 +27,6 @@ W = np.array([-0.5, -0.2, 1.0, 0.3, 0.0])  # shortest path at full power is opti
 
 
 @pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
-
-
-@pytest.fixture(scope="module")
 def tiny():
     """Six cells, destination two moves from the source, four hops."""
     return UAVEnv(SimConfig(n_rows=2, n_cols=3, destination_cell=5, hop_limit=4,

@@ -101,10 +101,10 @@ def test_every_policy_flies_a_valid_episode(controller, name):
         assert a == b or grid.adjacency()[a, b]
 
 
-def test_the_expert_flies_its_optimal_plan(controller):
+def test_the_expert_flies_its_optimal_plan(controller, expert):
     controller.set_policy("expert")
     controller.play()
-    plan = OptimalExpert().fit(UAVEnv()).plan(0)
+    plan = expert.plan(0)
     assert tuple(controller.trajectory.cells) == plan.cells
     assert tuple(controller.trajectory.acts) == plan.actions
 
@@ -120,11 +120,10 @@ def test_irl_with_the_exact_planner_flies_the_recovered_reward_over_the_true_sta
     assert c.trajectory.terminal  # it plans from wherever the gust put it
 
 
-def test_maxent_with_the_exact_planner_flies_the_expert_s_path(controller):
+def test_maxent_with_the_exact_planner_flies_the_expert_s_path(controller, expert):
     controller.set_policy("MaxEnt IRL + exact planner")
     assert isinstance(controller.policy, OptimalExpert)
     controller.play()
-    expert = OptimalExpert().fit(UAVEnv())
     assert controller.trajectory.cells == rollout(UAVEnv(), expert).cells
 
 

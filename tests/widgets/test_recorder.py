@@ -5,14 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavirl_edu import OptimalExpert, SimConfig, UAVEnv, encode_action, load_trajectories, rollout
+from uavirl_edu import SimConfig, UAVEnv, encode_action, load_trajectories, rollout
 from uavirl_edu.widgets.recorder import (AUTO_POWER, DemonstrationRecorder, RecorderApp,
                                          suggested_power_mw)
-
-
-@pytest.fixture(scope="module")
-def env() -> UAVEnv:
-    return UAVEnv()
 
 
 @pytest.fixture
@@ -72,8 +67,7 @@ def test_undo_is_exact_with_moving_ues():
     assert tuple(mobile.infos) == before.infos
 
 
-def test_play_script_of_the_expert_plan_gives_its_trajectory(env):
-    expert = OptimalExpert().fit(env)
+def test_play_script_of_the_expert_plan_gives_its_trajectory(env, expert):
     recorder = DemonstrationRecorder(env).play_script(expert.plan().actions)
     assert recorder.done and recorder.terminated
     assert recorder.to_trajectory() == rollout(env, expert)
@@ -145,8 +139,7 @@ def test_buttons_fly_undo_and_save(tmp_path, env):
     assert r.actions == () and app.undo_button.disabled
 
 
-def test_view_plays_a_script_and_reports_refused_clicks(env):
-    expert = OptimalExpert().fit(env)
+def test_view_plays_a_script_and_reports_refused_clicks(env, expert):
     app = RecorderApp(DemonstrationRecorder(env), script=expert.plan().actions)
     assert app.recorder.terminated and all(b.disabled for b in app.move_buttons)
     assert "reached the destination" in app.status.value
