@@ -97,7 +97,7 @@ def test_shortest_path_policy_is_seeded_and_replans_after_a_reset(env):
 
 
 def test_shortest_path_policy_rejects_a_bad_power(env):
-    with pytest.raises(ValueError, match=r"power_index = 6 is invalid: expected None or 0\.\.5"):
+    with pytest.raises(ValueError, match=r"power_index = 6.*None or 0\.\.5"):
         ShortestPathPolicy(env, power_index=6)
 
 

@@ -100,8 +100,7 @@ def test_destination_off_a_non_default_grid():
                                   "feature_model"])
 @pytest.mark.parametrize("value", [["urban"], 3, None, {"paper": 1}])
 def test_choice_fields_reject_non_strings_naming_field_value_and_choices(name, value):
-    with pytest.raises(ValueError, match=rf"SimConfig\.{name} = .* is invalid: expected a "
-                                         r"string, one of \["):
+    with pytest.raises(ValueError, match=rf"SimConfig\.{name} = .*string, one of \["):
         SimConfig(**{name: value})
 
 
@@ -139,8 +138,7 @@ def test_every_physical_range_holds_the_defaults_and_the_model_presets():
                                   "n_ues", "ue_seed"])
 @pytest.mark.parametrize("flag", [True, False, np.True_])
 def test_booleans_are_not_counts_or_cells(name, flag):
-    with pytest.raises(ValueError, match=rf"SimConfig\.{name} = {flag!r} is invalid: expected "
-                                         "an integer"):
+    with pytest.raises(ValueError, match=rf"SimConfig\.{name} = {flag!r}.*integer"):
         SimConfig(**{name: flag})
 
 

@@ -37,10 +37,10 @@ def test_spaces_and_action_encoding():
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: encode_action(6, 0), r"move = 6 is invalid: expected 0\.\.5"),
-    (lambda: encode_action(0, 6), r"power_index = 6 is invalid: expected 0\.\.5"),
+    (lambda: encode_action(6, 0), r"move = 6.*0\.\.5"),
+    (lambda: encode_action(0, 6), r"power_index = 6.*0\.\.5"),
     (lambda: encode_action(0, 2, n_powers=2), r"power_index = 2 .*0\.\.1"),
-    (lambda: decode_action(36), r"action = 36 is invalid: .*0\.\.35"),
+    (lambda: decode_action(36), r"action = 36.*0\.\.35"),
     (lambda: decode_action(-1), r"action = -1 is invalid"),
     (lambda: decode_action(True), r"action = True is invalid"),
     (lambda: encode_action(True, 0), r"move = True is invalid"),
@@ -121,8 +121,7 @@ def test_invalid_action_and_step_after_end():
     env = UAVEnv()
     env.reset(seed=0)
     for bad in (36, -1, 2.0, "N", None, True, np.bool_(False)):
-        with pytest.raises(ValueError, match="action = .* is invalid: expected an integer in "
-                                             r"0\.\.35"):
+        with pytest.raises(ValueError, match=r"action = .*integer in 0\.\.35"):
             env.step(bad)
     with pytest.raises(RuntimeError, match="call reset"):
         UAVEnv().step(0)  # never reset
@@ -160,7 +159,7 @@ def test_a_rejected_action_leaves_the_world_unchanged():
 
 @pytest.mark.parametrize("config", ["paper", {"n_rows": 5}, 5])
 def test_config_must_be_a_simconfig(config):
-    with pytest.raises(ValueError, match=r"config = .* is invalid: expected None .* SimConfig"):
+    with pytest.raises(ValueError, match=r"config = .*None.*SimConfig"):
         UAVEnv(config=config)
 
 
@@ -187,7 +186,7 @@ def test_weights_and_reward():
     env.set_weights(None)
     assert env.weights is None and env.step(0)[1] == 0.0
     for bad in ([1.0, 2.0], [0, 0, 0, 0, np.nan], [[1, 2, 3, 4, 5]]):
-        with pytest.raises(ValueError, match="weights = .* expected 5 finite numbers"):
+        with pytest.raises(ValueError, match="weights = .*5 finite numbers"):
             UAVEnv(weights=bad)
 
 

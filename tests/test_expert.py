@@ -271,7 +271,7 @@ def test_paper_cost_is_the_dp_value_of_the_plan(small_envs):
 
 
 def test_paper_cost_checks_its_input(env):
-    with pytest.raises(ValueError, match="expected T\\+1 cells and T power indices"):
+    with pytest.raises(ValueError, match=r"T\+1 cells and T power indices"):
         paper_cost(env, [0, 1, 2], [0], **PAPER)
 
 
@@ -298,9 +298,9 @@ def test_sklearn_contract(env):
     ({"objective": "best"}, "objective = 'best' is invalid"),
     ({"alpha": -1.0}, "alpha = -1.0 is invalid"),
     ({"beta": float("nan")}, "beta = nan is invalid"),
-    ({"beta": 0.0, "delta": 0.0}, "expected beta \\+ delta > 0"),
+    ({"beta": 0.0, "delta": 0.0}, r"beta = 0\.0 and delta = 0\.0.*beta \+ delta > 0"),
     ({"gamma": 0.0}, "gamma = 0.0 is invalid"),
-    ({"weights": (1.0, 2.0)}, "weights = \\(1.0, 2.0\\) is invalid: expected 5 finite"),
+    ({"weights": (1.0, 2.0)}, r"weights = \(1\.0, 2\.0\).*5 finite"),
     ({"weights": (1, 1, 1, 1, 1), "objective": "paper"}, "is invalid with objective='paper'"),
 ])
 def test_bad_parameters_raise(env, kwargs, match):
@@ -384,7 +384,7 @@ def test_push_keeps_hops_and_power_and_can_end_the_episode(env):
 @pytest.mark.parametrize("kwargs, match", [
     ({"n": 0}, "n = 0 is invalid"),
     ({"wind": 1.5}, "wind = 1.5 is invalid"),
-    ({"rng": 3}, "rng = 3 is invalid: expected a numpy.random.Generator"),
+    ({"rng": 3}, r"rng = 3.*numpy\.random\.Generator"),
 ])
 def test_demonstrate_checks_its_arguments(env, kwargs, match):
     args = {"n": 2, "rng": np.random.default_rng(0), "wind": 0.1, **kwargs}

@@ -68,7 +68,7 @@ def test_feature_expectation_rejects_bad_input(demos):
         feature_expectation(demos, 0)
     with pytest.raises(ValueError, match=r"trajectories = \[\] is invalid"):
         feature_expectation([])
-    with pytest.raises(ValueError, match="expected Trajectory objects"):
+    with pytest.raises(ValueError, match=r"trajectories holds .*Trajectory objects"):
         feature_expectation([np.zeros((2, 5))])
     narrow = Trajectory(np.zeros((2, 3)), np.array([0]))
     with pytest.raises(ValueError, match="different numbers of features"):
@@ -290,7 +290,7 @@ def test_fit_rejects_bad_parameters(env, demos):
         al = ApprenticeshipLearning(OptimalExpert(), progress=False).set_params(**params)
         with pytest.raises(ValueError, match=message):
             al.fit(demos, env)
-    with pytest.raises(ValueError, match="env = .* is invalid: expected a UAVEnv"):
+    with pytest.raises(ValueError, match="env = .*UAVEnv"):
         ApprenticeshipLearning(OptimalExpert()).fit(demos, "env")
     narrow = Trajectory(np.zeros((2, 3)), np.array([0]))
     with pytest.raises(ValueError, match=r"demonstrations have \[3\] features"):

@@ -225,13 +225,13 @@ def _tamper(traj, **fields):
 
 def test_bad_demonstrations(toy, toy_demos, env, expert_demos):
     fit = MaxEntIRL(max_iter=1).fit
-    with pytest.raises(ValueError, match=r"demonstrations = \[\] is invalid: expected at least"):
+    with pytest.raises(ValueError, match=r"demonstrations = \[\].*at least one"):
         fit([], toy)
     with pytest.raises(ValueError, match=r"demonstrations\[1\] = str is invalid"):
         fit([toy_demos[0], "traj"], toy)
-    with pytest.raises(ValueError, match="env = .* is invalid: expected a UAVEnv"):
+    with pytest.raises(ValueError, match="env = .*UAVEnv"):
         fit(toy_demos, "env")
-    with pytest.raises(ValueError, match=r"demonstrations\[0\] .*'cell'.*expected integers in"):
+    with pytest.raises(ValueError, match=r"demonstrations\[0\] .*'cell'.*integers in"):
         fit(expert_demos, toy)  # the default world's flight in the toy world
     with pytest.raises(ValueError, match=r"demonstrations\[0\]\.obs is not env's features"):
         fit(expert_demos, UAVEnv(SimConfig(ue_layout="random", ue_seed=5)))  # another UE layout
@@ -242,7 +242,7 @@ def test_bad_demonstrations(toy, toy_demos, env, expert_demos):
     full = expert_demos[0]
     with pytest.raises(ValueError, match=r"demonstrations\[0\] is not one complete episode"):
         fit([Trajectory(full.obs[:3], full.acts[:2], full.infos[:3])], env)
-    with pytest.raises(ValueError, match=r"demonstrations\[0\]\.acts = .* expected actions"):
+    with pytest.raises(ValueError, match=r"demonstrations\[0\]\.acts = .*actions"):
         fit([_tamper(full, acts=full.acts + 100)], env)
     with pytest.raises(ValueError, match=r"demonstrations\[0\] has hops"):
         fit([_tamper(full, acts=(full.acts + 6) % 36)], env)  # powers disagree with acts
@@ -259,8 +259,7 @@ def test_a_demonstration_no_policy_can_fly_is_refused():
     infos[3]["cell"] = 20  # a jump across the map, not a move nor a gust
     obs[3] = env.features.values[20, infos[3]["hops"], infos[3]["power_index"]]
     teleport = Trajectory(obs, demo.acts, tuple(infos), demo.terminal)
-    with pytest.raises(ValueError, match=r"demonstrations\[0\] moves from cell 2 to cell 20 "
-                                         "with action"):
+    with pytest.raises(ValueError, match=r"demonstrations\[0\].*cell 2.*cell 20"):
         MaxEntIRL(max_iter=3).fit([teleport], env)
     windy = demonstrate(env, OptimalExpert().fit(env), 3, np.random.default_rng(0), wind=0.5)
     MaxEntIRL(max_iter=3).fit(windy, env)  # gusts into a neighbour are flyable
@@ -269,6 +268,5 @@ def test_a_demonstration_no_policy_can_fly_is_refused():
 def test_diverging_weights_name_the_learning_rate():
     env = UAVEnv()
     demo = rollout(env, OptimalExpert().fit(env))
-    with pytest.raises(ValueError, match=r"learning_rate = 1e\+300 is invalid: the weights "
-                                         "diverged at iteration"):
+    with pytest.raises(ValueError, match=r"learning_rate = 1e\+300.*diverged"):
         MaxEntIRL(learning_rate=1e300, max_iter=50).fit([demo], env)

@@ -66,8 +66,7 @@ def test_draw_world_shades_by_given_values(ax, world):
     hexes = draw_world(ax, world, values=values, cmap="Reds")[0]
     np.testing.assert_array_equal(hexes.get_array(), values)
     assert hexes.get_cmap().name == "Reds"
-    with pytest.raises(ValueError, match=r"values has shape \(3,\): expected one value per "
-                                         r"cell, \(25,\)"):
+    with pytest.raises(ValueError, match=r"values has shape \(3,\).*\(25,\)"):
         draw_world(ax, world, values=[1.0, 2.0, 3.0])
 
 

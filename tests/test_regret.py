@@ -326,7 +326,7 @@ def test_bad_weights_raise(env, weights):
 def test_bad_policy_output_raises(env):
     with pytest.raises(ValueError, match="act returned 36"):
         policy_actions(FixedAction(36), env)
-    with pytest.raises(ValueError, match="expected an object with"):
+    with pytest.raises(ValueError, match=r"policy = .*q_values\(obs\) or act\(obs, info\)"):
         policy_actions(object(), env)
     with pytest.raises(ValueError, match="q_values returned shape"):
         policy_actions(TableQ(env, np.zeros((3, 36))), env)

@@ -190,10 +190,10 @@ def test_save_checks_its_input(tmp_path):
     with pytest.raises(ValueError, match="\\[4, 5\\] features"):
         save_trajectories(tmp_path / "x.npz", [good, Trajectory(np.zeros((2, 4)), np.array([0]))])
     mixed = Trajectory(np.zeros((2, 5)), np.array([0]), infos=({"cell": 0}, {"hops": 1}))
-    with pytest.raises(ValueError, match="info keys \\['hops'\\], expected the same keys"):
+    with pytest.raises(ValueError, match=r"info keys \['hops'\].*same keys"):
         save_trajectories(tmp_path / "x.npz", [mixed])
     unknown = Trajectory(np.zeros((2, 5)), np.array([0]), infos=({"x": 1.0}, {"x": np.nan}))
-    with pytest.raises(ValueError, match="info key 'x' holds nan: expected finite numbers"):
+    with pytest.raises(ValueError, match="info key 'x' holds nan.*finite"):
         save_trajectories(tmp_path / "x.npz", [unknown])
     text = Trajectory(np.zeros((2, 5)), np.array([0]), infos=({"note": "a"}, {"note": "b"}))
     with pytest.raises(ValueError, match="info key 'note' holds <U1 values"):

@@ -58,9 +58,9 @@ def test_a_late_gust_strikes_where_the_uav_is_and_none_after_the_end(
 @pytest.mark.parametrize("make, match", [
     (lambda env: RandomWind(env, 1.5, np.random.default_rng()), r"probability = 1.5"),
     (lambda env: RandomWind(env, 0.1, 7), r"rng = 7 is invalid"),
-    (lambda env: Gust(env, -1, "N"), r"step = -1 is invalid: expected an integer in 0\.\.8"),
+    (lambda env: Gust(env, -1, "N"), r"step = -1.*0\.\.8"),
     (lambda env: Gust(env, True, "N"), r"step = True is invalid"),
-    (lambda env: Gust(env, 1, "up"), r"direction = 'up' is invalid: expected one of \['N'"),
+    (lambda env: Gust(env, 1, "up"), r"direction = 'up'.*\['N'"),
 ])
 def test_bad_wind_names_the_parameter(make, match: str) -> None:
     with pytest.raises(ValueError, match=match):

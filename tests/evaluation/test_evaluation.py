@@ -1,6 +1,7 @@
 """evaluation: scenarios, per-step metrics, statistics over runs, optimality gaps, runs."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -58,8 +59,7 @@ def test_scenarios_start_in_the_source_and_in_the_wind_cell():
 
 @pytest.mark.parametrize("cell", [7, 24, 0])
 def test_wind_cell_must_neighbour_the_source(cell):
-    with pytest.raises(ValueError, match=rf"wind_cell = {cell} is invalid: expected a neighbour "
-                                         r"of the source cell 0 .* one of \[1, 5, 6\]"):
+    with pytest.raises(ValueError, match=rf"wind_cell = {cell}.*\[1, 5, 6\]"):
         make_scenarios(SimConfig(), wind_cell=cell)
 
 
@@ -155,16 +155,16 @@ def test_training_metrics_from_the_learner_s_episodes(env, scoring):
 
 # -- the experiment ------------------------------------------------------------------------------
 @pytest.mark.parametrize("field, value, allowed", [
-    ("n_runs", 0, "a positive integer"), ("dqn_episodes", 2.5, "a positive integer"),
-    ("first_seed", -1, "an integer >= 0"), ("first_seed", True, "an integer >= 0"),
-    ("n_runs", True, "a positive integer"), ("channels", ("fog",), "distinct names from"),
-    ("maxent_iterations", 0, "a positive integer"),
-    ("gamma", 0.0, r"a number in \(0, 1\]"), ("irl_epsilon", 0, "a number > 0"),
-    ("bc_wind", 1.5, r"a probability in \[0, 1\]"), ("train_per_channel", 1, "True or False"),
+    ("n_runs", 0, "positive integer"), ("dqn_episodes", 2.5, "positive integer"),
+    ("first_seed", -1, "integer >= 0"), ("first_seed", True, "integer >= 0"),
+    ("n_runs", True, "positive integer"), ("channels", ("fog",), "distinct names from"),
+    ("maxent_iterations", 0, "positive integer"),
+    ("gamma", 0.0, r"\(0, 1\]"), ("irl_epsilon", 0, "> 0"),
+    ("bc_wind", 1.5, r"\[0, 1\]"), ("train_per_channel", 1, "True or False"),
 ])
 def test_experiment_config_rejects_bad_values(field, value, allowed):
-    with pytest.raises(ValueError, match=rf"ExperimentConfig.{field} = .* is invalid: expected "
-                                         rf"{allowed}"):
+    named = rf"ExperimentConfig\.{field} = {re.escape(repr(value))}"
+    with pytest.raises(ValueError, match=rf"{named}.*{allowed}"):
         ExperimentConfig(**{field: value})
 
 
@@ -221,8 +221,7 @@ def test_runs_are_deterministic_per_seed(small_result):
 
 
 def test_result_accessors_reject_unknown_names(small_result):
-    with pytest.raises(ValueError, match=r"channel = 'los' is invalid: expected one of "
-                                         r"\['probabilistic'\]"):
+    with pytest.raises(ValueError, match=r"channel = 'los'.*\['probabilistic'\]"):
         small_result.episodes("los", "nominal", "bc")
     with pytest.raises(ValueError, match="scenario = 'storm' is invalid"):
         small_result.episodes("probabilistic", "storm", "bc")

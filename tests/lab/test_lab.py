@@ -88,7 +88,7 @@ def test_equal_compares_integers_and_sequences() -> None:
 
 
 def test_unknown_keys_and_missing_inputs_name_what_is_allowed() -> None:
-    with pytest.raises(ValueError, match=r"key = 'no-such'.*expected one of .*02-los"):
+    with pytest.raises(ValueError, match=r"key = 'no-such'.*02-los"):
         lab.check("no-such", 1)
     register(Exercise(key="99-test-inputs", title="t", hint="h", reference=lambda mdp: 1,
                       inputs=("mdp",)))
@@ -157,7 +157,7 @@ def test_write_student_versions_writes_every_chapter_or_nothing(tmp_path: Path) 
     with pytest.raises(ValueError, match="never closed"):
         write_student_versions(tmp_path / "out", broken)
     assert not (tmp_path / "out").exists()
-    with pytest.raises(ValueError, match=r"notebooks = .* expected a folder holding"):
+    with pytest.raises(ValueError, match=r"notebooks = .*folder.*\*\.ipynb"):
         write_student_versions(tmp_path / "out", tmp_path / "missing")
 
 

@@ -109,7 +109,7 @@ def test_run_of_a_batch_equals_that_run_alone(tiny_env):
 
 
 def test_fit_runs_checks_its_arguments(tiny_env):
-    with pytest.raises(ValueError, match="random_states has 1 entries: expected one per run, 2"):
+    with pytest.raises(ValueError, match=r"random_states has 1 entries.*one per run, 2"):
         DQN(n_episodes=5).fit_runs(tiny_env, np.stack([W_TINY, W_TINY]), [0])
     with pytest.raises(ValueError, match="weights"):
         DQN(n_episodes=5).fit_runs(tiny_env, np.zeros((2, 3)), [0, 1])
@@ -410,7 +410,7 @@ def test_callback_reports_every_n_episodes_without_changing_the_training(tiny_en
 
 @pytest.mark.parametrize("every", [0, 1.0, False])
 def test_bad_callback_every_raises(tiny_env, every):
-    with pytest.raises(ValueError, match=r"callback_every = .* is invalid: expected an integer"):
+    with pytest.raises(ValueError, match=r"callback_every = .*integer"):
         DQN(n_episodes=5).fit(tiny_env, callback=print, callback_every=every)
 
 
@@ -522,13 +522,11 @@ def test_save_returns_the_path_and_the_checksum_covers_the_payload(fitted, tmp_p
     payload = torch.load(path, weights_only=True)
     assert payload["sha256"] == digest(_as_arrays(FileCheck(path, "DQN"), payload))
     torch.save({**payload, "sha256": 7}, path)
-    with pytest.raises(ValueError, match="dqn.pt' is not a valid DQN file: field 'sha256' = 7 "
-                       "is invalid: expected a text"):
+    with pytest.raises(ValueError, match=r"dqn\.pt'.*DQN file.*'sha256' = 7.*text"):
         DQN.load(path)
     payload["episode_returns"][3] += 1.0
     torch.save(payload, path)
-    with pytest.raises(ValueError, match="dqn.pt' is not a valid DQN file: field 'sha256' "
-                       "checksum mismatch"):
+    with pytest.raises(ValueError, match=r"dqn\.pt'.*DQN file.*'sha256'.*checksum"):
         DQN.load(path)
 
 

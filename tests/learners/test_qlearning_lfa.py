@@ -221,13 +221,12 @@ def test_exploration_draws_are_one_stream_in_blocks():
 
 
 def test_divergence_is_reported(tiny):
-    with pytest.raises(ValueError, match=r"QLearningLFA diverged in episode \d+ of run 0 "
-                                         r"\(random_state = 0\): theta is no longer finite "
-                                         "with learning_rate = 5.0"):
+    with pytest.raises(ValueError, match=r"QLearningLFA diverged.*run 0.*random_state = 0.*"
+                                         r"learning_rate = 5\.0"):
         QLearningLFA(n_episodes=500, learning_rate=5.0, basis="raw", random_state=0
                      ).fit(tiny, W)
-    with pytest.raises(ValueError, match=r"diverged in episode \d+ of run 1 \(random_state = "
-                                         r"8\)"):  # run 0 has no reward: it stays at zero
+    # run 0 has no reward: it stays at zero
+    with pytest.raises(ValueError, match=r"diverged.*run 1.*random_state = 8"):
         QLearningLFA(n_episodes=500, learning_rate=5.0, basis="raw").fit_runs(
             tiny, np.stack([np.zeros(5), W]), [7, 8])
 
@@ -315,8 +314,8 @@ def test_fit_runs_callback_gets_the_fewest_episodes_and_every_runs_returns(env):
 def test_fit_runs_rejects_bad_input(env):
     model = QLearningLFA(n_episodes=5)
     for weights, seeds in [(W, [0]), (np.stack([W, W]), [0]), (np.zeros((0, 5)), [])]:
-        with pytest.raises(ValueError, match=r"weights of shape .* is invalid with \d+ "
-                                             r"random_states: expected \(\d+, 5\) weights"):
+        with pytest.raises(ValueError, match=r"weights of shape .*\d+ random_states.*"
+                                             r"\(\d+, 5\)"):
             model.fit_runs(env, weights, seeds)
     with pytest.raises(ValueError, match="is invalid"):
         model.fit_runs(env, np.stack([W, [np.nan] * 5]), [0, 1])
@@ -332,8 +331,8 @@ def test_bases(env):
     x = np.r_[1.0, model.basis_.transform(obs[None].astype(float))[0]]
     np.testing.assert_allclose(model.q_values(obs), model.theta_ @ x)
     assert rollout(env, model).cells[0] == env.config.source_cell
-    with pytest.raises(ValueError, match=r"basis = 'tiles' is invalid: expected one of "
-                                         r"\['raw', 'onehot'\] or a scikit-learn transformer"):
+    with pytest.raises(ValueError, match=r"basis = 'tiles'.*\['raw', 'onehot'\].*"
+                                         r"scikit-learn transformer"):
         QLearningLFA(basis="tiles").fit(env, W)
     with pytest.raises(ValueError, match="basis = 3 is invalid"):
         QLearningLFA(basis=3).fit(env, W)
@@ -373,19 +372,19 @@ def test_fit_rejects_bad_input(env):
     for params, message in [(dict(gamma=1.5), "gamma = 1.5 is invalid"),
                             (dict(learning_rate=0), "learning_rate = 0 is invalid"),
                             (dict(learning_rate=np.inf), "learning_rate = inf is invalid"),
-                            (dict(l2=-1.0), r"l2 = -1.0 is invalid: expected a number >= 0"),
+                            (dict(l2=-1.0), r"l2 = -1\.0.*>= 0"),
                             (dict(l2=200.0), r"learning_rate \* l2 < 1 \(learning_rate = 1.0"),
                             (dict(n_episodes=2.5), "n_episodes = 2.5 is invalid"),
                             (dict(epsilon_min=-1), "epsilon_min = -1 is invalid"),
                             (dict(max_episode_steps=0), "max_episode_steps = 0 is invalid"),
                             (dict(max_episode_steps="forever"),
-                             "max_episode_steps = 'forever' is invalid: expected 'hop_limit', "
-                             "None or an integer >= 1"),
+                             r"max_episode_steps = 'forever'.*'hop_limit', None.*"
+                             r"integer >= 1"),
                             (dict(max_episode_steps=True), "max_episode_steps = True is invalid"),
                             (dict(max_episode_steps=None, epsilon_min=0.0),
-                             "max_episode_steps = None is invalid with epsilon_min = 0"),
-                            (dict(truncation="cut"), r"truncation = 'cut' is invalid: expected "
-                             r"one of \['bootstrap', 'terminal'\]")]:
+                             r"max_episode_steps = None.*epsilon_min = 0"),
+                            (dict(truncation="cut"), r"truncation = 'cut'.*"
+                             r"\['bootstrap', 'terminal'\]")]:
         with pytest.raises(ValueError, match=message):
             QLearningLFA(**params).fit(env, W)
 
@@ -450,10 +449,9 @@ def test_load_rejects_bad_files(env, tmp_path):
     for path, message in [(truncated, "truncated.npz' is not a valid QLearningLFA file"),
                           (garbage, "garbage.npz' is not a valid QLearningLFA file"),
                           (other, "other.npz' is not a valid QLearningLFA file"),
-                          (wrong_version, "format version 99, which is not supported: this "
-                           f"version of uavirl_edu reads version {_VERSION}"),
+                          (wrong_version, rf"v99\.npz'.*version 99.*reads version {_VERSION}"),
                           (wrong_kind, "holds 'uavirl_edu.DQN'"),
-                          (bad_shape, r"field 'theta' has shape \(36, 3\), expected \(n, 1188\)")]:
+                          (bad_shape, r"'theta'.*\(36, 3\).*\(n, 1188\)")]:
         with pytest.raises(ValueError, match=message):
             QLearningLFA.load(path)
     with pytest.raises(FileNotFoundError):
@@ -492,12 +490,12 @@ def test_callback_reports_every_n_episodes_without_changing_the_training(env):
 
 @pytest.mark.parametrize("every", [0, -5, 2.5, True, "10"])
 def test_bad_callback_every_raises(env, every):
-    with pytest.raises(ValueError, match=r"callback_every = .* is invalid: expected an integer"):
+    with pytest.raises(ValueError, match=r"callback_every = .*integer"):
         QLearningLFA(n_episodes=5).fit(env, W, callback=print, callback_every=every)
 
 
 def test_callback_must_be_callable(env):
-    with pytest.raises(ValueError, match=r"callback = 3 is invalid: expected None or a function"):
+    with pytest.raises(ValueError, match=r"callback = 3.*None or a function"):
         QLearningLFA(n_episodes=5).fit(env, W, callback=3)
 
 
@@ -550,8 +548,7 @@ def test_an_edited_file_fails_its_checksum(saved, tmp_path):
     theta[0, 0] += 1.0
     path = tmp_path / "q.npz"
     np.savez(path, **{**fields, "theta": theta})
-    with pytest.raises(ValueError, match="q.npz' is not a valid QLearningLFA file: field "
-                       "'sha256' checksum mismatch"):
+    with pytest.raises(ValueError, match=r"q\.npz'.*QLearningLFA file.*'sha256'.*checksum"):
         QLearningLFA.load(path)
 
 
@@ -559,8 +556,8 @@ def test_a_file_of_the_previous_format_version_is_not_supported(saved, tmp_path)
     _, fields = saved
     path = tmp_path / "v3.npz"
     np.savez(path, **{**fields, "version": np.array(3)})  # 3 had no sha256 and no checks
-    with pytest.raises(ValueError, match="v3.npz' is not a valid QLearningLFA file: field "
-                       "'version' says format version 3, which is not supported"):
+    with pytest.raises(ValueError, match=r"v3\.npz'.*QLearningLFA file.*'version'.*"
+                       r"version 3.*not supported"):
         QLearningLFA.load(path)
 
 

@@ -279,13 +279,13 @@ def test_each_model_s_expert_reaches_the_destination(controller):
 
 
 @pytest.mark.parametrize("method, value, match", [
-    ("reset", 25, r"start_cell = 25 is invalid: expected a cell id in 0\.\.24"),
+    ("reset", 25, r"start_cell = 25.*0\.\.24"),
     ("set_channel", "rayleigh", r"channel = 'rayleigh' is invalid"),
     ("set_preset", "mars", r"preset = 'mars' is invalid"),
-    ("set_model", "matlab", r"model = 'matlab' is invalid: expected one of"),
+    ("set_model", "matlab", r"model = 'matlab'.*\['paper', 'reference-code'\]"),
     ("set_mobility", "yes", r"mobility = 'yes' is invalid"),
-    ("set_policy", "oracle", r"policy = 'oracle' is invalid: expected one of"),
-    ("set_wind", 1.5, r"wind = 1\.5 is invalid: expected a probability"),
+    ("set_policy", "oracle", r"policy = 'oracle'.*\['expert', .*'DQN'"),
+    ("set_wind", 1.5, r"wind = 1\.5.*probability"),
     ("set_speed", 0, r"speed = 0 is invalid"),
     ("set_live_training", 1, r"live_training = 1 is invalid"),
     ("play", -1, r"n = -1 is invalid"),
@@ -367,15 +367,14 @@ def test_frame_errors_name_the_problem():
 
     ax = Figure().add_subplot()
     assert draw_trajectory_frame(ax, env.world, traj, 3)
-    with pytest.raises(ValueError, match=r"t = 7 is invalid: expected a step in 0\.\.6"):
+    with pytest.raises(ValueError, match=r"t = 7.*0\.\.6"):
         draw_trajectory_frame(ax, env.world, traj, 7)
     bare = Trajectory(traj.obs, traj.acts)
     with pytest.raises(ValueError, match="trajectory has no infos"):
         trajectory_html(env.world, bare)
     with pytest.raises(ValueError, match="interval_ms = 0 is invalid"):
         trajectory_animation(env.world, traj, interval_ms=0)
-    with pytest.raises(ValueError, match=r"ue_positions_m has 1 entries: expected one per "
-                                         r"state of the trajectory \(7\)"):
+    with pytest.raises(ValueError, match=r"ue_positions_m has 1 entries.*\(7\)"):
         trajectory_animation(env.world, traj, ue_positions_m=[env.world.ue_positions_m])
 
 

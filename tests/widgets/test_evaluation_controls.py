@@ -27,12 +27,11 @@ def test_controller_defaults_and_setters(result):
 
 def test_controller_rejects_bad_selections(result):
     controls = EvaluationControls(result)
-    with pytest.raises(ValueError, match=r"scenario = 'storm' is invalid: expected one of "
-                                         r"\['nominal', 'wind'\]"):
+    with pytest.raises(ValueError, match=r"scenario = 'storm'.*\['nominal', 'wind'\]"):
         controls.set_scenario("storm")
     with pytest.raises(ValueError, match="channel = 'fog' is invalid"):
         controls.set_channel("fog")
-    with pytest.raises(ValueError, match=r"methods = \[\] is invalid: expected a non-empty"):
+    with pytest.raises(ValueError, match=r"methods = \[\].*non-empty"):
         controls.set_methods([])
     with pytest.raises(ValueError, match=r"methods = \['ppo'\] is invalid"):
         controls.set_methods(["ppo"])

@@ -32,7 +32,7 @@ def test_controller_refits_on_every_change(env):
 def test_controller_rejects_bad_values_and_keeps_its_state(env):
     explorer = ExpertExplorer(env, objective="paper")
     before = explorer.plan
-    with pytest.raises(ValueError, match="expected beta \\+ delta > 0"):
+    with pytest.raises(ValueError, match=r"beta = .* and delta = .*beta \+ delta > 0"):
         explorer.set(beta=0.0)
     with pytest.raises(ValueError, match="unknown parameters \\['speed'\\]"):
         explorer.set(speed=1)

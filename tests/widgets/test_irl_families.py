@@ -52,10 +52,11 @@ def test_new_demonstrations_recover_the_rewards_again():
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda f: f.weights("bayesian"), "family = 'bayesian' is invalid: expected one of"),
+    (lambda f: f.weights("bayesian"), r"family = 'bayesian'.*\['max-margin', 'projection', "
+                                       r"'maximum entropy'\]"),
     (lambda f: f.policies("max-margin", "human"), "executor = 'human' is invalid"),
     (lambda f: f.flights("max-margin", "exact planner", start_cell=25),
-     r"start_cell = 25 is invalid: expected a cell id in 0\.\.24"),
+     r"start_cell = 25.*0\.\.24"),
     (lambda f: f.flights("max-margin", "exact planner", start_cell=True), "start_cell = True"),
     (lambda f: f.set_demonstrations([]), "demonstrations = \\[\\] is invalid"),
 ])

@@ -32,7 +32,7 @@ def test_setters_switch_one_model_at_a_time():
 
 def test_bad_values_raise_naming_them():
     c = ModelComparison()
-    with pytest.raises(ValueError, match=r"gamma = 1.5 is invalid: expected a discount"):
+    with pytest.raises(ValueError, match=r"gamma = 1\.5.*discount"):
         c.set_gamma(1.5)
     with pytest.raises(ValueError, match="SimConfig.radio_model = 'x' is invalid"):
         c.set_radio_model("x")

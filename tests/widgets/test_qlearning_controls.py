@@ -108,23 +108,19 @@ def test_listeners_are_called_after_each_training(env):
 
 def test_bad_settings_name_the_parameter_the_value_and_what_is_allowed(env):
     c = QLearningTrainer(env, n_episodes=SMALL)
-    with pytest.raises(ValueError, match=r"basis = 'Nystroem' is invalid: expected one of "
-                                         r"\['onehot', 'raw'\]"):
+    with pytest.raises(ValueError, match=r"basis = 'Nystroem'.*\['onehot', 'raw'\]"):
         c.set_basis("Nystroem")
-    with pytest.raises(ValueError, match="learning_rate = 0 is invalid: expected a number with "
-                                         "0 < learning_rate <= 1"):
+    with pytest.raises(ValueError, match="learning_rate = 0.*0 < learning_rate <= 1"):
         c.set_learning_rate(0)
     with pytest.raises(ValueError, match="learning_rate = 2.0 is invalid"):
         c.set_learning_rate(2.0)
-    with pytest.raises(ValueError, match=r"epsilon_min = 1.5 is invalid: expected a number in "
-                                         r"\[0, 1\]"):
+    with pytest.raises(ValueError, match=r"epsilon_min = 1\.5.*\[0, 1\]"):
         c.set_epsilon_min(1.5)
-    with pytest.raises(ValueError, match=f"n_episodes = 0 is invalid: expected an integer in "
-                                         f"1..{MAX_EPISODES}"):
+    with pytest.raises(ValueError, match=rf"n_episodes = 0.*1\.\.{MAX_EPISODES}"):
         c.set_n_episodes(0)
     with pytest.raises(ValueError, match="n_episodes = 2.5 is invalid"):
         c.set_n_episodes(2.5)
-    with pytest.raises(ValueError, match="seed = -1 is invalid: expected an integer >= 0"):
+    with pytest.raises(ValueError, match="seed = -1.*integer >= 0"):
         c.set_seed(-1)
     with pytest.raises(ValueError, match="seed = True is invalid"):
         c.set_seed(True)

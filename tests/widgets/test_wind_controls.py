@@ -51,19 +51,15 @@ def test_a_gust_after_some_steps_pushes_the_uav_from_where_it_is(result):
 
 def test_bad_settings_name_the_parameter_and_what_is_allowed(result):
     gust = WindGust(result)
-    with pytest.raises(ValueError, match=r"method = 'ppo' is invalid: expected one of "
-                                         r"\['expert', "):
+    with pytest.raises(ValueError, match=r"method = 'ppo'.*\['expert', "):
         gust.set_method("ppo")
-    with pytest.raises(ValueError, match=r"channel = 'fog' is invalid: expected one of "
-                                         r"\['probabilistic', 'los'\]"):
+    with pytest.raises(ValueError, match=r"channel = 'fog'.*\['probabilistic', 'los'\]"):
         gust.set_channel("fog")
-    with pytest.raises(ValueError, match=r"start_cell = 24 is invalid: expected a cell id in "
-                                         r"0..24 other than the destination 24"):
+    with pytest.raises(ValueError, match=r"start_cell = 24.*0\.\.24.*destination 24"):
         gust.set_start_cell(24)
-    with pytest.raises(ValueError, match=r"gust_step = 8 is invalid: expected an integer in "
-                                         r"0..7"):
+    with pytest.raises(ValueError, match=r"gust_step = 8.*0\.\.7"):
         gust.set_gust_step(8)
-    with pytest.raises(ValueError, match=r"direction = 'W' is invalid: expected one of "
+    with pytest.raises(ValueError, match=r"direction = 'W'.*"
                                          r"\['N', 'NE', 'SE', 'S', 'SW', 'NW'\]"):
         gust.set_direction("W")
     assert (gust.method, gust.start_cell, gust.gust_step, gust.direction) == (
@@ -72,7 +68,7 @@ def test_bad_settings_name_the_parameter_and_what_is_allowed(result):
 
 def test_a_result_without_policies_is_refused():
     stored = experiment_from_results(load_results())
-    with pytest.raises(ValueError, match="result is invalid: it holds no trained policies"):
+    with pytest.raises(ValueError, match="result.*no trained policies"):
         WindGust(stored)
 
 
