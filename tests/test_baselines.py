@@ -60,13 +60,8 @@ def test_unreachable_goal():
 # -- the baseline policies of section 4.5 ----------------------------------------------------
 import numpy as np  # noqa: E402
 
-from uavirl_edu import UAVEnv, decode_action, rollout  # noqa: E402
+from uavirl_edu import decode_action, rollout  # noqa: E402
 from uavirl_edu.baselines import RandomPolicy, ShortestPathPolicy  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
 
 
 @pytest.mark.parametrize("start_cell", [0, 5])  # the source and the wind scenario's cell

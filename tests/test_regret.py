@@ -24,11 +24,6 @@ RNG_WEIGHTS = [tuple(np.random.default_rng(seed).uniform(-1, 1, 5)) for seed in 
 
 
 @pytest.fixture(scope="module")
-def env() -> UAVEnv:
-    return UAVEnv()
-
-
-@pytest.fixture(scope="module")
 def tiny() -> UAVEnv:
     return UAVEnv(TINY)
 

@@ -4,15 +4,9 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from uavirl_edu import UAVEnv
 from uavirl_edu.learners import DQN
 from uavirl_edu.widgets.dqn_controls import (MAX_EPISODES, DQNTrainer, DQNTrainerView,
                                              default_episodes)
-
-
-@pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
 
 
 def test_the_view_trains_with_the_chosen_settings(env):

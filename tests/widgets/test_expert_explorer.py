@@ -4,13 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, UAVEnv
+from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, OptimalExpert
 from uavirl_edu.widgets.expert_explorer import ExpertExplorer, ExpertExplorerView
-
-
-@pytest.fixture(scope="module")
-def env() -> UAVEnv:
-    return UAVEnv()
 
 
 def test_controller_refits_on_every_change(env):

@@ -4,18 +4,12 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from uavirl_edu import UAVEnv
 from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.learners import QLearningLFA
 from uavirl_edu.widgets.irl_controls import (LEARNERS, IRLBudget, IRLRunner, IRLRunnerView,
                                              plot_episode_returns, plot_hyper_distance)
 
 SMALL = IRLBudget(qlearning_episodes=60, dqn_episodes=5, max_iter=2)
-
-
-@pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
 
 
 def test_button_runs_with_the_chosen_knobs(env):

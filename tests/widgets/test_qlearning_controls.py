@@ -5,18 +5,13 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, UAVEnv
+from uavirl_edu import DEFAULT_EXPERT_WEIGHTS
 from uavirl_edu.learners import QLearningLFA
 from uavirl_edu.regret import regret
 from uavirl_edu.widgets.qlearning_controls import (BASIS_CHOICES, MAX_EPISODES,
                                                    QLearningTrainer, QLearningTrainerView)
 
 SMALL = 60
-
-
-@pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
 
 
 def test_the_controls_set_the_settings_and_train_trains_with_them(env):
