@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from sklearn.exceptions import NotFittedError
 
-from uavirl_edu import Trajectory, UAVEnv, rollout
+from uavirl_edu import Trajectory, rollout
 from uavirl_edu.expert import OptimalExpert, demonstrate
 from uavirl_edu.irl import (ApprenticeshipLearning, feature_expectation, max_margin_weights,
                             projection_points, projection_weights, solve_max_margin, svm_qp)
@@ -19,13 +19,8 @@ from uavirl_edu.learners import QLearningLFA
 
 
 @pytest.fixture(scope="module")
-def env():
-    return UAVEnv()
-
-
-@pytest.fixture(scope="module")
-def demos(env):
-    return demonstrate(env, OptimalExpert().fit(env), 3, np.random.default_rng(0))
+def demos(env, expert):
+    return demonstrate(env, expert, 3, np.random.default_rng(0))
 
 
 def brute_force_qp(G, h):
@@ -73,7 +68,7 @@ def test_feature_expectation_rejects_bad_input(demos):
         feature_expectation(demos, 0)
     with pytest.raises(ValueError, match=r"trajectories = \[\] is invalid"):
         feature_expectation([])
-    with pytest.raises(ValueError, match="expected Trajectory objects"):
+    with pytest.raises(ValueError, match=r"trajectories holds .*Trajectory objects"):
         feature_expectation([np.zeros((2, 5))])
     narrow = Trajectory(np.zeros((2, 3)), np.array([0]))
     with pytest.raises(ValueError, match="different numbers of features"):
@@ -295,7 +290,7 @@ def test_fit_rejects_bad_parameters(env, demos):
         al = ApprenticeshipLearning(OptimalExpert(), progress=False).set_params(**params)
         with pytest.raises(ValueError, match=message):
             al.fit(demos, env)
-    with pytest.raises(ValueError, match="env = .* is invalid: expected a UAVEnv"):
+    with pytest.raises(ValueError, match="env = .*UAVEnv"):
         ApprenticeshipLearning(OptimalExpert()).fit(demos, "env")
     narrow = Trajectory(np.zeros((2, 3)), np.array([0]))
     with pytest.raises(ValueError, match=r"demonstrations have \[3\] features"):

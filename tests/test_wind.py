@@ -12,11 +12,6 @@ from uavirl_edu.wind import Gust, RandomWind
 from uavirl_edu.world import MOVES
 
 
-@pytest.fixture(scope="module")
-def expert() -> OptimalExpert:
-    return OptimalExpert().fit(UAVEnv())
-
-
 def test_no_wind_is_the_plain_flight(expert: OptimalExpert) -> None:
     env = UAVEnv()
     calm = rollout(RandomWind(env, 0.0, np.random.default_rng(0)), expert)
@@ -63,9 +58,9 @@ def test_a_late_gust_strikes_where_the_uav_is_and_none_after_the_end(
 @pytest.mark.parametrize("make, match", [
     (lambda env: RandomWind(env, 1.5, np.random.default_rng()), r"probability = 1.5"),
     (lambda env: RandomWind(env, 0.1, 7), r"rng = 7 is invalid"),
-    (lambda env: Gust(env, -1, "N"), r"step = -1 is invalid: expected an integer in 0\.\.8"),
+    (lambda env: Gust(env, -1, "N"), r"step = -1.*0\.\.8"),
     (lambda env: Gust(env, True, "N"), r"step = True is invalid"),
-    (lambda env: Gust(env, 1, "up"), r"direction = 'up' is invalid: expected one of \['N'"),
+    (lambda env: Gust(env, 1, "up"), r"direction = 'up'.*\['N'"),
 ])
 def test_bad_wind_names_the_parameter(make, match: str) -> None:
     with pytest.raises(ValueError, match=match):

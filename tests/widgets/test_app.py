@@ -103,10 +103,10 @@ def test_every_policy_flies_a_valid_episode(controller, name):
         assert a == b or grid.adjacency()[a, b]
 
 
-def test_the_expert_flies_its_optimal_plan(controller):
+def test_the_expert_flies_its_optimal_plan(controller, expert):
     controller.set_policy("expert")
     controller.play()
-    plan = OptimalExpert().fit(UAVEnv()).plan(0)
+    plan = expert.plan(0)
     assert tuple(controller.trajectory.cells) == plan.cells
     assert tuple(controller.trajectory.acts) == plan.actions
 
@@ -122,11 +122,10 @@ def test_irl_with_the_exact_planner_flies_the_recovered_reward_over_the_true_sta
     assert c.trajectory.terminal  # it plans from wherever the gust put it
 
 
-def test_maxent_with_the_exact_planner_flies_the_expert_s_path(controller):
+def test_maxent_with_the_exact_planner_flies_the_expert_s_path(controller, expert):
     controller.set_policy("maxent_planner")
     assert isinstance(controller.policy, OptimalExpert)
     controller.play()
-    expert = OptimalExpert().fit(UAVEnv())
     assert controller.trajectory.cells == rollout(UAVEnv(), expert).cells
 
 
@@ -282,13 +281,13 @@ def test_each_model_s_expert_reaches_the_destination(controller):
 
 
 @pytest.mark.parametrize("method, value, match", [
-    ("reset", 25, r"start_cell = 25 is invalid: expected a cell id in 0\.\.24"),
+    ("reset", 25, r"start_cell = 25.*0\.\.24"),
     ("set_channel", "rayleigh", r"channel = 'rayleigh' is invalid"),
     ("set_preset", "mars", r"preset = 'mars' is invalid"),
-    ("set_model", "matlab", r"model = 'matlab' is invalid: expected one of"),
+    ("set_model", "matlab", r"model = 'matlab'.*\['paper', 'reference-code'\]"),
     ("set_mobility", "yes", r"mobility = 'yes' is invalid"),
-    ("set_policy", "oracle", r"policy = 'oracle' is invalid: expected one of"),
-    ("set_wind", 1.5, r"wind = 1\.5 is invalid: expected a probability"),
+    ("set_policy", "oracle", r"policy = 'oracle'.*\['expert', .*'DQN'"),
+    ("set_wind", 1.5, r"wind = 1\.5.*probability"),
     ("set_speed", 0, r"speed = 0 is invalid"),
     ("set_live_training", 1, r"live_training = 1 is invalid"),
     ("play", -1, r"n = -1 is invalid"),
@@ -370,15 +369,14 @@ def test_frame_errors_name_the_problem():
 
     ax = Figure().add_subplot()
     assert draw_trajectory_frame(ax, env.world, traj, 3)
-    with pytest.raises(ValueError, match=r"t = 7 is invalid: expected a step in 0\.\.6"):
+    with pytest.raises(ValueError, match=r"t = 7.*0\.\.6"):
         draw_trajectory_frame(ax, env.world, traj, 7)
     bare = Trajectory(traj.obs, traj.acts)
     with pytest.raises(ValueError, match="trajectory has no infos"):
         trajectory_html(env.world, bare)
     with pytest.raises(ValueError, match="interval_ms = 0 is invalid"):
         trajectory_animation(env.world, traj, interval_ms=0)
-    with pytest.raises(ValueError, match=r"ue_positions_m has 1 entries: expected one per "
-                                         r"state of the trajectory \(7\)"):
+    with pytest.raises(ValueError, match=r"ue_positions_m has 1 entries.*\(7\)"):
         trajectory_animation(env.world, traj, ue_positions_m=[env.world.ue_positions_m])
 
 
@@ -473,6 +471,6 @@ def test_no_qt_no_tk_and_the_backend_is_left_alone():
         "assert matplotlib.get_backend() == before, (before, matplotlib.get_backend())\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
-    package = Path(__file__).resolve().parents[1] / "uavirl_edu" / "widgets"
+    package = Path(__file__).resolve().parents[2] / "uavirl_edu" / "widgets"
     for source in package.glob("*.py"):
         assert "matplotlib.use(" not in source.read_text()
