@@ -17,6 +17,7 @@ from typing import Any
 from .checks import is_integer
 from .evaluation import ExperimentConfig
 from .fast import fast_mode
+from .methods import episodes_of
 
 __all__ = ["EpisodeBudget", "TrainingBudget", "IRLBudget", "reproduce_config"]
 
@@ -39,10 +40,8 @@ class EpisodeBudget:
     def episodes(self, key: str) -> int:
         """Training episodes per fit of the learners of budget ``key`` (one of
         :data:`~uavirl_edu.methods.BUDGET_KEYS`)."""
-        budgets = {"qlearning": self.qlearning_episodes, "dqn": self.dqn_episodes}
-        if key not in budgets:
-            raise ValueError(f"budget = {key!r} is invalid: expected one of {list(budgets)}")
-        return budgets[key]
+        return episodes_of(self, key, {"qlearning": "qlearning_episodes",
+                                       "dqn": "dqn_episodes"})
 
 
 @dataclass(frozen=True)

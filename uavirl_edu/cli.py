@@ -1,4 +1,4 @@
-"""Command line: ``python -m uavirl_edu {demo,bench,reproduce,app,lab}``.
+"""Command line: ``python -m uavirl_edu {demo,methods,bench,reproduce,app,lab}``.
 
 Expected failures speak in one line on stderr, naming the problem: a bad value or an unusable
 path exits with status 2, Ctrl-C with 130 (``app``: 0, Ctrl-C is how it stops), SIGTERM
@@ -18,7 +18,7 @@ from typing import NoReturn
 
 from .atomic_files import atomic_write, exit_on_sigterm
 
-__all__ = ["main", "demo", "check_out_dir", "reproduce_command", "app_command",
+__all__ = ["main", "demo", "list_methods", "check_out_dir", "reproduce_command", "app_command",
            "lab_command", "CommandError"]
 
 
@@ -234,6 +234,8 @@ def _run(args: argparse.Namespace) -> int:
         return app_command(args)
     elif args.command == "lab":
         return lab_command(args)
+    elif args.command == "methods":
+        list_methods()
     elif args.command == "bench":
         from .bench import run_benchmarks
 
@@ -244,6 +246,23 @@ def _run(args: argparse.Namespace) -> int:
             for key, value in results.items():
                 print(f"{key:>32}: {value:,.3f}")
     return 0
+
+
+def list_methods() -> list[str]:
+    """Print the registry of methods (:mod:`uavirl_edu.methods`), one line each: name,
+    family, budget key, where it is flown, label. Returns the lines."""
+    from . import methods as registry
+
+    lines = [f"{'name':<20} {'family':<15} {'budget':<10} {'flown':<22} label"]
+    for name in registry.names():
+        method = registry.get(name)
+        flown = ", ".join(where for where, yes in (
+            ("experiment", method.in_experiment), ("if asked", method.optional),
+            ("app", method.in_app)) if yes)
+        lines.append(f"{name:<20} {method.family:<15} {method.budget or '-':<10} {flown:<22} "
+                     f"{method.label}")
+    print("\n".join(lines))
+    return lines
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -257,6 +276,8 @@ def _parser() -> argparse.ArgumentParser:
     p_demo.add_argument("--out", type=Path, default=Path("figures"), help="output folder")
     p_demo.add_argument("--seed", type=_seed, default=0,
                         help="seed of the random powers (an integer >= 0)")
+    sub.add_parser("methods", parents=[common], help="list the registry of methods (name, "
+                   "family, budget, where flown, label)")
     p_bench = sub.add_parser("bench", parents=[common], help="speed benchmarks")
     p_bench.add_argument("--json", action="store_true", help="print one JSON object")
     p_bench.add_argument("--fast", action="store_true", help="shrink every budget")

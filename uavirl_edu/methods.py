@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from typing import Any
 
 __all__ = ["Method", "FAMILIES", "REFERENCE", "APPRENTICESHIP", "MAXENT", "CLONING",
-           "BASELINE", "HUMAN", "BUDGET_KEYS", "register", "unregister", "get", "names",
+           "BASELINE", "HUMAN", "BUDGET_KEYS", "episodes_of", "register", "unregister", "get", "names",
            "LABELS", "COLOURS"]
 
 REFERENCE, APPRENTICESHIP, MAXENT, CLONING, BASELINE, HUMAN = (
@@ -45,6 +45,14 @@ BUDGET_KEYS = ("qlearning", "dqn")
 :mod:`uavirl_edu.budgets`) answers ``episodes(key)`` for each."""
 
 _LEARNER_FAMILIES = (APPRENTICESHIP, MAXENT)
+
+
+def episodes_of(budget: Any, key: str, fields: Mapping[str, str]) -> int:
+    """The episodes of budget ``key`` held by ``budget`` in the field ``fields[key]``: how a
+    budget object implements ``episodes(key)``."""
+    if key not in fields:
+        raise ValueError(f"budget = {key!r} is invalid: expected one of {list(fields)}")
+    return int(getattr(budget, fields[key]))
 
 
 @dataclass(frozen=True)

@@ -106,10 +106,8 @@ class ExperimentConfig:
     def episodes(self, key: str) -> int:
         """Training episodes per fit of the learners of budget ``key`` (one of
         :data:`~uavirl_edu.methods.BUDGET_KEYS`)."""
-        budgets = {"qlearning": self.qlfa_episodes, "dqn": self.dqn_episodes}
-        if key not in budgets:
-            raise ValueError(f"budget = {key!r} is invalid: expected one of {list(budgets)}")
-        return budgets[key]
+        return registry.episodes_of(self, key, {"qlearning": "qlfa_episodes",
+                                                "dqn": "dqn_episodes"})
 
     def replace(self, **changes: Any) -> "ExperimentConfig":
         return replace(self, **changes)
