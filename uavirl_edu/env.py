@@ -207,7 +207,7 @@ class UAVEnv(gym.Env):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
-        from .plots import draw_path, draw_world
+        from .plots.world import draw_path, draw_world
 
         fig = Figure(figsize=(6, 6), dpi=80)
         canvas = FigureCanvasAgg(fig)

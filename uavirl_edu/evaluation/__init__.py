@@ -19,7 +19,8 @@ transmitted); the distance keeps its final value (the UAV stays where it stopped
 
 The package holds one job a module: :mod:`.scoring` (methods, scenarios, one episode scored,
 statistics over runs), :mod:`.records` (the experiment's configuration and records),
-:mod:`.training` (every method of a run trained) and :mod:`.experiment` (the runs, the result).
+:mod:`.training` (every method of a run trained), :mod:`.experiment` (the runs, the result)
+and :mod:`.curves` (the learners' training curves over runs).
 """
 
 from __future__ import annotations

@@ -16,8 +16,9 @@ into one folder (``figures/`` by default):
 
 The package holds one job a module: :mod:`.claims` (the paper's claims, checked),
 :mod:`.counts` (counts over runs and their intervals), :mod:`.report` (``results.json`` and
-``results.md``) and :mod:`.figures` (the drawing functions, each on an ``ax`` as in
-:mod:`uavirl_edu.plots`, and the figures); this module holds the writing. The budgets live in :mod:`uavirl_edu.budgets`.
+``results.md``) and :mod:`.figures` (the figures, composed of the drawing functions of
+:mod:`uavirl_edu.plots`); this module holds the writing. The budgets live in
+:mod:`uavirl_edu.budgets`.
 """
 
 from __future__ import annotations
@@ -32,8 +33,9 @@ from matplotlib.figure import Figure
 from ..budgets import reproduce_config
 from ..evaluation import ExperimentResult, run_experiment
 from ..atomic_files import atomic_folder, atomic_write
-from .claims import (CHANNEL_LABELS, CLAIM_IDS, MAIN_CHANNEL, MAIN_LEARNERS, Check, Claim,
-                     arrival_summary, claims)
+from ..plots.labels import CHANNEL_LABELS
+from .claims import (CLAIM_IDS, MAIN_CHANNEL, MAIN_LEARNERS, Check, Claim, arrival_summary,
+                     claims)
 from .counts import count_text, wilson_interval
 from .figures import (COLOURS, FIGURES, METRIC_LABELS, make_figures, plot_hyper_distance,
                       plot_optimality_gaps, plot_paths, plot_regret, plot_reward_convergence,

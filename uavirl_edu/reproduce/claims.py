@@ -10,13 +10,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..evaluation import (METHOD_LABELS, ExperimentResult, channel_feature_gap, make_scenarios)
-from .counts import _episodes_per_iteration, count_text
+from ..evaluation.curves import episodes_per_iteration
+from .counts import count_text
 
 
 MAIN_LEARNERS = ("irl_qlearning", "irl_dqn")
 """The package's two apprenticeship learners, which every experiment trains; the paper's
 claims of section 4 are checked on them (the paper settings appear in the tables)."""
-CHANNEL_LABELS = {"probabilistic": "probabilistic channel", "los": "LoS channel"}
 MAIN_CHANNEL = "probabilistic"  # "Through all the experimental results a probabilistic
 # channel ... is considered" (section 4)
 
@@ -67,7 +67,7 @@ def _check_irl_stop(learner: str) -> Callable[[ExperimentResult, str], Check]:
                     f"D < {cfg.irl_epsilon:g}")
         if stopped:
             measured += f" (iterations: median {np.median(stopped):g}, max {max(stopped)})"
-        episodes = _episodes_per_iteration(cfg, learner)
+        episodes = episodes_per_iteration(cfg, learner)
         label = METHOD_LABELS[learner]
         agree = 2 * len(stopped) > len(records)
         reason = (f"{label} ({episodes} training episodes per iteration) matches mu_E of the "
@@ -146,7 +146,7 @@ def _check_training_distance(channel_name: str) -> Callable[[ExperimentResult, s
                       for r in result.irl_records(channel, learner)]
             tail = max(1, curves[0].size // 10)
             ends[learner] = end = float(np.mean([c[-tail:].mean() for c in curves]))
-            episodes = _episodes_per_iteration(cfg, learner)
+            episodes = episodes_per_iteration(cfg, learner)
             floor = result.runs[channel][0].policies[learner].epsilon_min
             parts.append(f"{METHOD_LABELS[learner]} " + (
                 "reaches the destination late in training" if end < 0.5 else

@@ -1,5 +1,6 @@
 """Counts over runs: the 95 % Wilson score interval and the "k/n [lo-hi]" text of every
-count the report gives, and the helpers that read a result's learners."""
+count the report gives, and the per-run summaries of the learners' regrets (the training
+curves are :mod:`uavirl_edu.evaluation.curves`)."""
 
 from __future__ import annotations
 
@@ -10,9 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import methods as registry
 from ..checks import is_integer, is_number
-from ..evaluation import (STEP_METRICS, ExperimentConfig, ExperimentResult, step_statistics)
 
 
 # -- counts over runs ---------------------------------------------------------------------------
@@ -47,11 +46,6 @@ def _count(k: int, n: int) -> dict[str, Any]:
     return {"k": int(k), "n": int(n), "interval_95": list(wilson_interval(int(k), int(n)))}
 
 
-def _episodes_per_iteration(config: ExperimentConfig, learner: str) -> int:
-    """Training episodes per IRL iteration (0 for the exact planner, which trains none)."""
-    return registry.get(learner).episodes(config)
-
-
 def _returned_regrets(records: Sequence[Any], mean: bool = False) -> NDArray[np.float64]:
     """Per run: the normalised regret (from the source, or the mean over start cells) of the
     policy apprenticeship learning returned (the iteration ``best_iteration``)."""
@@ -63,28 +57,3 @@ def _median(values: NDArray[np.float64]) -> float:
     finite = np.asarray(values, dtype=float)
     finite = finite[np.isfinite(finite)]
     return float(np.median(finite)) if finite.size else float("nan")
-
-
-def _binned(values: NDArray[np.float64], n_bins: int = 100) -> NDArray[np.float64]:
-    """Means of ``n_bins`` consecutive blocks of a per-episode curve (fewer if it is short)."""
-    values = np.asarray(values, dtype=float)
-    if values.size == 0:  # a learner that trains no episodes (the exact planner)
-        return values
-    return np.array([b.mean() for b in np.array_split(values, min(n_bins, values.size))])
-
-
-def _trained_learners(config: ExperimentConfig) -> list[str]:
-    """The apprenticeship learners that train episodes (all but the exact planner)."""
-    return [name for name in config.learners if _episodes_per_iteration(config, name) > 0]
-
-
-def _training_curves(result: ExperimentResult, channel: str, learner: str
-                     ) -> dict[str, dict[str, NDArray[np.float64]]]:
-    """Per metric: the mean and std over runs of the binned per-episode training curve."""
-    out = {}
-    for metric in STEP_METRICS:
-        binned = np.array([_binned(r.training[metric])
-                           for r in result.irl_records(channel, learner)])
-        stats = step_statistics(binned)
-        out[metric] = {"mean": stats.mean, "std": stats.std}
-    return out

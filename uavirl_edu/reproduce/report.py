@@ -15,8 +15,10 @@ from .. import methods as registry
 from ..checks import is_integer
 from ..evaluation import (METHOD_LABELS, SCENARIOS, STEP_METRICS, ExperimentConfig, ExperimentResult,
                          channel_feature_gap, make_scenarios)
-from .claims import CHANNEL_LABELS, Claim, MAIN_CHANNEL, MAIN_LEARNERS, arrival_summary, claims
-from .counts import _binned, _count, _episodes_per_iteration, _median, _returned_regrets, _training_curves, count_text, wilson_interval
+from ..plots.labels import CHANNEL_LABELS
+from .claims import Claim, MAIN_CHANNEL, MAIN_LEARNERS, arrival_summary, claims
+from ..evaluation.curves import binned, episodes_per_iteration, training_curves
+from .counts import _count, _median, _returned_regrets, count_text, wilson_interval
 
 
 # -- results.json and results.md ----------------------------------------------------------------
@@ -109,7 +111,7 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
             returned = _returned_regrets(records)
             irl[learner] = {
                 "label": METHOD_LABELS[learner],
-                "episodes_per_iteration": _episodes_per_iteration(cfg, learner),
+                "episodes_per_iteration": episodes_per_iteration(cfg, learner),
                 "n_iterations": [r.n_iterations for r in records],
                 "converged": [r.converged for r in records],
                 "stopped": _count(sum(r.converged for r in records), len(records)),
@@ -127,9 +129,9 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
                 "optimality_gap_median": {name: _median(result.optimality_gaps(
                     channel, name, learner)) for name in SCENARIOS},
                 "weights": [r.weights for r in records],
-                "first_seed_episode_returns_binned": [_binned(x) for x in
+                "first_seed_episode_returns_binned": [binned(x) for x in
                                                       records[0].episode_returns[:3]],
-                "training_binned": _training_curves(result, channel, learner),
+                "training_binned": training_curves(result, channel, learner),
             }
         bc = result.bc_records(channel)
         per_scenario: dict[str, Any] = {}
@@ -309,7 +311,7 @@ def _learner_row(result: ExperimentResult, channel: str, learner: str) -> tuple[
                 for scenario in SCENARIOS]
     gaps = " / ".join(_fmt(_median(result.optimality_gaps(channel, scenario, learner)))
                       for scenario in SCENARIOS)
-    return (METHOD_LABELS[learner], str(_episodes_per_iteration(cfg, learner)),
+    return (METHOD_LABELS[learner], str(episodes_per_iteration(cfg, learner)),
             count_text(sum(r.converged for r in records), n), *arrivals,
             _fmt(_median(_returned_regrets(records))), gaps)
 

@@ -6,33 +6,34 @@ arrows, and that can be switched off for speed. Ours is split in two:
 - :class:`~uavirl_edu.widgets.simulator.SimulatorController`, a plain class holding all state
   and logic (:mod:`uavirl_edu.widgets.simulator`). Tests and scripts drive it directly.
 - :class:`SimulatorApp`, the ipywidgets view: every callback is a one-line adapter over a
-  controller method, and the drawing functions below render plain matplotlib figures to PNG
-  on the Agg canvas (no Qt, no Tk, no ipympl; the kernel's backend is left alone).
+  controller method, and the drawing (:mod:`uavirl_edu.plots`) renders plain matplotlib
+  figures to PNG on the Agg canvas (no Qt, no Tk, no ipympl; the kernel's backend is left
+  alone).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
-import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from numpy.typing import NDArray
 
 from .. import methods as registry
 from ..budgets import TrainingBudget
 from ..config import CHANNELS, MODEL_PRESETS, PRESETS
+from ..plots.flight import draw_flight_figure
+from ..plots.training import draw_training_curve
 from ..policies import HumanPolicy
 from ..world import MOVE_NAMES
-from .playback import draw_trajectory_frame, figure_png
+from .playback import figure_png
 from .simulator import METRICS, SimulatorController, policy_names
 from .view import WidgetView
 
 __all__ = ["policy_names", "METRICS", "TrainingBudget", "HumanPolicy", "SimulatorController",
            "draw_app_figure", "draw_training_curve", "SimulatorApp"]
 
-# -- drawing (plain matplotlib on an ``ax`` / a ``Figure``) ----------------------------------
+# -- drawing (:mod:`uavirl_edu.plots` on the controller's state) ---------------------------
 def _status(controller: SimulatorController) -> str:
     if controller.terminated:
         return "reached the destination"
@@ -42,59 +43,16 @@ def _status(controller: SimulatorController) -> str:
 
 
 def draw_app_figure(fig: Figure, controller: SimulatorController) -> list[Axes]:
-    """The app's picture: the map with the episode so far (left) and small running plots of
-    every metric of :data:`METRICS` (right). Clears ``fig`` first; returns the axes."""
-    fig.clear()
-    grid = fig.add_gridspec(len(METRICS), 2, width_ratios=(1.6, 1.0), hspace=0.15,
-                            left=0.07, right=0.98, top=0.93, bottom=0.08, wspace=0.28)
-    ax_map = fig.add_subplot(grid[:, 0])
-    trajectory = controller.trajectory
-    draw_trajectory_frame(ax_map, controller.world, trajectory, len(trajectory),
-                          gusts=controller.gusts)
+    """The app's picture (:func:`~uavirl_edu.plots.draw_flight_figure`): the map with the
+    episode so far (left) and small running plots of every metric of :data:`METRICS` (right).
+    Clears ``fig`` first; returns the axes."""
+    trajectory, config = controller.trajectory, controller.config
     gusts = f", {len(controller.gusts)} gusts (dashed)" if controller.gusts else ""
-    ax_map.set_title(f"{registry.LABELS[controller.policy_name]}: step {len(trajectory)}, {_status(controller)}"
-                     f"\n{controller.config.channel} channel, {controller.config.preset}{gusts}",
-                     fontsize=9)
-    axes = [ax_map]
-    history = controller.metrics()
-    steps = np.arange(len(trajectory) + 1)
-    for row, (key, (label, scale)) in enumerate(METRICS.items()):
-        ax = fig.add_subplot(grid[row, 1])
-        ax.plot(steps, history[key] * scale, marker="o", markersize=3, color="tab:purple")
-        ax.set_xlim(-0.3, controller.config.hop_limit + 0.3)
-        ax.set_ylabel(label, fontsize=7)
-        ax.tick_params(labelsize=7)
-        ax.grid(alpha=0.3)
-        if row < len(METRICS) - 1:
-            ax.tick_params(labelbottom=False)
-        axes.append(ax)
-    axes[-1].set_xlabel("step", fontsize=8)
-    return axes
-
-
-def draw_training_curve(ax: Axes, returns: NDArray[np.float64], every: int,
-                        title: str = "", segments: Sequence[int] = (0,)) -> list:
-    """Accumulated reward of each training episode and its running mean over ``every``
-    episodes (the reward-convergence plots of Fig. 6 and 7); ``segments`` are the episodes at
-    which apprenticeship iterations start (a dashed line each, means not joined across)."""
-    artists: list = []
-    if returns.size:
-        episodes = np.arange(1, returns.size + 1)
-        artists += ax.plot(episodes, returns, color="0.75", linewidth=0.6, label="episode")
-        bounds = [b for b in segments if b < returns.size] + [returns.size]
-        for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:])):
-            window = min(every, hi - lo)
-            mean = np.convolve(returns[lo:hi], np.ones(window) / window, mode="valid")
-            artists += ax.plot(episodes[lo + window - 1:hi], mean, color="tab:purple",
-                               label=f"mean of {every}" if i == 0 else None)
-            if lo > 0:
-                artists.append(ax.axvline(lo + 0.5, color="k", linestyle="--", linewidth=0.8))
-        ax.legend(fontsize=7, loc="lower right")
-    ax.set_xlabel("training episode (dashed: next IRL iteration)", fontsize=8)
-    ax.set_ylabel("accumulated reward", fontsize=8)
-    ax.set_title(title, fontsize=9)
-    ax.tick_params(labelsize=7)
-    return artists
+    title = (f"{registry.LABELS[controller.policy_name]}: step {len(trajectory)}, "
+             f"{_status(controller)}\n{config.channel} channel, {config.preset}{gusts}")
+    return draw_flight_figure(fig, controller.world, trajectory, controller.metrics(),
+                              hop_limit=config.hop_limit, gusts=controller.gusts, title=title,
+                              metrics=METRICS)
 
 
 def _live_panel_html(controller: SimulatorController) -> str:

@@ -3,7 +3,8 @@
 :class:`BCDepthExplorer` is the plain controller: it holds the demonstrations, the held-out
 accuracy of every depth (computed once, same split) and the tree fitted at the chosen depth;
 :class:`BCDepthView` is a thin ipywidgets adapter (a depth slider over
-:meth:`BCDepthExplorer.set_depth`, the figures as PNG). The plot functions draw on any ``ax``.
+:meth:`BCDepthExplorer.set_depth`, the figures as PNG). The plot functions, on any ``ax``,
+are :mod:`uavirl_edu.plots.trees`'s.
 """
 
 from __future__ import annotations
@@ -11,55 +12,17 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any
 
-import numpy as np
-from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from numpy.typing import ArrayLike
-from sklearn.tree import plot_tree
 
 from ..bc import BehavioralCloning, accuracy_by_depth
-from ..features import FEATURE_NAMES
+from ..plots.trees import action_label, draw_tree, plot_accuracy_by_depth
 from ..trajectories import Trajectory
-from ..world import MOVE_NAMES
 from .playback import figure_png
 from .view import WidgetView
 
 __all__ = ["action_label", "plot_accuracy_by_depth", "draw_tree", "BCDepthExplorer",
            "BCDepthView"]
-
-
-def action_label(action: int, powers_mw: Sequence[float]) -> str:
-    """``"SE 200"``: the move and the power (mW) of a joint action ``power_index * 6 + move``."""
-    power_index, move = divmod(int(action), len(MOVE_NAMES))
-    return f"{MOVE_NAMES[move]} {powers_mw[power_index]:.0f}"
-
-
-def plot_accuracy_by_depth(ax: Axes, depths: Sequence[int | None], accuracies: ArrayLike, *,
-                           current: int | None = None) -> list:
-    """Held-out accuracy per ``max_depth`` (None, "no limit", drawn last); ``current`` marked."""
-    labels = [str(d) if d is not None else "none" for d in depths]
-    x = np.arange(len(labels))
-    acc = 100 * np.asarray(accuracies, dtype=float)
-    artists = ax.plot(x, acc, marker="o", color="tab:green")
-    if current in depths:
-        i = list(depths).index(current)
-        artists += ax.plot([x[i]], [acc[i]], marker="o", ms=12, mfc="none", mec="k")
-    ax.set_xticks(x, labels)
-    ax.set_xlabel("max_depth")
-    ax.set_ylabel("held-out accuracy (%)")
-    ax.grid(alpha=0.3)
-    return artists
-
-
-def draw_tree(ax: Axes, model: BehavioralCloning, powers_mw: Sequence[float], *,
-              max_depth: int | None = 3) -> list:
-    """``sklearn.tree.plot_tree`` of the fitted tree, the classes as move and power, the top
-    ``max_depth`` levels only (None: all of it). The figure needs a renderer (Agg, inline)."""
-    tree = model.tree_
-    return plot_tree(tree, ax=ax, max_depth=max_depth, feature_names=list(FEATURE_NAMES),
-                     class_names=[action_label(a, powers_mw) for a in tree.classes_],
-                     filled=True, impurity=True, fontsize=7, rounded=True)
 
 
 class BCDepthExplorer:

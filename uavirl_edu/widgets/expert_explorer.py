@@ -11,31 +11,18 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..env import UAVEnv
 from ..expert import DEFAULT_EXPERT_WEIGHTS, OBJECTIVES, OptimalExpert, Plan, paper_cost
 from ..features import FEATURE_NAMES
-from ..plots import draw_path, draw_world
-from ..world import World
+from ..plots.flight import draw_plan
 from .playback import figure_png
 from .view import WidgetView
 
 __all__ = ["ExpertExplorer", "ExpertExplorerView", "draw_plan"]
 
 Listener = Callable[["ExpertExplorer"], None]
-
-
-def draw_plan(ax: Axes, world: World, plan: Plan, *, colour: str = "k") -> list:
-    """The map and ``plan``'s path, a circle per cell sized by the power used there (the start
-    cell shows the reset power, index 0, as in the environment's state)."""
-    artists = draw_world(ax, world)
-    artists += draw_path(ax, world, plan.cells, (0, *plan.power_indices), colour=colour)
-    powers = ", ".join(f"{p:.0f}" for p in plan.powers_mw)
-    ax.set_title(f"{len(plan)} moves via {'-'.join(map(str, plan.cells))}\npowers (mW): "
-                 f"{powers}", fontsize=9)
-    return artists
 
 
 class ExpertExplorer:

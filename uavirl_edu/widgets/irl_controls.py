@@ -3,8 +3,9 @@
 :class:`IRLRunner` is the plain controller: it holds the world, the expert's demonstration and
 the knobs (epsilon_IRL, the weight rule, the learner) and runs
 :class:`~uavirl_edu.irl.ApprenticeshipLearning`; :class:`IRLRunnerView` is a thin ipywidgets
-adapter (sliders and menus set the knobs, a button runs). The plot functions draw Fig. 6 (hyper
-distance per iteration) and Figs. 7-8 (accumulated reward per training episode) on any ``ax``.
+adapter (sliders and menus set the knobs, a button runs). Its plot functions, Fig. 6 (hyper
+distance per iteration) and Figs. 7-8 (accumulated reward per training episode) on any ``ax``,
+are :mod:`uavirl_edu.plots.training`'s.
 """
 
 from __future__ import annotations
@@ -13,10 +14,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
-from numpy.typing import ArrayLike
 
 from .. import methods as registry
 from ..budgets import IRLBudget
@@ -24,7 +22,8 @@ from ..checks import is_number
 from ..env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
 from ..irl import METHODS, ApprenticeshipLearning
-from ..plots import draw_path, draw_world
+from ..plots.training import plot_episode_returns, plot_hyper_distance
+from ..plots.world import draw_path, draw_world
 from ..trajectories import Trajectory
 from .playback import figure_png
 from .view import WidgetView
@@ -38,35 +37,6 @@ def irl_learners() -> tuple[str, ...]:
     learner flown by default (:mod:`uavirl_edu.methods`; the package's Q-learning of
     Algorithm 2, the DQN of Algorithm 3 and the exact planner)."""
     return registry.names(registry.APPRENTICESHIP, experiment=True)
-
-
-def plot_hyper_distance(ax: Axes, irl: ApprenticeshipLearning, *, label: str | None = None,
-                        epsilon: bool = True, **style: Any) -> list:
-    """Fig. 6: D = |w_i . (mu_E - mu_i)| per iteration of a fitted run, with the epsilon_IRL
-    line (``epsilon=False`` leaves it out, e.g. for a second run on the same ax)."""
-    d = irl.hyper_distances_
-    artists = ax.plot(np.arange(1, d.size + 1), d, marker="o", label=label, **style)
-    if epsilon:
-        artists.append(ax.axhline(irl.epsilon, color="k", ls="--",
-                                  label=f"epsilon_IRL = {irl.epsilon:g}"))
-    ax.set_xlabel("IRL iteration i")
-    ax.set_ylabel("hyper distance D")
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    return artists
-
-
-def plot_episode_returns(ax: Axes, returns: ArrayLike, *, colour: str = "tab:blue") -> list:
-    """Figs. 7-8: the accumulated reward of every training episode, raw (faint) and as a moving
-    average over 1 % of the episodes."""
-    returns = np.asarray(returns, dtype=float)
-    window = max(1, returns.size // 100)
-    smooth = np.convolve(returns, np.ones(window) / window, mode="valid")
-    artists = ax.plot(returns, color=colour, alpha=0.25, lw=0.5)
-    artists += ax.plot(np.arange(smooth.size) + window - 1, smooth, color=colour, lw=1.5,
-                       label=f"moving average ({window} episodes)")
-    ax.set_xlabel("training episode")
-    ax.set_ylabel("accumulated reward")
-    return artists
 
 
 class IRLRunner:

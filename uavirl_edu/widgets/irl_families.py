@@ -28,7 +28,7 @@ from ..env import UAVEnv
 from ..expert import OptimalExpert
 from ..irl import ApprenticeshipLearning
 from ..maxent import MaxEntIRL
-from ..plots import draw_path, draw_world
+from ..plots.flight import draw_trajectories
 from ..regret import regret
 from ..trajectories import Trajectory, rollout
 from .playback import figure_png
@@ -177,10 +177,7 @@ def draw_flights(fig: Figure, families: RewardFamilies, family: str, executor: s
     """The map with every flight of ``executor`` on ``family``'s reward from ``start_cell``."""
     fig.clear()
     ax = fig.add_subplot()
-    world = families.env.world
-    draw_world(ax, world)
-    for flight in families.flights(family, executor, start_cell):
-        draw_path(ax, world, flight.cells, flight.power_indices, colour="tab:purple")
+    draw_trajectories(ax, families.env.world, families.flights(family, executor, start_cell))
     k, n = families.arrivals(family, executor, start_cell)
     ax.set_title(f"{family} reward, {executor}: {k}/{n} arrive", fontsize=9)
     fig.tight_layout()

@@ -22,6 +22,7 @@ from ..trajectories import fly_authors_demonstration
 from ..config import FEATURE_MODELS, RADIO_MODELS, SimConfig
 from ..env import UAVEnv
 from ..irl import feature_expectation
+from ..plots.features import plot_features_along
 from .playback import figure_png
 from .view import WidgetView
 
@@ -87,16 +88,11 @@ class ModelComparison:
 
 
 def draw_demo_features(ax: Axes, comparison: ModelComparison) -> list:
-    """One line per feature along the demonstration (step t = state reached after move t)."""
-    steps = np.arange(1, len(comparison.features) + 1)
-    lines = [ax.plot(steps, comparison.features[:, k], marker="o", label=name)[0]
-             for k, name in enumerate(comparison.names)]
-    cells = rc.DEMO_CELLS[1:]
-    ax.set_xticks(steps, [f"{t}\ncell {c}" for t, c in zip(steps, cells)], fontsize=7)
-    ax.set_ylabel("phi")
+    """One line per feature along the demonstration (step t = state reached after move t;
+    :func:`~uavirl_edu.plots.plot_features_along`), titled with the models."""
+    lines = plot_features_along(ax, comparison.features, comparison.names, rc.DEMO_CELLS[1:])
     ax.set_title(f"radio: {comparison.radio_model}, features: {comparison.feature_model}",
                  fontsize=9)
-    ax.legend(fontsize=7)
     return lines
 
 

@@ -23,8 +23,9 @@ from matplotlib.figure import Figure
 from ..env import UAVEnv, decode_action, encode_action
 from ..trajectories import Trajectory, save_trajectories
 from ..world import MOVE_NAMES
-from .app import METRICS
-from .playback import draw_trajectory_frame, figure_png
+from ..plots.flight import draw_trajectory_frame
+from ..plots.labels import PANEL_METRICS
+from .playback import figure_png
 from .view import WidgetView
 
 __all__ = ["AUTO_POWER", "DemonstrationRecorder", "RecorderApp", "suggested_power_mw"]
@@ -213,13 +214,13 @@ def draw_recorder_figure(fig: Figure, recorder: DemonstrationRecorder) -> None:
 
 def metrics_table_html(recorder: DemonstrationRecorder) -> str:
     """Per-step metrics of the flight as an HTML table (one row per state)."""
-    head = ["step", "cell", "power (mW)", "neighbour UEs"] + [label for label, _ in
-                                                              METRICS.values()]
+    head = ["step", "cell", "power (mW)", "neighbour UEs"] + [
+        label for label, _ in PANEL_METRICS.values()]
     rows = []
     for t, info in enumerate(recorder.infos):
         power = f"{info['power_mw']:.0f}" if t else "-"
         values = [str(t), str(info["cell"]), power, str(info["neighbour_ues"])]
-        values += [f"{info[key] * scale:.3f}" for key, (_, scale) in METRICS.items()]
+        values += [f"{info[key] * scale:.3f}" for key, (_, scale) in PANEL_METRICS.items()]
         rows.append("".join(f"<td>{v}</td>" for v in values))
     header = "".join(f"<th>{h}</th>" for h in head)
     body = "".join(f"<tr>{row}</tr>" for row in rows)

@@ -24,6 +24,7 @@ from ..checks import is_integer, is_number
 from ..config import CHANNELS, MODEL_PRESETS, PRESETS, SimConfig
 from ..env import UAVEnv
 from ..fitting import fit_method
+from ..plots.labels import PANEL_METRICS
 from ..policies import HumanPolicy, Policy
 from ..trajectories import Trajectory
 from ..world import MOVE_NAMES, World
@@ -36,12 +37,7 @@ def policy_names() -> tuple[str, ...]:
     return registry.names(app=True)
 
 
-METRICS: dict[str, tuple[str, float]] = {
-    "throughput_bps": ("throughput (Mbit/s)", 1e-6),  # eq. (6)
-    "interference_mw": ("interference (µW)", 1e3),  # eq. (7), summed over neighbour UEs
-    "distance_to_destination": ("distance (hops to go)", 1.0),
-    "hops": ("hops used", 1.0),
-}
+METRICS = PANEL_METRICS
 """Per-step metrics of the live panel: info key -> (label, scale to the displayed unit)."""
 MAX_TRAINING_UPDATES = 25
 """Most updates of the live training view per apprenticeship iteration (each costs a figure

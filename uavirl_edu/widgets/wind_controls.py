@@ -11,24 +11,23 @@ distance per step. :class:`WindGustView` is the thin ipywidgets adapter.
 
 from __future__ import annotations
 
-from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.patches import FancyArrowPatch
 
 from ..checks import is_integer
 from ..env import UAVEnv
 from ..evaluation import METHOD_LABELS, Episode, ExperimentResult, episode_from_trajectory
-from ..plots import draw_path, draw_world
+from ..plots.labels import CHANNEL_LABELS
+from ..plots.section4 import plot_gust_paths, plot_step_metric
 from ..policies import Policy
-from ..reproduce import COLOURS, CHANNEL_LABELS, arrival_summary, count_text, plot_step_metric
+from ..reproduce import arrival_summary, count_text
 from ..trajectories import Trajectory, rollout
 from ..wind import Gust
-from ..world import MOVE_NAMES, MOVES, World
+from ..world import MOVE_NAMES, MOVES
 from .playback import figure_png
 from .view import WidgetView
 
@@ -73,43 +72,6 @@ def gust_rollout(env: UAVEnv, policy: Policy, *, start_cell: int, gust_step: int
     gusty = Gust(env, gust_step, direction)
     trajectory = rollout(gusty, policy, start_cell=int(start_cell), seed=seed)
     return trajectory, gusty.hit, gusty.landed
-
-
-def plot_gust_paths(ax: Axes, world: World, flights: Sequence[GustFlight], method: str) -> list:
-    """The map with every run's flight of ``method`` through the gust (Fig. 12's layout): the
-    most frequent path bold with its power circles, the others faint, each gust a dashed purple
-    arrow from the cell it struck in to the cell it pushed the UAV into."""
-    artists = draw_world(ax, world, show_ues=True)
-    colour = COLOURS[method]
-    counts = Counter((f.episode.cells, f.hit) for f in flights)
-    (main_key, main_count), *others = counts.most_common()
-    drawn = [next(f for f in flights if (f.episode.cells, f.hit) == key)
-             for key, _ in others] + [next(f for f in flights
-                                           if (f.episode.cells, f.hit) == main_key)]
-    centres = world.grid.centres_m
-    for k, flight in enumerate(drawn):
-        bold = k == len(drawn) - 1
-        (before, p_before), (after, p_after) = flight.drawn_segments()
-        parts = []
-        if len(before) > 1:
-            parts += draw_path(ax, world, before, p_before if bold else None, colour=colour,
-                               show_uav=False)
-        parts += draw_path(ax, world, after, p_after if bold else None, colour=colour,
-                           show_uav=bold)
-        if flight.hit is not None and flight.hit != flight.landed:
-            gust = FancyArrowPatch(centres[flight.hit], centres[flight.landed],
-                                   arrowstyle="-|>", mutation_scale=14, color="tab:purple",
-                                   ls="--", lw=1.5, zorder=5)
-            ax.add_patch(gust)
-            parts.append(gust)
-        if not bold:
-            for artist in parts:
-                artist.set_alpha(0.3)
-        artists += parts
-    reached = sum(f.episode.reached for f in flights)
-    ax.set_title(f"{METHOD_LABELS[method]}: reached {reached}/{len(flights)} runs;\nbold path "
-                 f"flown in {main_count} run(s)", fontsize=9)
-    return artists
 
 
 class WindGust:
@@ -219,7 +181,7 @@ class WindGust:
     def gusted_result(self, flown: dict[str, Sequence[GustFlight]]) -> ExperimentResult:
         """The experiment (this channel only) with its wind scenario replaced by the flights
         ``flown[method]`` of :meth:`flights`, so the drawing functions of
-        :mod:`uavirl_edu.reproduce` apply to them."""
+        :mod:`uavirl_edu.plots.section4` apply to them."""
         runs = [replace(run, episodes={**run.episodes,
                                        "wind": {m: f[k].episode for m, f in flown.items()}})
                 for k, run in enumerate(self.result.runs[self.channel])]
