@@ -1,14 +1,15 @@
-"""plots.py: each function draws onto the given ax and returns what it added."""
+"""plots.world: the map, a path and a gust, each drawn onto the given ax (what it added is
+returned)."""
 
 import numpy as np
 import pytest
 from matplotlib.collections import PatchCollection
+from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch
 
-from uavirl_edu import PRESETS, SimConfig, World
-from uavirl_edu.plots import (draw_path, draw_world, feature_bars, plot_los_probability,
-                              plot_path_loss, plot_power_sweep, power_radius_m)
+from uavirl_edu import SimConfig, World
+from uavirl_edu.plots import draw_gust, draw_path, draw_world, power_radius_m
 
 
 @pytest.fixture
@@ -54,13 +55,6 @@ def test_power_radius_grows_with_power(world):
     assert radii[-1] == pytest.approx(0.9 * world.grid.radius_m)
 
 
-def test_feature_bars(ax):
-    phi = np.array([0.1, 0.5, 0.0, 1.0, 0.3])
-    bars = feature_bars(ax, phi, ["a", "b", "c", "d", "e"])
-    assert [b.get_height() for b in bars] == list(phi)
-    assert ax.get_ylim() == (0.0, 1.0)
-
-
 def test_draw_world_shades_by_given_values(ax, world):
     values = world.tables.interference_mw[:, 0]
     hexes = draw_world(ax, world, values=values, cmap="Reds")[0]
@@ -70,30 +64,10 @@ def test_draw_world_shades_by_given_values(ax, world):
         draw_world(ax, world, values=[1.0, 2.0, 3.0])
 
 
-def test_plot_los_probability_one_curve_per_preset(ax):
-    lines = plot_los_probability(ax, highlight="urban", marks_deg=[45.0])
-    assert len(lines) == len(PRESETS) + 1
-    assert [line.get_label() for line in lines[:4]] == [n.replace("_", " ") for n in PRESETS]
-    widths = {line.get_label(): line.get_linewidth() for line in lines[:4]}
-    assert widths["urban"] > widths["suburban"]
-    for line in lines[:4]:
-        y = line.get_ydata()
-        assert np.all(np.diff(y) >= 0) and 0 <= y.min() and y.max() <= 1
-
-
-def test_plot_path_loss_orders_los_mix_nlos(ax):
-    los, nlos, mix, mark = plot_path_loss(ax, SimConfig(), marks_m=[17.3])
-    assert np.all(los.get_ydata() <= mix.get_ydata())
-    assert np.all(mix.get_ydata() <= nlos.get_ydata())
-    assert np.all(np.diff(mix.get_ydata()) > 0)
-
-
-def test_plot_power_sweep(ax, world):
-    line, dots = plot_power_sweep(ax, world, cell=6)
-    assert np.all(np.diff(line.get_ydata()) > 0)
-    np.testing.assert_allclose(dots.get_offsets()[:, 1], world.tables.throughput_bps[6] / 1e6)
-    line, dots = plot_power_sweep(ax, world, quantity="snr", power_range_mw=(1.0, 10.0))
-    assert line.get_xdata()[0] == 1.0 and line.get_xdata()[-1] == 10.0
-    np.testing.assert_allclose(dots.get_offsets()[:, 1], world.tables.snr_db[0])
-    with pytest.raises(ValueError, match="quantity = 'rate' is invalid"):
-        plot_power_sweep(ax, world, quantity="rate")
+def test_draw_gust_is_a_dashed_arrow_between_two_cells(ax, world):
+    gust = draw_gust(ax, world, 0, 5, zorder=5)
+    assert isinstance(gust, FancyArrowPatch) and gust in ax.patches
+    assert gust.get_linestyle() == "--" and gust.get_linewidth() == 1.5
+    assert gust.get_zorder() == 5 and gust.get_edgecolor() == to_rgba("tab:purple")
+    cyan = draw_gust(ax, world, 5, 6, colour="tab:cyan", linewidth=2.2)
+    assert cyan.get_linewidth() == 2.2 and cyan.get_edgecolor() == to_rgba("tab:cyan")
