@@ -31,6 +31,9 @@ from .checks import is_integer, is_number
 from .config import SimConfig
 from .env import UAVEnv
 from .features import check_weights
+from .models import feature_model
+from .models.paper import DEFAULT_EXPERT_WEIGHTS
+from .models.reference_code import REFERENCE_CODE_EXPERT_WEIGHTS
 from .trajectories import Trajectory, rollout
 from .wind import RandomWind
 
@@ -38,37 +41,11 @@ __all__ = ["DEFAULT_EXPERT_WEIGHTS", "REFERENCE_CODE_EXPERT_WEIGHTS", "default_e
            "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
            "simple_paths", "demonstrate"]
 
-DEFAULT_EXPERT_WEIGHTS: tuple[float, ...] = (-0.1, -0.1, 0.5, 0.2, -0.6)
-"""Reward weights of the default expert, for (distance, hops, success, throughput,
-interference); ``||w||_2 = 0.82 <= 1`` as section 3.1 asks.
-
-Why these values (checked by ``tests/test_expert.py``, shown in notebook 03):
-
-- *power*: phi_4 grows like ``log P`` (eq. (6) at high SNR) while phi_5 grows like ``P * n_c``,
-  ``n_c`` the UEs of the neighbour cells (eq. (7)). The power only affects the reward of the
-  step it is used in, so the expert picks ``argmax_P 0.2 phi_4 - 0.6 phi_5`` in each cell,
-  which is about ``P* = 1350 mW / n_c``: 200 mW over the sparsest neighbourhoods (n_c <= 6),
-  the minimum 50 mW over the densest (n_c >= 24), 80-170 mW in between;
-- *path*: the success weight pays on arrival and the small distance and hop weights make
-  wandering unprofitable, so the expert reaches the destination from every state that can
-  still reach it. Because sparse cells let it transmit loudly, it takes one extra hop
-  (0-1-2-3-9-14-19-24, 7 moves) around the two dense cells 8 and 13 (14 neighbour UEs each)
-  of the best 6-move path: a cheap detour. A two-hop detour is not worth it, and with
-  hop weight -0.2 the expert keeps to the 6-move path at lower power.
-"""
-
-REFERENCE_CODE_EXPERT_WEIGHTS: tuple[float, ...] = (-0.1, 0.5, -0.1, 0.2, -0.6)
-"""The default expert's weights for the authors' code's features (distance, success,
-neighbour_ues, throughput, interference; :data:`~uavirl_edu.reference_code.FEATURE_NAMES`):
-:data:`DEFAULT_EXPERT_WEIGHTS` placed by feature name, the code's UE-density feature (which
-the paper lacks) taking the hop count's -0.1."""
-
-
 def default_expert_weights(config: SimConfig) -> tuple[float, ...]:
-    """The default expert's reward weights for ``config``'s feature model."""
-    if config.feature_model == "reference-code":
-        return REFERENCE_CODE_EXPERT_WEIGHTS
-    return DEFAULT_EXPERT_WEIGHTS
+    """The default expert's reward weights for ``config``'s feature model (its
+    ``expert_weights``: :data:`DEFAULT_EXPERT_WEIGHTS` or
+    :data:`REFERENCE_CODE_EXPERT_WEIGHTS`)."""
+    return feature_model(config.feature_model).expert_weights
 
 
 OBJECTIVES = ("reward", "paper")

@@ -38,6 +38,7 @@ class ToyFeatures:
     """Every feature is the throughput of the state's (cell, power), whatever the hop count."""
 
     name = "toy"
+    expert_weights = (0.0, 0.0, 0.0, 0.0, 1.0)
 
     def table(self, config: SimConfig, hop_distance, radio: RadioTables) -> FeatureTable:
         per_state = np.repeat(radio.throughput_bps[:, :, None], 5, axis=2)

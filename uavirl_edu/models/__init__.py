@@ -80,5 +80,5 @@ def register_radio_model(name: str, model: RadioModel) -> None:
 
 def register_feature_model(name: str, model: FeatureModel) -> None:
     """Make :func:`feature_model` return ``model`` for ``name`` (a name not yet taken)."""
-    _register("feature_model", name, model, FeatureModel, "name, table()",
+    _register("feature_model", name, model, FeatureModel, "name, expert_weights, table()",
               _FEATURE_MODELS)

@@ -128,6 +128,8 @@ class FeatureModel(Protocol):
     """A feature model: phi(s) of eq. (11) for every state (cell, hops, power index)."""
 
     name: str
+    expert_weights: tuple[float, ...]
+    """The default expert's reward weights over this model's five features."""
 
     def table(self, config: SimConfig, hop_distance: NDArray[np.int64],
               radio: RadioTables) -> FeatureTable:

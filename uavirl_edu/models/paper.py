@@ -13,7 +13,26 @@ from .. import channel
 from ..config import SimConfig
 from .base import FEATURE_NAMES, FeatureTable, RadioGeometry, RadioTables
 
-__all__ = ["PaperRadio", "PaperFeatures"]
+__all__ = ["PaperRadio", "PaperFeatures", "DEFAULT_EXPERT_WEIGHTS"]
+
+DEFAULT_EXPERT_WEIGHTS: tuple[float, ...] = (-0.1, -0.1, 0.5, 0.2, -0.6)
+"""Reward weights of the default expert, for (distance, hops, success, throughput,
+interference); ``||w||_2 = 0.82 <= 1`` as section 3.1 asks.
+
+Why these values (checked by ``tests/test_expert.py``, shown in notebook 03):
+
+- *power*: phi_4 grows like ``log P`` (eq. (6) at high SNR) while phi_5 grows like ``P * n_c``,
+  ``n_c`` the UEs of the neighbour cells (eq. (7)). The power only affects the reward of the
+  step it is used in, so the expert picks ``argmax_P 0.2 phi_4 - 0.6 phi_5`` in each cell,
+  which is about ``P* = 1350 mW / n_c``: 200 mW over the sparsest neighbourhoods (n_c <= 6),
+  the minimum 50 mW over the densest (n_c >= 24), 80-170 mW in between;
+- *path*: the success weight pays on arrival and the small distance and hop weights make
+  wandering unprofitable, so the expert reaches the destination from every state that can
+  still reach it. Because sparse cells let it transmit loudly, it takes one extra hop
+  (0-1-2-3-9-14-19-24, 7 moves) around the two dense cells 8 and 13 (14 neighbour UEs each)
+  of the best 6-move path: a cheap detour. A two-hop detour is not worth it, and with
+  hop weight -0.2 the expert keeps to the 6-move path at lower power.
+"""
 
 _LINK_FIELDS = ("powers_mw", "altitude_m", "antenna_gain", "frequency_hz")
 
@@ -97,6 +116,7 @@ class PaperFeatures:
     """
 
     name = "paper"
+    expert_weights = DEFAULT_EXPERT_WEIGHTS
 
     def table(self, config: SimConfig, hop_distance: NDArray[np.int64],
               radio: RadioTables) -> FeatureTable:

@@ -34,6 +34,7 @@ from .base import FeatureTable, RadioGeometry, RadioTables
 
 __all__ = ["POWERS_MW", "SUCCESS_VALUE", "FEATURE_GAMMA", "TD_GAMMA", "FEATURE_NAMES",
            "FEATURE_LOW", "FEATURE_HIGH", "DEMO_CELLS", "DEMO_POWERS_MW", "DEMO_MU",
+           "REFERENCE_CODE_EXPERT_WEIGHTS",
            "channel_gain", "throughput", "interference_mw", "interference_bounds",
            "feature_values", "demonstration_actions", "ReferenceCodeRadio",
            "ReferenceCodeFeatures"]
@@ -60,6 +61,13 @@ DEMO_POWERS_MW = (150.0, 150.0, 150.0, 150.0, 200.0, 150.0, 200.0)
 """The authors' stored human demonstration: the cells flown and the power of each move."""
 DEMO_MU = (1.969558, 4.970075, 0.290486, 5.123328, 0.312990)
 """Its feature expectation as the code stored it (6 decimals), with :data:`FEATURE_GAMMA`."""
+
+REFERENCE_CODE_EXPERT_WEIGHTS: tuple[float, ...] = (-0.1, 0.5, -0.1, 0.2, -0.6)
+"""The default expert's weights for the authors' code's features (distance, success,
+neighbour_ues, throughput, interference; :data:`FEATURE_NAMES`): the paper's default weights
+(:data:`~uavirl_edu.models.paper.DEFAULT_EXPERT_WEIGHTS`) placed by feature name, the code's
+UE-density feature (which the paper lacks) taking the hop count's -0.1."""
+
 
 FloatArray = NDArray[np.float64]
 
@@ -208,6 +216,7 @@ class ReferenceCodeFeatures:
     """The code's five features (:func:`feature_values`), the same for every hop count."""
 
     name = "reference-code"
+    expert_weights = REFERENCE_CODE_EXPERT_WEIGHTS
 
     def table(self, config: SimConfig, hop_distance: NDArray[np.int64],
               radio: RadioTables) -> FeatureTable:
