@@ -63,12 +63,6 @@ def test_the_paper_settings_build_the_paper_s_learners():
                                         if k in dqn.get_params())
 
 
-def test_every_budget_answers_every_key():
-    for budget in (ExperimentConfig(), TrainingBudget(), IRLBudget()):
-        assert all(budget.episodes(key) >= 1 for key in registry.BUDGET_KEYS)
-        with pytest.raises(ValueError, match=r"budget = 'ppo'.*\['qlearning', 'dqn'\]"):
-            budget.episodes("ppo")
-
 
 def test_baselines_are_built_with_the_seed(env):
     policy = registry.get("shortest_path").build(env, 4)

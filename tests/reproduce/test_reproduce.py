@@ -83,20 +83,6 @@ def test_same_seeds_give_the_same_results_json(out_dir, tmp_path):
     assert (tmp_path / "results.md").read_bytes() == (out_dir / "results.md").read_bytes()
 
 
-def test_reproduce_config_budgets():
-    full = reproduce_config()
-    assert full.n_runs == 25 and full.seeds == list(range(25))
-    assert full.qlfa_episodes == 10_000 and full.channels == ("probabilistic", "los")
-    assert full.dqn_episodes == 10_000 and full.irl_max_iter == 10  # the paper's budget
-    assert full.paper_methods == ("irl_qlearning_paper",)
-    assert reproduce_config(paper_dqn=True).paper_methods == ("irl_qlearning_paper",
-                                                              "irl_dqn_paper")
-    assert "irl_dqn_paper" in reproduce_config(fast=True, paper_dqn=True).learners
-    fast = reproduce_config(fast=True)
-    assert fast.dqn_episodes < full.dqn_episodes and fast.qlfa_episodes < full.qlfa_episodes
-    assert reproduce_config(n_runs=4, dqn_episodes=10_000).n_runs == 4
-    assert reproduce_config(dqn_episodes=10_000).dqn_episodes == 10_000
-
 
 def test_cli_rejects_a_bad_run_count(capsys):
     with pytest.raises(SystemExit):

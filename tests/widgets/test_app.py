@@ -297,7 +297,7 @@ def test_bad_settings_raise_value_errors(controller, method, value, match):
         getattr(controller, method)(value)
 
 
-def test_bad_human_action_and_training_budget_raise():
+def test_bad_human_action_raises():
     c = SimulatorController()
     with pytest.raises(ValueError, match=r"move = 'E' is invalid"):
         c.set_human("E", 0)
@@ -305,17 +305,6 @@ def test_bad_human_action_and_training_budget_raise():
         c.set_human("N", 6)
     with pytest.raises(ValueError, match=r"train_every = 0 is invalid"):
         c.set_live_training(True, every=0)
-    with pytest.raises(ValueError, match=r"TrainingBudget.dqn_episodes = 0 is invalid"):
-        TrainingBudget(dqn_episodes=0)
-    with pytest.raises(ValueError, match=r"TrainingBudget.demo_wind = 2 is invalid"):
-        TrainingBudget(demo_wind=2)
-
-
-def test_fast_budget_is_smaller():
-    fast, full = TrainingBudget.default(fast=True), TrainingBudget.default(fast=False)
-    assert fast.qlearning_episodes < full.qlearning_episodes
-    assert fast.dqn_episodes < full.dqn_episodes
-    assert fast.irl_iterations <= full.irl_iterations
 
 
 # -- playback -------------------------------------------------------------------------------

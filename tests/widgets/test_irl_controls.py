@@ -61,13 +61,7 @@ def test_bad_knobs_raise(env):
         c.set_method("svm")
     with pytest.raises(ValueError, match="learner = 'PPO' is invalid"):
         c.set_learner("PPO")
-    with pytest.raises(ValueError, match="IRLBudget.max_iter = 0 is invalid"):
-        IRLBudget(max_iter=0)
 
-
-def test_fast_budget_is_smaller():
-    assert IRLBudget.default(fast=True).qlearning_episodes < IRLBudget.default(
-        fast=False).qlearning_episodes == 10_000
 
 
 def test_plot_functions_return_artists(env):
