@@ -109,7 +109,8 @@ def test_run_of_a_batch_equals_that_run_alone(tiny_env):
 
 
 def test_fit_runs_checks_its_arguments(tiny_env):
-    with pytest.raises(ValueError, match="random_states has 1 entries: expected one per run, 2"):
+    with pytest.raises(ValueError, match=r"weights of shape \(2, 5\) is invalid with 1 "
+                       "random_states"):
         DQN(n_episodes=5).fit_runs(tiny_env, np.stack([W_TINY, W_TINY]), [0])
     with pytest.raises(ValueError, match="weights"):
         DQN(n_episodes=5).fit_runs(tiny_env, np.zeros((2, 3)), [0, 1])
@@ -490,9 +491,9 @@ CRAFTED = [
     (lambda p: {**p, "best_episode": 600}, r"field 'best_episode' = 600 is invalid: expected an "
      r"integer in 0..599"),
     (lambda p: {**p, "best_episode": True}, r"field 'best_episode' = True is invalid"),
-    (lambda p: {**p, "version": torch.tensor([2, 2])}, r"field 'version' says DQN file version "
+    (lambda p: {**p, "version": torch.tensor([2, 2])}, r"field 'version' says format version "
      r"tensor\(\[2, 2\]\), which is not supported"),
-    (lambda p: {**p, "format": ["uavirl_edu.DQN"]}, r"field 'format' = \['uavirl_edu.DQN'\]: "
+    (lambda p: {**p, "format": ["uavirl_edu.DQN"]}, r"field 'format' holds \['uavirl_edu.DQN'\]: "
      "not a DQN file"),
     (lambda p: {**p, "notes": "hello"}, r"unexpected fields \['notes'\]"),
     (lambda p: {k: v for k, v in p.items() if k != "best_episode"},

@@ -38,25 +38,26 @@ import torch.nn.functional as F
 from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
-from torch import nn
 
 from ..callbacks import TrainingCallback, callback_points
-from ..env import N_MOVES, UAVEnv
-from ..features import N_FEATURES
-from ..atomic_files import atomic_write
-from ..loading import FileCheck, check_params, digest, plain_params, short_repr
-from .flat_mdp import FlatMDP, greedy_returns, resolve_weights
-from .qlearning_lfa import TRUNCATIONS, epsilon_schedule
+from ..env import UAVEnv
+from .dqn_file import _as_arrays, load_dqn, save_dqn
+from .exploration import draw_block, exploration_rates
+from .flat_mdp import FlatMDP, greedy_returns
+from .networks import StackedQNetwork, run_state
+from .params import (TRUNCATIONS, check_choice, check_eval_every, check_int, check_learning_rate,
+                     check_run_weights, check_unit)
+from .replay import ReplayMemory
+from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
 
 __all__ = ["DQN", "PAPER_DQN", "LOSSES", "StackedQNetwork", "ReplayMemory",
            "exploration_rates"]
 
-_FILE_FORMAT = "uavirl_edu.DQN"
-_FILE_VERSION = 2
 _BLOCK_STEPS = 1024
 """Steps whose random numbers each run draws from its generator in one call."""
 LOSSES = ("mse", "huber")
 """The regression losses: eq. (29)'s mean squared error, or Huber's (smooth L1)."""
+_ = _as_arrays  # the file's tensors as arrays, importable here as before
 
 PAPER_DQN: dict[str, Any] = {
     "learning_rate": 1e-3, "batch_size": 24, "buffer_size": 10_000, "hidden_sizes": (30, 30),
@@ -65,98 +66,6 @@ PAPER_DQN: dict[str, Any] = {
     "truncation": "bootstrap", "eval_every": None,
 }
 """Algorithm 3 with Table 2's values: ``DQN(**PAPER_DQN)`` or :meth:`DQN.paper`."""
-
-
-class StackedQNetwork(nn.Module):
-    """R copies of the network of Fig. 4, one per run, as stacked weight tensors.
-
-    ``weights[l]`` has shape (R, fan_in, fan_out) and ``biases[l]`` (R, 1, fan_out); the
-    forward pass maps observations (R, B, n_features) to action values (R, B, n_actions)
-    with one ``torch.baddbmm`` per layer. Run r's weights are drawn from ``generators[r]``
-    with PyTorch's ``nn.Linear`` rule, U(-1/sqrt(fan_in), 1/sqrt(fan_in)).
-    """
-
-    def __init__(self, n_features: int, hidden_sizes: tuple[int, ...], n_actions: int,
-                 generators: Sequence[torch.Generator]) -> None:
-        super().__init__()
-        sizes = (n_features, *hidden_sizes, n_actions)
-        n_runs = len(generators)
-        self.weights = nn.ParameterList()
-        self.biases = nn.ParameterList()
-        for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
-            self.weights.append(nn.Parameter(torch.empty(n_runs, fan_in, fan_out)))
-            self.biases.append(nn.Parameter(torch.empty(n_runs, 1, fan_out)))
-        # the (weight, bias) pairs as a plain list: indexing a ParameterList costs more than
-        # a small layer's arithmetic
-        self._layers = list(zip(self.weights, self.biases))
-        bound = [1.0 / np.sqrt(fan_in) for fan_in in sizes[:-1]]
-        with torch.no_grad():
-            for run, generator in enumerate(generators):
-                for layer, (weight, bias) in enumerate(zip(self.weights, self.biases)):
-                    weight[run].uniform_(-bound[layer], bound[layer], generator=generator)
-                    bias[run].uniform_(-bound[layer], bound[layer], generator=generator)
-
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        *hidden, (weight, bias) = self._layers
-        h = obs
-        for w, b in hidden:
-            h = torch.relu(torch.baddbmm(b, h, w))
-        return torch.baddbmm(bias, h, weight)  # linear output layer
-
-    def sequential(self, run: int) -> nn.Sequential:
-        """Run ``run``'s network as a plain ``nn.Sequential`` of ``nn.Linear`` and ``nn.ReLU``."""
-        layers: list[nn.Module] = []
-        for weight, bias in zip(self.weights, self.biases):
-            linear = nn.Linear(weight.shape[1], weight.shape[2])
-            with torch.no_grad():
-                linear.weight.copy_(weight[run].T)
-                linear.bias.copy_(bias[run, 0])
-            layers += [linear, nn.ReLU()]
-        return nn.Sequential(*layers[:-1]).eval()
-
-
-class ReplayMemory:
-    """The replay memories of Algorithm 3 for R runs: each run's last ``capacity``
-    transitions ``(s, a, R(s'), s', done)`` in a ring, states stored by their index in the
-    flat MDP (``phi[s]`` is looked up when a minibatch is drawn)."""
-
-    def __init__(self, n_runs: int, capacity: int) -> None:
-        self.capacity = capacity
-        self.states = np.zeros((n_runs, capacity), dtype=np.int64)
-        self.actions = np.zeros((n_runs, capacity), dtype=np.int64)
-        self.rewards = np.zeros((n_runs, capacity), dtype=np.float32)
-        self.next_states = np.zeros((n_runs, capacity), dtype=np.int64)
-        self.dones = np.zeros((n_runs, capacity), dtype=np.float32)
-        self.n_added = np.zeros(n_runs, dtype=np.int64)
-
-    def add(self, runs: NDArray[np.int64], states: NDArray, actions: NDArray, rewards: NDArray,
-            next_states: NDArray, dones: NDArray) -> None:
-        """One transition for each run in ``runs`` (the oldest row is overwritten first)."""
-        slot = self.n_added[runs] % self.capacity
-        self.states[runs, slot], self.actions[runs, slot] = states, actions
-        self.rewards[runs, slot], self.next_states[runs, slot] = rewards, next_states
-        self.dones[runs, slot] = dones
-        self.n_added[runs] += 1
-
-    def sample(self, uniforms: NDArray[np.float64]) -> tuple[NDArray, ...]:
-        """A minibatch per run, uniformly with replacement: ``uniforms`` (R, B) in [0, 1)
-        pick rows ``floor(u * size)``. Returns ``(s, a, R, s', done)``, each (R, B)."""
-        size = np.minimum(self.n_added, self.capacity)
-        rows = (uniforms * size[:, None]).astype(np.int64)
-        runs = np.arange(len(size))[:, None]
-        return (self.states[runs, rows], self.actions[runs, rows], self.rewards[runs, rows],
-                self.next_states[runs, rows], self.dones[runs, rows])
-
-
-def exploration_rates(n_episodes: int, epsilon_min: float,
-                      exploration_fraction: float | None) -> NDArray[np.float64]:
-    """epsilon of every episode: Algorithm 3's schedule (:func:`epsilon_schedule`) when
-    ``exploration_fraction`` is None, else a linear decay from 1 to ``epsilon_min`` over the
-    first ``exploration_fraction * n_episodes`` episodes, then ``epsilon_min``."""
-    if exploration_fraction is None:
-        return epsilon_schedule(n_episodes, epsilon_min)
-    span = max(exploration_fraction * n_episodes, 1.0)
-    return np.maximum(1.0 - (1.0 - epsilon_min) * np.arange(n_episodes) / span, epsilon_min)
 
 
 @contextlib.contextmanager
@@ -169,17 +78,7 @@ def _torch_threads(n: int) -> Iterator[None]:
         torch.set_num_threads(previous)
 
 
-def _check_int(name: str, value: object, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} = {value!r} is invalid: expected an integer >= {minimum}")
-
-
-def _check_unit(name: str, value: object) -> None:
-    if isinstance(value, bool) or not (isinstance(value, (int, float)) and 0.0 <= value <= 1.0):
-        raise ValueError(f"{name} = {value!r} is invalid: expected a number in [0, 1]")
-
-
-class DQN(BaseEstimator):
+class DQN(FitRunsMixin, BaseEstimator):
     """Deep Q-network policy learner (section 3.4, Algorithm 3), scikit-learn style.
 
     The defaults are the usual stabilisers of DQN around the paper's network; ``DQN.paper()``
@@ -266,56 +165,34 @@ class DQN(BaseEstimator):
 
     # -- validation --------------------------------------------------------------------------
     def _validate_params(self) -> None:
-        _check_int("n_episodes", self.n_episodes, 1)
-        _check_unit("gamma", self.gamma)
-        rate = self.learning_rate
-        if isinstance(rate, bool) or not (isinstance(rate, (int, float)) and rate > 0
-                                          and np.isfinite(rate)):
-            raise ValueError(f"learning_rate = {rate!r} is invalid: expected a finite number > 0")
-        _check_int("batch_size", self.batch_size, 1)
-        _check_int("buffer_size", self.buffer_size, 1)
+        check_int("n_episodes", self.n_episodes, 1)
+        check_unit("gamma", self.gamma)
+        check_learning_rate(self.learning_rate)
+        check_int("batch_size", self.batch_size, 1)
+        check_int("buffer_size", self.buffer_size, 1)
         sizes = self.hidden_sizes
         if not (isinstance(sizes, tuple) and sizes and all(
                 isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in sizes)):
             raise ValueError(f"hidden_sizes = {sizes!r} is invalid: expected a non-empty "
                              "tuple of positive integers")
-        _check_unit("epsilon_min", self.epsilon_min)
+        check_unit("epsilon_min", self.epsilon_min)
         fraction = self.exploration_fraction
         if fraction is not None and (isinstance(fraction, bool) or not (
                 isinstance(fraction, (int, float)) and 0.0 < fraction <= 1.0)):
             raise ValueError(f"exploration_fraction = {fraction!r} is invalid: expected None "
                              "(Algorithm 3's schedule) or a number in (0, 1]")
         if self.learning_starts is not None:
-            _check_int("learning_starts", self.learning_starts, 0)
-        _check_int("train_frequency", self.train_frequency, 1)
+            check_int("learning_starts", self.learning_starts, 0)
+        check_int("train_frequency", self.train_frequency, 1)
         if self.target_update is not None:
-            _check_int("target_update", self.target_update, 0)
+            check_int("target_update", self.target_update, 0)
         if not isinstance(self.double_q, (bool, np.bool_)):
             raise ValueError(f"double_q = {self.double_q!r} is invalid: expected True or False")
-        if self.eval_every is not None:
-            _check_int("eval_every", self.eval_every, 1)
-        if self.loss not in LOSSES:
-            raise ValueError(f"loss = {self.loss!r} is invalid: expected one of {list(LOSSES)}")
-        if self.truncation not in TRUNCATIONS:
-            raise ValueError(f"truncation = {self.truncation!r} is invalid: expected one of "
-                             f"{list(TRUNCATIONS)}")
+        check_eval_every(self.eval_every)
+        check_choice("loss", self.loss, LOSSES)
+        check_choice("truncation", self.truncation, TRUNCATIONS)
 
     # -- Algorithm 3 -------------------------------------------------------------------------
-    def fit(self, env: UAVEnv, weights: ArrayLike | None = None, *,
-            callback: TrainingCallback | None = None, callback_every: int = 100) -> "DQN":
-        """Learn a greedy policy for the reward ``w . phi(s')`` (None: ``env.weights``).
-
-        ``callback(episodes_done, returns_so_far)``, if given, is called after every
-        ``callback_every`` episodes and after the last (the live training view); it does not
-        change the training. This is :meth:`fit_runs` with one run."""
-        w = resolve_weights(env, weights)
-        run_callback = None if callback is None else (
-            lambda done, returns: callback(done, returns[0]))
-        (fitted,) = self.fit_runs(env, w[None, :], [self.random_state], callback=run_callback,
-                                  callback_every=callback_every)
-        self.__dict__.update({k: v for k, v in fitted.__dict__.items() if k.endswith("_")})
-        return self
-
     def fit_runs(self, env: UAVEnv, weights: ArrayLike,
                  random_states: Sequence[int | np.random.Generator | None], *,
                  callback: TrainingCallback | None = None,
@@ -326,25 +203,19 @@ class DQN(BaseEstimator):
         ``callback(episodes_done, returns)`` gets the episodes that every run has finished
         and their returns, an (R, episodes_done) array."""
         self._validate_params()
-        w = np.atleast_2d(np.asarray(weights, dtype=float))
-        if w.ndim != 2 or w.shape[0] == 0:
-            raise ValueError(f"weights of shape {np.shape(weights)} is invalid: expected "
-                             "(n_runs, 5) reward weights, one row per run")
-        w = np.stack([resolve_weights(env, row) for row in w])
-        if len(random_states) != w.shape[0]:
-            raise ValueError(f"random_states has {len(random_states)} entries: expected one "
-                             f"per run, {w.shape[0]}")
-        reports = callback_points(self.n_episodes, callback, callback_every)
-        rngs = [np.random.default_rng(seed) for seed in random_states]
+        w, seeds = check_run_weights(weights, random_states)
+        reports = EpisodeReports(callback_points(self.n_episodes, callback, callback_every),
+                                 callback)
+        rngs = [np.random.default_rng(seed) for seed in seeds]
         generators = [torch.Generator().manual_seed(int(rng.integers(2**63))) for rng in rngs]
         with _torch_threads(1):
-            state = self._train(env, w, rngs, generators, callback, reports)
-        return [self._fitted_run(run, env, w[run], random_states[run], state)
+            state = self._train(env, w, rngs, generators, reports)
+        return [self._fitted_run(run, env, w[run], seeds[run], state)
                 for run in range(w.shape[0])]
 
     def _train(self, env: UAVEnv, w: NDArray[np.float64], rngs: list[np.random.Generator],
-               generators: list[torch.Generator], callback: TrainingCallback | None,
-               reports: frozenset[int]) -> dict[str, Any]:
+               generators: list[torch.Generator], reports: EpisodeReports) -> dict[str, Any]:
+        """Algorithm 3 for every run at once, one global step at a time."""
         n_runs, n_episodes, hop_limit = w.shape[0], self.n_episodes, env.tables.hop_limit
         mdp = FlatMDP.from_env(env, w[0])
         phi = torch.from_numpy(mdp.phi.astype(np.float32))  # phi(s) of every state s
@@ -357,7 +228,6 @@ class DQN(BaseEstimator):
         use_target = bool(self.target_update)
         target_network = copy.deepcopy(q_network)  # frozen between copies (if use_target)
         optimizer = torch.optim.Adam(q_network.parameters(), lr=self.learning_rate, fused=True)
-        loss_fn = F.mse_loss if self.loss == "mse" else F.smooth_l1_loss
         memory = ReplayMemory(n_runs, self.buffer_size)
         epsilon = exploration_rates(n_episodes, self.epsilon_min, self.exploration_fraction)
         paper_start = n_episodes // 10 * hop_limit  # NUM_EPS/10 episodes at the hop limit
@@ -378,12 +248,12 @@ class DQN(BaseEstimator):
         loss_sum = np.zeros(n_runs)
         visited[:, 0, 0] = mdp.start
         active = np.ones(n_runs, dtype=bool)
-        reported, gradient_steps = 0, 0
+        gradient_steps = 0
 
         for t in range(n_episodes * hop_limit):  # global step: every run steps once
             if t % _BLOCK_STEPS == 0:  # each run's random numbers, in blocks
-                draws = [(rng.random(_BLOCK_STEPS), rng.integers(n_actions, size=_BLOCK_STEPS),
-                          rng.random((_BLOCK_STEPS, self.batch_size))) for rng in rngs]
+                draws = [draw_block(rng, n_actions, _BLOCK_STEPS, self.batch_size)
+                         for rng in rngs]
                 explore_u, random_a, batch_u = (np.stack(d) for d in zip(*draws))
             k = t % _BLOCK_STEPS
             live = runs[active]
@@ -402,7 +272,7 @@ class DQN(BaseEstimator):
 
             if t >= learning_starts and (t + 1) % self.train_frequency == 0:
                 loss_sum[live] += self._gradient_step(q_network, target_network, optimizer,
-                                                      loss_fn, memory, batch_u[:, k], phi)[live]
+                                                      memory, batch_u[:, k], phi)[live]
                 n_updates[live] += 1
                 updates_of_run[live] += 1
                 gradient_steps += 1
@@ -424,10 +294,9 @@ class DQN(BaseEstimator):
                 else:
                     active[run] = False
                     if self.eval_every is None:
-                        final[run], best_episode[run] = _run_state(q_network, run), e
-            due = [run for run in ended if self.eval_every is not None and (
-                episode[run] % self.eval_every == 0 or episode[run] == n_episodes)]
-            if due:  # fly the greedy policies; keep each run's best network so far
+                        final[run], best_episode[run] = run_state(q_network, run), e
+            due = due_flights(ended, episode, self.eval_every, n_episodes)
+            if due.size:  # fly the greedy policies; keep each run's best network so far
                 with torch.no_grad():
                     flown = greedy_returns(mdp, reward, lambda states: q_network(
                         phi[states][:, None, :])[:, 0].argmax(dim=1).numpy(), self.gamma,
@@ -435,24 +304,21 @@ class DQN(BaseEstimator):
                 for run in due:
                     if flown[run] > best_return[run]:
                         best_return[run], best_episode[run] = flown[run], episode[run] - 1
-                        final[run] = _run_state(q_network, run)
-            done_all = int(episode.min())
-            if done_all > reported:
-                for point in sorted(p for p in reports if reported < p <= done_all):
-                    callback(point, returns[:, :point].copy())
-                reported = done_all
+                        final[run] = run_state(q_network, run)
+            reports.update(episode, returns)
             if not active.any():
                 break
         return {"q_network": q_network, "final": final, "returns": returns, "losses": losses,
                 "visited": visited, "gradient_steps": updates_of_run,
                 "best_episode": best_episode}
 
-    def _gradient_step(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
-                       optimizer: torch.optim.Optimizer, loss_fn: Any, memory: ReplayMemory,
-                       uniforms: NDArray[np.float64], phi: torch.Tensor) -> NDArray[np.float64]:
-        """One Adam step on every run's minibatch loss (eq. (29)); returns each run's loss."""
-        s, a, r, s_next, done = (torch.from_numpy(x) for x in memory.sample(uniforms))
-        obs, next_obs = phi[s], phi[s_next]  # (R, B, n_features)
+    def td_targets(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
+                   rewards: torch.Tensor, next_obs: torch.Tensor,
+                   dones: torch.Tensor) -> torch.Tensor:
+        """The TD targets Q+(s, a) of eq. (26), (R, B), of the minibatch with rewards,
+        next observations phi(s') and ``dones`` (1 where Q+ = R): ``R + gamma * (1 - done) *
+        Q_b(s', a')`` with Q_b the target network when ``target_update`` (else the network
+        being trained) and a' its argmax, or the online network's argmax with ``double_q``."""
         bootstrap_net = target_network if self.target_update else q_network
         with torch.no_grad():
             if self.double_q:
@@ -460,9 +326,27 @@ class DQN(BaseEstimator):
                 next_q = bootstrap_net(next_obs).gather(2, best)[..., 0]
             else:
                 next_q = bootstrap_net(next_obs).max(dim=2).values
-            td_target = r + self.gamma * next_q * (1.0 - done)  # Q+(s, a) of eq. (26)
+            return rewards + self.gamma * next_q * (1.0 - dones)
+
+    def minibatch_losses(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
+                         batch: Sequence[torch.Tensor], phi: torch.Tensor
+                         ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The TD targets (R, B) of eq. (26) and each run's minibatch loss (R,), eq. (29) or
+        Huber's, for ``batch = (s, a, R, s', done)`` (flat states, each (R, B)) and the
+        features ``phi`` of every state. The losses keep their graph (for ``backward``)."""
+        s, a, r, s_next, done = batch
+        obs, next_obs = phi[s], phi[s_next]  # (R, B, n_features)
+        td_target = self.td_targets(q_network, target_network, r, next_obs, done)
         old_val = q_network(obs).gather(2, a[..., None])[..., 0]
-        run_losses = loss_fn(old_val, td_target, reduction="none").mean(dim=1)
+        loss_fn = F.mse_loss if self.loss == "mse" else F.smooth_l1_loss
+        return td_target, loss_fn(old_val, td_target, reduction="none").mean(dim=1)
+
+    def _gradient_step(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
+                       optimizer: torch.optim.Optimizer, memory: ReplayMemory,
+                       uniforms: NDArray[np.float64], phi: torch.Tensor) -> NDArray[np.float64]:
+        """One Adam step on every run's minibatch loss (eq. (29)); returns each run's loss."""
+        batch = [torch.from_numpy(x) for x in memory.sample(uniforms)]
+        _, run_losses = self.minibatch_losses(q_network, target_network, batch, phi)
         optimizer.zero_grad()
         run_losses.sum().backward()  # each run's gradient is its own loss's
         optimizer.step()
@@ -481,11 +365,7 @@ class DQN(BaseEstimator):
         model.weights_ = w
         model.episode_returns_ = state["returns"][run]
         model.episode_losses_ = state["losses"][run]
-        visited = state["visited"][run]
-        cells, _, powers = np.unravel_index(np.maximum(visited, 0),
-                                            env.tables.features.values.shape[:3])
-        model.episode_cells_ = np.where(visited >= 0, cells, -1)
-        model.episode_powers_ = np.where(visited >= 0, powers, -1)
+        record_episodes(model, env, state["visited"][run])
         model.n_gradient_steps_ = int(state["gradient_steps"][run])
         model.best_episode_ = int(state["best_episode"][run])
         return model
@@ -522,19 +402,7 @@ class DQN(BaseEstimator):
         ``episode_losses``, ``n_gradient_steps``, ``best_episode`` and ``sha256``, the
         :func:`~uavirl_edu.loading.digest` of all the others."""
         self._check_fitted()
-        state = {name: t.detach().clone() for name, t in self.q_network_.state_dict().items()}
-        payload: dict[str, Any] = {
-            "format": _FILE_FORMAT, "version": _FILE_VERSION,
-            "params": plain_params(self.get_params()),
-            "state_dict": state,
-            "reward_weights": torch.from_numpy(np.array(self.weights_, dtype=float)),
-            "episode_returns": torch.from_numpy(np.array(self.episode_returns_, dtype=float)),
-            "episode_losses": torch.from_numpy(np.array(self.episode_losses_, dtype=float)),
-            "n_gradient_steps": int(self.n_gradient_steps_),
-            "best_episode": int(self.best_episode_),
-        }
-        payload["sha256"] = digest(_as_arrays(FileCheck(path, "DQN"), payload))
-        return atomic_write(path, lambda handle: torch.save(payload, handle))
+        return save_dqn(self, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "DQN":
@@ -545,103 +413,4 @@ class DQN(BaseEstimator):
         corrupted or edited file (the zip's CRCs, then the checksum), another format version,
         parameters :class:`DQN` rejects, a network whose tensors are not the float32, finite
         layers of ``hidden_sizes``, and every other field's type, dtype, shape and range."""
-        check = FileCheck(path, "DQN")
-        check.existing_file()
-        check.archive()
-        try:
-            payload = torch.load(check.path, map_location="cpu", weights_only=True)
-        except Exception as exc:  # a bad pickle opcode, a forbidden global, a bad record, ...
-            raise check.error(f"it is not a readable DQN file, truncated or damaged ({exc})"
-                              ) from exc
-        if not isinstance(payload, dict):
-            raise check.error(f"holds a {type(payload).__name__}: not a DQN file (expected a "
-                              f"dict of format {_FILE_FORMAT!r})")
-        fmt, version = payload.get("format"), payload.get("version")
-        if not (isinstance(fmt, str) and fmt == _FILE_FORMAT):
-            raise check.error(f"= {short_repr(fmt)}: not a DQN file (expected "
-                              f"{_FILE_FORMAT!r})", "format")
-        if not (type(version) is int and version == _FILE_VERSION):
-            raise check.error(f"says DQN file version {short_repr(version)}, which is not "
-                              f"supported (expected {_FILE_VERSION})", "version")
-        check.members(payload, _FILE_FIELDS, noun="fields")
-        fields = _as_arrays(check, payload)
-        check.checksum(fields)
-        model = check_params(check, cls, payload["params"], DQN._validate_params)
-        n_episodes = model.n_episodes
-        net = _network(check, fields["state_dict"], model.hidden_sizes)
-        model.weights_ = check.array("reward_weights", fields["reward_weights"], float,
-                                            (N_FEATURES,))
-        model.episode_returns_ = check.array("episode_returns", fields["episode_returns"],
-                                             float, (n_episodes,))
-        model.episode_losses_ = check.array("episode_losses", fields["episode_losses"], float,
-                                            (n_episodes,), nan=True, low=0.0)
-        model.n_gradient_steps_ = check.integer("n_gradient_steps", payload["n_gradient_steps"],
-                                                low=0)
-        model.best_episode_ = check.integer("best_episode", payload["best_episode"], low=0,
-                                            high=n_episodes - 1)
-        model.q_network_ = net
-        return model
-
-
-_FILE_FIELDS = ("format", "version", "params", "state_dict", "reward_weights",
-                "episode_returns", "episode_losses", "n_gradient_steps", "best_episode",
-                "sha256")
-"""The entries of a DQN file's payload."""
-_TENSOR_FIELDS = ("reward_weights", "episode_returns", "episode_losses")
-
-
-def _as_arrays(check: FileCheck, payload: dict[str, Any]) -> dict[str, Any]:
-    """The payload with its tensors (``state_dict``'s and the arrays') as NumPy arrays;
-    ValueError naming the field when one is not a tensor NumPy can hold."""
-    fields = dict(payload)
-    state = payload.get("state_dict")
-    if not (isinstance(state, dict) and state and all(isinstance(k, str) for k in state)):
-        raise check.error(f"is a {type(state).__name__}, expected a non-empty dict of named "
-                          "tensors", "state_dict")
-    fields["state_dict"] = {name: _tensor_array(check, f"state_dict[{name}]", value)
-                            for name, value in state.items()}
-    for name in _TENSOR_FIELDS:
-        fields[name] = _tensor_array(check, name, payload.get(name))
-    return fields
-
-
-def _tensor_array(check: FileCheck, name: str, value: object) -> NDArray[Any]:
-    """A plain CPU tensor's values as a NumPy array (sharing its memory)."""
-    if not isinstance(value, torch.Tensor):
-        raise check.error(f"is a {type(value).__name__}, expected a tensor", name)
-    try:
-        return value.detach().resolve_conj().resolve_neg().numpy()
-    except (TypeError, RuntimeError) as error:  # bfloat16, sparse, quantized, meta, ...
-        raise check.error(f"is a {value.dtype} {value.layout} tensor NumPy cannot hold "
-                          f"({error})", name) from error
-
-
-def _network(check: FileCheck, state: dict[str, NDArray[Any]],
-             hidden_sizes: tuple[int, ...]) -> nn.Sequential:
-    """The ``nn.Sequential`` of Fig. 4 holding ``state``: Linear layers 5 -> hidden_sizes ->
-    n_actions (a positive multiple of 6) with ReLUs between, float32 finite tensors."""
-    n_layers = len(hidden_sizes) + 1
-    names = [f"{2 * layer}.{part}" for layer in range(n_layers) for part in ("weight", "bias")]
-    check.members(state, names, noun="tensors", field="state_dict")
-    out = state[names[-2]]
-    n_actions = out.shape[0] if out.ndim == 2 else 0
-    if not (n_actions and n_actions % N_MOVES == 0):
-        raise check.error(f"has shape {out.shape}, expected (n_actions, {hidden_sizes[-1]}) "
-                          f"with n_actions a positive multiple of {N_MOVES}",
-                          f"state_dict[{names[-2]}]")
-    sizes = (N_FEATURES, *hidden_sizes, n_actions)
-    layers: list[nn.Module] = []
-    for layer, (fan_in, fan_out) in enumerate(zip(sizes[:-1], sizes[1:])):
-        linear = nn.Linear(fan_in, fan_out)
-        with torch.no_grad():
-            for part, shape in (("weight", (fan_out, fan_in)), ("bias", (fan_out,))):
-                name = f"{2 * layer}.{part}"
-                values = check.array(f"state_dict[{name}]", state[name], np.float32, shape)
-                getattr(linear, part).copy_(torch.from_numpy(values))
-        layers += [linear, nn.ReLU()]
-    return nn.Sequential(*layers[:-1]).eval()
-
-
-def _run_state(network: StackedQNetwork, run: int) -> dict[str, torch.Tensor]:
-    """A copy of run ``run``'s parameters (its slice of every stacked tensor)."""
-    return {name: p[run].detach().clone() for name, p in network.state_dict().items()}
+        return load_dqn(cls, path)

@@ -24,7 +24,6 @@ the same bits in a batch as alone.
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -35,27 +34,25 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
-from ..callbacks import TrainingCallback, callback_points
-from ..env import N_MOVES, UAVEnv
-from ..features import N_FEATURES, check_weights
-from ..atomic_files import atomic_write
-from ..loading import FileCheck, check_params, digest, plain_params, short_repr
-from .basis import (BASES, basis_table, check_basis, distinct_observations, fit_basis,
-                    has_bias, transform)
-from .flat_mdp import FlatMDP, greedy_returns, resolve_weights
+from ..callbacks import callback_points
+from ..env import UAVEnv
+from ..features import N_FEATURES
+from .basis import BASES, basis_table, check_basis, distinct_observations, fit_basis, has_bias, \
+    transform
+from .exploration import draw_block, epsilon_schedule
+from .flat_mdp import FlatMDP, greedy_returns
+from .params import (TRUNCATIONS, check_choice, check_eval_every, check_learning_rate,
+                     check_run_weights, check_unit)
+from .qlearning_file import QLEARNING_FILE, load_qlearning, save_qlearning
+from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
 
 __all__ = ["ALGORITHM_2", "AUTHORS_CODE", "BASES", "TRUNCATIONS", "epsilon_schedule",
            "exploration_draws", "QLearningLFA"]
 
-_FORMAT = "uavirl_edu.QLearningLFA"
-_VERSION = 4
-"""Version of the file layout written by :meth:`QLearningLFA.save` (4: with a checksum)."""
-_FITTED = ("theta_", "episode_returns_", "episode_cells_", "episode_powers_", "weights_",
-           "basis_", "basis_observations_")
+_VERSION = QLEARNING_FILE.version
+"""Version of the file layout written by :meth:`QLearningLFA.save`."""
 _BLOCK_STEPS = 8192
 """Steps whose random numbers are drawn from the Generator in one call."""
-TRUNCATIONS = ("bootstrap", "terminal")
-"""TD targets of a step that cuts an episode short of the destination."""
 ALGORITHM_2: dict[str, Any] = {"learning_rate": 0.001, "l2": 0.0, "epsilon_min": 0.1,
                                "max_episode_steps": "hop_limit", "truncation": "bootstrap",
                                "basis": "raw", "eval_every": None}
@@ -70,33 +67,15 @@ only to 0.65; their episodes also run past the hop limit (``max_episode_steps=No
 def exploration_draws(rng: np.random.Generator, n_actions: int
                       ) -> Iterator[tuple[float, int]]:
     """Endless ``(u, random action)`` pairs, one per training step: the step explores when
-    ``u < epsilon``. Drawn from ``rng`` in blocks of ``_BLOCK_STEPS`` (first the uniforms,
-    then the actions), so the stream does not depend on how long the episodes are. Each run
-    of :meth:`QLearningLFA.fit_runs` draws exactly this stream."""
+    ``u < epsilon``. Drawn from ``rng`` in blocks of ``_BLOCK_STEPS`` (:func:`draw_block`:
+    first the uniforms, then the actions), so the stream does not depend on how long the
+    episodes are. Each run of :meth:`QLearningLFA.fit_runs` draws exactly this stream."""
     while True:
-        uniforms = rng.random(_BLOCK_STEPS).tolist()
-        actions = rng.integers(n_actions, size=_BLOCK_STEPS).tolist()
-        yield from zip(uniforms, actions)
+        uniforms, actions = draw_block(rng, n_actions, _BLOCK_STEPS)
+        yield from zip(uniforms.tolist(), actions.tolist())
 
 
-def epsilon_schedule(n_episodes: int, epsilon_min: float = 0.1) -> NDArray[np.float64]:
-    """The exploration rate of every episode, as Algorithm 2 updates it.
-
-    epsilon starts at 1; after each episode ``e > n_episodes / 10`` it drops by
-    ``1 / n_episodes`` while above ``epsilon_min``. (With the paper's 1e4 episodes it reaches
-    0.1002 in the last episode.)
-    """
-    if not (isinstance(n_episodes, (int, np.integer)) and n_episodes >= 1):
-        raise ValueError(f"n_episodes = {n_episodes!r} is invalid: expected an integer >= 1")
-    if not 0.0 <= epsilon_min <= 1.0:
-        raise ValueError(f"epsilon_min = {epsilon_min!r} is invalid: expected a number in "
-                         "[0, 1]")
-    episodes = np.arange(n_episodes)
-    decays = np.maximum(episodes - 1 - n_episodes // 10, 0)  # episodes j < e with j > N/10
-    return np.maximum(1.0 - decays / n_episodes, epsilon_min)
-
-
-class QLearningLFA(BaseEstimator):
+class QLearningLFA(FitRunsMixin, BaseEstimator):
     """Q-learning with linear function approximation, Algorithm 2 of the paper.
 
     Parameters
@@ -169,12 +148,8 @@ class QLearningLFA(BaseEstimator):
         self.random_state = random_state
 
     def _check_params(self) -> None:
-        if not (isinstance(self.gamma, (int, float)) and 0.0 <= self.gamma <= 1.0):
-            raise ValueError(f"gamma = {self.gamma!r} is invalid: expected a number in [0, 1]")
-        if not (isinstance(self.learning_rate, (int, float)) and np.isfinite(self.learning_rate)
-                and self.learning_rate > 0):
-            raise ValueError(f"learning_rate = {self.learning_rate!r} is invalid: expected a "
-                             "finite number > 0")
+        check_unit("gamma", self.gamma)
+        check_learning_rate(self.learning_rate)
         if not (isinstance(self.l2, (int, float)) and 0.0 <= self.l2
                 and self.learning_rate * self.l2 < 1.0):
             raise ValueError(f"l2 = {self.l2!r} is invalid: expected a number >= 0 with "
@@ -190,34 +165,9 @@ class QLearningLFA(BaseEstimator):
             raise ValueError("max_episode_steps = None is invalid with epsilon_min = 0: a "
                              "greedy loop would never reach the destination (expected "
                              "epsilon_min > 0 or a step limit)")
-        if self.truncation not in TRUNCATIONS:
-            raise ValueError(f"truncation = {self.truncation!r} is invalid: expected one of "
-                             f"{list(TRUNCATIONS)}")
+        check_choice("truncation", self.truncation, TRUNCATIONS)
         check_basis(self.basis)
-        every = self.eval_every
-        if every is not None and (isinstance(every, bool) or not isinstance(
-                every, (int, np.integer)) or every < 1):
-            raise ValueError(f"eval_every = {every!r} is invalid: expected None or an integer "
-                             ">= 1")
-
-    def fit(self, env: UAVEnv, weights: ArrayLike | None = None, *,
-            callback: TrainingCallback | None = None,
-            callback_every: int = 100) -> "QLearningLFA":
-        """Algorithm 2 on ``env`` with the reward ``weights . phi`` (None: ``env.weights``).
-
-        :meth:`fit_runs` with the one run ``random_state``. ``callback(episodes_done,
-        returns_so_far)``, if given, is called after every ``callback_every`` episodes and
-        after the last (the live training view); it does not change the training. Raises
-        ValueError when theta diverges (stops being finite)."""
-        w = resolve_weights(env, weights)
-        report = None if callback is None else (lambda n, returns: callback(n, returns[0]))
-        if callback is not None and not callable(callback):
-            report = callback  # rejected by callback_points with its own message
-        (run,) = self.fit_runs(env, w[None], [self.random_state], callback=report,
-                               callback_every=callback_every)
-        for name in _FITTED:
-            setattr(self, name, getattr(run, name))
-        return self
+        check_eval_every(self.eval_every)
 
     @np.errstate(over="ignore", invalid="ignore")  # a diverging theta is reported below
     def fit_runs(self, env: UAVEnv, weights: ArrayLike, random_states: Sequence[Any], *,
@@ -237,15 +187,10 @@ class QLearningLFA(BaseEstimator):
         returns of those episodes. Raises ValueError naming the run when its theta diverges.
         """
         self._check_params()
-        reports = callback_points(self.n_episodes, callback, callback_every)
-        seeds = list(random_states)
+        reports = EpisodeReports(callback_points(self.n_episodes, callback, callback_every),
+                                 callback)
+        w_runs, seeds = check_run_weights(weights, random_states)
         n_runs = len(seeds)
-        w_runs = np.asarray(weights, dtype=float)
-        if n_runs < 1 or w_runs.shape != (n_runs, N_FEATURES):
-            raise ValueError(f"weights of shape {w_runs.shape} is invalid with "
-                             f"{n_runs} random_states: expected ({n_runs}, {N_FEATURES}) "
-                             "weights, one row per run, and at least one run")
-        w_runs = np.stack([check_weights(w) for w in w_runs])
         mdp = FlatMDP.from_env(env, w_runs[0])
         observations = distinct_observations(mdp.phi)
         fitted = fit_basis(self.basis, observations)
@@ -278,7 +223,6 @@ class QLearningLFA(BaseEstimator):
         total = np.zeros(n_runs)
         live = np.arange(n_runs)  # the runs with episodes left
         best_theta, best_return = theta.copy(), np.full(n_runs, -np.inf)
-        reported = 0
         t = 0
         while live.size:
             j = t % _BLOCK_STEPS
@@ -327,37 +271,29 @@ class QLearningLFA(BaseEstimator):
                 returns[done, episode[done]] = total[done]
                 episode[done] += 1
                 total[done], steps[done] = 0.0, 0
-                if self.eval_every is not None:  # keep each run's best greedy flight
-                    due = done[(episode[done] % self.eval_every == 0)
-                               | (episode[done] == n_episodes)]
-                    if due.size:
-                        flown = greedy_returns(
-                            mdp, reward[due], lambda states: (
-                                theta[due[:, None], columns[states]]
-                                * values[states][:, :, None]).sum(axis=1).argmax(axis=1),
-                            gamma, hop_limit)
-                        better = due[flown > best_return[due]]
-                        best_return[better] = flown[flown > best_return[due]]
-                        best_theta[better] = theta[better]
+                due = due_flights(done, episode, self.eval_every, n_episodes)
+                if due.size:  # keep each run's best greedy flight
+                    flown = greedy_returns(
+                        mdp, reward[due], lambda states: (
+                            theta[due[:, None], columns[states]]
+                            * values[states][:, :, None]).sum(axis=1).argmax(axis=1),
+                        gamma, hop_limit)
+                    better = due[flown > best_return[due]]
+                    best_return[better] = flown[flown > best_return[due]]
+                    best_theta[better] = theta[better]
                 if (episode[done] == n_episodes).any():
                     live = np.flatnonzero(episode < n_episodes)
-                fewest = int(episode.min())
-                if fewest != reported and fewest in reports:
-                    callback(fewest, returns[:, :fewest].copy())
-                reported = fewest
+                reports.update(episode, returns)
         if self.eval_every is not None:
             theta = best_theta
         theta = theta[:, :-1].transpose(0, 2, 1)  # (R, n_actions, n_columns)
         if limit is None:
             visited = visited[:, :, :int((visited >= 0).sum(axis=2).max())]
-        cells, _, powers = np.unravel_index(np.maximum(visited, 0),
-                                            env.tables.features.values.shape[:3])
         fits = []
         for r, seed in enumerate(seeds):
             run = clone(self).set_params(random_state=seed)
             run.theta_, run.episode_returns_, run.weights_ = theta[r].copy(), returns[r], w_runs[r]
-            run.episode_cells_ = np.where(visited[r] >= 0, cells[r], -1)
-            run.episode_powers_ = np.where(visited[r] >= 0, powers[r], -1)
+            record_episodes(run, env, visited[r])
             run.basis_ = fitted  # fitted on the env's table, the same for every run
             run.basis_observations_ = observations
             fits.append(run)
@@ -388,18 +324,7 @@ class QLearningLFA(BaseEstimator):
         ``episode_returns``, ``weights``, ``basis_observations`` and ``sha256``, the
         :func:`~uavirl_edu.loading.digest` of all the others."""
         check_is_fitted(self, "theta_")
-        if not isinstance(self.basis, str):
-            raise ValueError(f"basis = {self.basis!r} cannot be saved: expected one of "
-                             f"{list(BASES)} (a transformer object is not stored, no pickle)")
-        fields: dict[str, NDArray] = {
-            "format": np.array(_FORMAT), "version": np.array(_VERSION),
-            "params": np.array(json.dumps(plain_params(self.get_params()))),
-            "theta": np.asarray(self.theta_, dtype=float),
-            "episode_returns": np.asarray(self.episode_returns_, dtype=float),
-            "weights": np.asarray(self.weights_, dtype=float),
-            "basis_observations": np.asarray(self.basis_observations_, dtype=float)}
-        fields["sha256"] = np.array(digest(fields))
-        return atomic_write(path, lambda handle: np.savez(handle, **fields))
+        return save_qlearning(self, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "QLearningLFA":
@@ -410,51 +335,4 @@ class QLearningLFA(BaseEstimator):
         corrupted or edited file (the checksum), another format version, parameters the
         estimator rejects, and every array's dtype, shape and finiteness. The basis is
         refitted on the stored distinct observations (deterministic)."""
-        check = FileCheck(path, "QLearningLFA")
-        fields = check.npz()
-        check.members(fields, ("format", "version"), fields)  # the layout's version first
-        fmt = check.text("format", fields["format"])
-        if fmt != _FORMAT:
-            raise check.error(f"holds {fmt!r}, not a QLearningLFA model (expected {_FORMAT!r})",
-                              "format")
-        version = check.integer("version", fields["version"])
-        if version != _VERSION:
-            raise check.error(f"says format version {version}, which is not supported: this "
-                              f"version of uavirl_edu reads version {_VERSION}", "version")
-        check.members(fields, _FIELDS)
-        check.checksum(fields)
-        returns = check.array("episode_returns", fields["episode_returns"], float, (None,))
-
-        def validate(model: QLearningLFA) -> None:
-            if model.n_episodes != returns.shape[0]:  # before the schedule is built
-                raise ValueError(f"n_episodes = {short_repr(model.n_episodes)} is invalid: "
-                                 f"field 'episode_returns' holds {returns.shape[0]} returns")
-            model._check_params()
-
-        model = check_params(check, cls, check.json("params", fields["params"]), validate)
-        weights = check.array("weights", fields["weights"], float, (N_FEATURES,))
-        observations = check.array("basis_observations", fields["basis_observations"], float,
-                                   (None, N_FEATURES))
-        with np.errstate(over="ignore"):  # values past float32 are not observations
-            distinct = distinct_observations(observations)
-        if not (observations.shape[0] and np.array_equal(distinct, observations)):
-            raise check.error(f"holds {observations.shape[0]} rows, expected at least one, "
-                              "distinct, sorted and at float32 precision (the distinct "
-                              "observations the basis is fitted on)", "basis_observations")
-        try:
-            basis = fit_basis(model.basis, observations)
-            n_columns = basis_table(basis, observations[:1], model.basis).n_columns
-        except ValueError as error:
-            raise check.error(f"cannot fit the basis: {error}", "basis_observations") from error
-        theta = check.array("theta", fields["theta"], float, (None, n_columns))
-        if not (theta.shape[0] and theta.shape[0] % N_MOVES == 0):
-            raise check.error(f"has shape {theta.shape}, expected (n_actions, {n_columns}) with "
-                              f"n_actions a positive multiple of {N_MOVES}", "theta")
-        model.theta_, model.episode_returns_, model.weights_ = theta, returns, weights
-        model.basis_, model.basis_observations_ = basis, observations
-        return model
-
-
-_FIELDS = ("format", "version", "params", "theta", "episode_returns", "weights",
-           "basis_observations", "sha256")
-"""The arrays of a QLearningLFA file."""
+        return load_qlearning(cls, path)

@@ -1,0 +1,140 @@
+"""The file of a trained DQN (Algorithm 3): ``torch.save`` of the parameters and the network.
+
+:func:`save_dqn` and :func:`load_dqn` are :meth:`DQN.save <uavirl_edu.learners.dqn.DQN.save>`
+and :meth:`DQN.load <uavirl_edu.learners.dqn.DQN.load>`; the layout is
+:data:`DQN_FILE` (:class:`~uavirl_edu.learners.persistence.ModelFile`).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+from torch import nn
+
+from ..env import N_MOVES
+from ..features import N_FEATURES
+from ..loading import FileCheck, check_params, plain_params
+from .persistence import ModelFile
+
+if TYPE_CHECKING:
+    from .dqn import DQN
+
+__all__ = ["DQN_FILE", "save_dqn", "load_dqn"]
+
+DQN_FILE = ModelFile(
+    format="uavirl_edu.DQN", version=2, what="DQN",
+    fields=("format", "version", "params", "state_dict", "reward_weights", "episode_returns",
+            "episode_losses", "n_gradient_steps", "best_episode", "sha256"))
+"""Format version 2: ``format``, ``version``, ``params``, ``state_dict`` (the
+``nn.Sequential``'s float32 tensors), ``reward_weights``, ``episode_returns``,
+``episode_losses``, ``n_gradient_steps``, ``best_episode`` and ``sha256``."""
+_TENSOR_FIELDS = ("reward_weights", "episode_returns", "episode_losses")
+
+
+def save_dqn(model: "DQN", path: str | os.PathLike) -> Path:
+    """Write ``model``'s parameters and trained network with ``torch.save`` (atomically)."""
+    state = {name: t.detach().clone() for name, t in model.q_network_.state_dict().items()}
+    payload: dict[str, Any] = {
+        "format": DQN_FILE.format, "version": DQN_FILE.version,
+        "params": plain_params(model.get_params()),
+        "state_dict": state,
+        "reward_weights": torch.from_numpy(np.array(model.weights_, dtype=float)),
+        "episode_returns": torch.from_numpy(np.array(model.episode_returns_, dtype=float)),
+        "episode_losses": torch.from_numpy(np.array(model.episode_losses_, dtype=float)),
+        "n_gradient_steps": int(model.n_gradient_steps_),
+        "best_episode": int(model.best_episode_),
+    }
+    return DQN_FILE.write(path, payload, lambda handle, fields: torch.save(fields, handle),
+                          as_read=lambda fields: _as_arrays(DQN_FILE.checker(path), fields))
+
+
+def load_dqn(cls: type["DQN"], path: str | os.PathLike) -> "DQN":
+    """Read a file written by :func:`save_dqn` with ``torch.load(weights_only=True)`` as a
+    fitted ``cls``; every defect is a ``ValueError`` naming the file and the field."""
+    check = DQN_FILE.checker(path)
+    check.existing_file()
+    check.archive()
+    try:
+        payload = torch.load(check.path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # a bad pickle opcode, a forbidden global, a bad record, ...
+        raise check.error(f"it is not a readable DQN file, truncated or damaged ({exc})"
+                          ) from exc
+    if not isinstance(payload, dict):
+        raise check.error(f"holds a {type(payload).__name__}: not a DQN file (expected a "
+                          f"dict of format {DQN_FILE.format!r})")
+    DQN_FILE.check_header(check, payload.get("format"), payload.get("version"))
+    check.members(payload, DQN_FILE.fields, noun="fields")
+    fields = _as_arrays(check, payload)
+    check.checksum(fields)
+    model = check_params(check, cls, payload["params"], cls._validate_params)
+    n_episodes = model.n_episodes
+    net = _network(check, fields["state_dict"], model.hidden_sizes)
+    model.weights_ = check.array("reward_weights", fields["reward_weights"], float,
+                                 (N_FEATURES,))
+    model.episode_returns_ = check.array("episode_returns", fields["episode_returns"],
+                                         float, (n_episodes,))
+    model.episode_losses_ = check.array("episode_losses", fields["episode_losses"], float,
+                                        (n_episodes,), nan=True, low=0.0)
+    model.n_gradient_steps_ = check.integer("n_gradient_steps", payload["n_gradient_steps"],
+                                            low=0)
+    model.best_episode_ = check.integer("best_episode", payload["best_episode"], low=0,
+                                        high=n_episodes - 1)
+    model.q_network_ = net
+    return model
+
+
+def _as_arrays(check: FileCheck, payload: dict[str, Any]) -> dict[str, Any]:
+    """The payload with its tensors (``state_dict``'s and the arrays') as NumPy arrays;
+    ValueError naming the field when one is not a tensor NumPy can hold."""
+    fields = dict(payload)
+    state = payload.get("state_dict")
+    if not (isinstance(state, dict) and state and all(isinstance(k, str) for k in state)):
+        raise check.error(f"is a {type(state).__name__}, expected a non-empty dict of named "
+                          "tensors", "state_dict")
+    fields["state_dict"] = {name: _tensor_array(check, f"state_dict[{name}]", value)
+                            for name, value in state.items()}
+    for name in _TENSOR_FIELDS:
+        fields[name] = _tensor_array(check, name, payload.get(name))
+    return fields
+
+
+def _tensor_array(check: FileCheck, name: str, value: object) -> NDArray[Any]:
+    """A plain CPU tensor's values as a NumPy array (sharing its memory)."""
+    if not isinstance(value, torch.Tensor):
+        raise check.error(f"is a {type(value).__name__}, expected a tensor", name)
+    try:
+        return value.detach().resolve_conj().resolve_neg().numpy()
+    except (TypeError, RuntimeError) as error:  # bfloat16, sparse, quantized, meta, ...
+        raise check.error(f"is a {value.dtype} {value.layout} tensor NumPy cannot hold "
+                          f"({error})", name) from error
+
+
+def _network(check: FileCheck, state: dict[str, NDArray[Any]],
+             hidden_sizes: tuple[int, ...]) -> nn.Sequential:
+    """The ``nn.Sequential`` of Fig. 4 holding ``state``: Linear layers 5 -> hidden_sizes ->
+    n_actions (a positive multiple of 6) with ReLUs between, float32 finite tensors."""
+    n_layers = len(hidden_sizes) + 1
+    names = [f"{2 * layer}.{part}" for layer in range(n_layers) for part in ("weight", "bias")]
+    check.members(state, names, noun="tensors", field="state_dict")
+    out = state[names[-2]]
+    n_actions = out.shape[0] if out.ndim == 2 else 0
+    if not (n_actions and n_actions % N_MOVES == 0):
+        raise check.error(f"has shape {out.shape}, expected (n_actions, {hidden_sizes[-1]}) "
+                          f"with n_actions a positive multiple of {N_MOVES}",
+                          f"state_dict[{names[-2]}]")
+    sizes = (N_FEATURES, *hidden_sizes, n_actions)
+    layers: list[nn.Module] = []
+    for layer, (fan_in, fan_out) in enumerate(zip(sizes[:-1], sizes[1:])):
+        linear = nn.Linear(fan_in, fan_out)
+        with torch.no_grad():
+            for part, shape in (("weight", (fan_out, fan_in)), ("bias", (fan_out,))):
+                name = f"{2 * layer}.{part}"
+                values = check.array(f"state_dict[{name}]", state[name], np.float32, shape)
+                getattr(linear, part).copy_(torch.from_numpy(values))
+        layers += [linear, nn.ReLU()]
+    return nn.Sequential(*layers[:-1]).eval()
