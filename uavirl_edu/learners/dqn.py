@@ -25,10 +25,9 @@ The training step reads as in CleanRL's ``dqn.py``::
 
 from __future__ import annotations
 
-import contextlib
 import copy
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -44,9 +43,9 @@ from ..env import UAVEnv
 from .dqn_file import _as_arrays, load_dqn, save_dqn
 from .exploration import draw_block, exploration_rates
 from .flat_mdp import FlatMDP, greedy_returns
-from .networks import StackedQNetwork, run_state
+from .networks import StackedQNetwork, run_state, sequential_network, torch_threads
 from .params import (TRUNCATIONS, check_choice, check_eval_every, check_int, check_learning_rate,
-                     check_run_weights, check_unit)
+                     check_obs, check_run_weights, check_unit)
 from .replay import ReplayMemory
 from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
 
@@ -66,16 +65,6 @@ PAPER_DQN: dict[str, Any] = {
     "truncation": "bootstrap", "eval_every": None,
 }
 """Algorithm 3 with Table 2's values: ``DQN(**PAPER_DQN)`` or :meth:`DQN.paper`."""
-
-
-@contextlib.contextmanager
-def _torch_threads(n: int) -> Iterator[None]:
-    previous = torch.get_num_threads()
-    torch.set_num_threads(n)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(previous)
 
 
 class DQN(FitRunsMixin, BaseEstimator):
@@ -208,7 +197,7 @@ class DQN(FitRunsMixin, BaseEstimator):
                                  callback)
         rngs = [np.random.default_rng(seed) for seed in seeds]
         generators = [torch.Generator().manual_seed(int(rng.integers(2**63))) for rng in rngs]
-        with _torch_threads(1):
+        with torch_threads(1):
             state = self._train(env, w, rngs, generators, reports)
         return [self._fitted_run(run, env, w[run], seeds[run], state)
                 for run in range(w.shape[0])]
@@ -308,7 +297,7 @@ class DQN(FitRunsMixin, BaseEstimator):
             reports.update(episode, returns)
             if not active.any():
                 break
-        return {"q_network": q_network, "final": final, "returns": returns, "losses": losses,
+        return {"final": final, "returns": returns, "losses": losses,
                 "visited": visited, "gradient_steps": updates_of_run,
                 "best_episode": best_episode}
 
@@ -355,13 +344,7 @@ class DQN(FitRunsMixin, BaseEstimator):
     def _fitted_run(self, run: int, env: UAVEnv, w: NDArray[np.float64],
                     random_state: Any, state: dict[str, Any]) -> "DQN":
         model = clone(self).set_params(random_state=random_state)
-        network: StackedQNetwork = state["q_network"]
-        with torch.no_grad():
-            single = StackedQNetwork(network.weights[0].shape[1], self.hidden_sizes,
-                                     network.weights[-1].shape[2], [torch.Generator()])
-            single.load_state_dict({name: value[None] for name, value in
-                                    state["final"][run].items()})
-        model.q_network_ = single.sequential(0)
+        model.q_network_ = sequential_network(state["final"][run])
         model.weights_ = w
         model.episode_returns_ = state["returns"][run]
         model.episode_losses_ = state["losses"][run]
@@ -374,13 +357,7 @@ class DQN(FitRunsMixin, BaseEstimator):
     def q_values(self, obs: ArrayLike) -> NDArray[np.float32]:
         """Q(s, .) of one observation (shape (36,)) or of many (shape (n, 36))."""
         self._check_fitted()
-        x = np.asarray(obs, dtype=np.float32)
-        n_features = self.q_network_[0].in_features
-        if x.shape[-1:] != (n_features,) or x.ndim > 2:
-            raise ValueError(f"obs of shape {x.shape} is invalid: expected ({n_features},) or "
-                             f"(n, {n_features}) features")
-        if not np.isfinite(x).all():
-            raise ValueError("obs is invalid: expected finite features, got NaN or inf")
+        x = check_obs(obs, self.q_network_[0].in_features, np.float32)
         with torch.no_grad():
             return self.q_network_(torch.from_numpy(x)).numpy()
 

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, TypeVar
 
 import numpy as np
 import torch
 from numpy.typing import NDArray
+from sklearn.base import BaseEstimator
 from torch import nn
 
 from ..env import N_MOVES
@@ -21,8 +22,7 @@ from ..features import N_FEATURES
 from ..loading import FileCheck, check_params, plain_params
 from .persistence import ModelFile
 
-if TYPE_CHECKING:
-    from .dqn import DQN
+E = TypeVar("E", bound=BaseEstimator)
 
 __all__ = ["DQN_FILE", "save_dqn", "load_dqn"]
 
@@ -36,7 +36,7 @@ DQN_FILE = ModelFile(
 _TENSOR_FIELDS = ("reward_weights", "episode_returns", "episode_losses")
 
 
-def save_dqn(model: "DQN", path: str | os.PathLike) -> Path:
+def save_dqn(model: Any, path: str | os.PathLike) -> Path:
     """Write ``model``'s parameters and trained network with ``torch.save`` (atomically)."""
     state = {name: t.detach().clone() for name, t in model.q_network_.state_dict().items()}
     payload: dict[str, Any] = {
@@ -53,7 +53,7 @@ def save_dqn(model: "DQN", path: str | os.PathLike) -> Path:
                           as_read=lambda fields: _as_arrays(DQN_FILE.checker(path), fields))
 
 
-def load_dqn(cls: type["DQN"], path: str | os.PathLike) -> "DQN":
+def load_dqn(cls: type[E], path: str | os.PathLike) -> E:
     """Read a file written by :func:`save_dqn` with ``torch.load(weights_only=True)`` as a
     fitted ``cls``; every defect is a ``ValueError`` naming the file and the field."""
     check = DQN_FILE.checker(path)
@@ -71,7 +71,7 @@ def load_dqn(cls: type["DQN"], path: str | os.PathLike) -> "DQN":
     check.members(payload, DQN_FILE.fields, noun="fields")
     fields = _as_arrays(check, payload)
     check.checksum(fields)
-    model = check_params(check, cls, payload["params"], cls._validate_params)
+    model = check_params(check, cls, payload["params"], cls._validate_params)  # type: ignore[attr-defined]
     n_episodes = model.n_episodes
     net = _network(check, fields["state_dict"], model.hidden_sizes)
     model.weights_ = check.array("reward_weights", fields["reward_weights"], float,

@@ -7,13 +7,14 @@ so one batched forward pass and one ``loss.backward()`` serve every run of Algor
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import contextlib
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["StackedQNetwork", "run_state"]
+__all__ = ["StackedQNetwork", "run_state", "sequential_network", "torch_threads"]
 
 
 class StackedQNetwork(nn.Module):
@@ -54,17 +55,34 @@ class StackedQNetwork(nn.Module):
 
     def sequential(self, run: int) -> nn.Sequential:
         """Run ``run``'s network as a plain ``nn.Sequential`` of ``nn.Linear`` and ``nn.ReLU``."""
-        layers: list[nn.Module] = []
-        for weight, bias in zip(self.weights, self.biases):
-            linear = nn.Linear(weight.shape[1], weight.shape[2])
-            with torch.no_grad():
-                linear.weight.copy_(weight[run].T)
-                linear.bias.copy_(bias[run, 0])
-            layers += [linear, nn.ReLU()]
-        return nn.Sequential(*layers[:-1]).eval()
+        return sequential_network(run_state(self, run))
 
 
 def run_state(network: StackedQNetwork, run: int) -> dict[str, torch.Tensor]:
     """A copy of run ``run``'s parameters (its slice of every stacked tensor)."""
     return {name: p[run].detach().clone() for name, p in network.state_dict().items()}
 
+
+def sequential_network(state: dict[str, torch.Tensor]) -> nn.Sequential:
+    """One run's network of Fig. 4, from its parameters ``state`` (:func:`run_state`), as a
+    plain ``nn.Sequential`` of ``nn.Linear`` and ``nn.ReLU`` in evaluation mode."""
+    layers: list[nn.Module] = []
+    for layer in range(len(state) // 2):
+        weight, bias = state[f"weights.{layer}"], state[f"biases.{layer}"]
+        linear = nn.Linear(weight.shape[0], weight.shape[1])
+        with torch.no_grad():
+            linear.weight.copy_(weight.T)
+            linear.bias.copy_(bias[0])
+        layers += [linear, nn.ReLU()]
+    return nn.Sequential(*layers[:-1]).eval()
+
+
+@contextlib.contextmanager
+def torch_threads(n: int) -> Iterator[None]:
+    """PyTorch's intra-op threads set to ``n`` inside the block (restored after)."""
+    previous = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)

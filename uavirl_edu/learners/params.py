@@ -12,13 +12,13 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 from ..checks import is_integer, is_number
 from ..features import N_FEATURES, check_weights
 
 __all__ = ["TRUNCATIONS", "check_int", "check_unit", "check_learning_rate", "check_choice",
-           "check_eval_every", "check_run_weights"]
+           "check_eval_every", "check_run_weights", "check_obs"]
 
 TRUNCATIONS = ("bootstrap", "terminal")
 """TD targets of a step that cuts an episode short of the destination: eq. (26) as written
@@ -66,3 +66,15 @@ def check_run_weights(weights: ArrayLike, random_states: Sequence[Any]
                          f"random_states: expected ({len(seeds)}, {N_FEATURES}) weights, one "
                          "row per run, and at least one run")
     return np.stack([check_weights(row) for row in w]), seeds
+
+
+def check_obs(obs: ArrayLike, n_features: int, dtype: DTypeLike = float) -> NDArray[Any]:
+    """One observation phi(s) of eq. (11), shape (n_features,), or many, (n, n_features), of
+    finite features, as an array of ``dtype``."""
+    x = np.asarray(obs, dtype=dtype)
+    if x.ndim not in (1, 2) or x.shape[-1] != n_features:
+        raise ValueError(f"obs of shape {x.shape} is invalid: expected ({n_features},) or "
+                         f"(n, {n_features}) features")
+    if not np.isfinite(x).all():
+        raise ValueError("obs is invalid: expected finite features, got NaN or inf")
+    return x

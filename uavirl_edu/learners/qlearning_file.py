@@ -11,10 +11,11 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
+from sklearn.base import BaseEstimator
 
 from ..env import N_MOVES
 from ..features import N_FEATURES
@@ -22,8 +23,7 @@ from ..loading import check_params, plain_params, short_repr
 from .basis import BASES, basis_table, distinct_observations, fit_basis
 from .persistence import ModelFile
 
-if TYPE_CHECKING:
-    from .qlearning_lfa import QLearningLFA
+E = TypeVar("E", bound=BaseEstimator)
 
 __all__ = ["QLEARNING_FILE", "save_qlearning", "load_qlearning"]
 
@@ -35,7 +35,7 @@ QLEARNING_FILE = ModelFile(
 ``theta``, ``episode_returns``, ``weights``, ``basis_observations`` and ``sha256``."""
 
 
-def save_qlearning(model: "QLearningLFA", path: str | os.PathLike) -> Path:
+def save_qlearning(model: Any, path: str | os.PathLike) -> Path:
     """Write ``model``'s parameters and linear models to ``path`` (.npz, atomically)."""
     if not isinstance(model.basis, str):
         raise ValueError(f"basis = {model.basis!r} cannot be saved: expected one of "
@@ -51,7 +51,7 @@ def save_qlearning(model: "QLearningLFA", path: str | os.PathLike) -> Path:
                                 stored=np.array)
 
 
-def load_qlearning(cls: type["QLearningLFA"], path: str | os.PathLike) -> "QLearningLFA":
+def load_qlearning(cls: type[E], path: str | os.PathLike) -> E:
     """Read a model written by :func:`save_qlearning` (no pickle) as a fitted ``cls``; every
     defect is a ``ValueError`` naming the file and the field. The basis is refitted on the
     stored distinct observations (deterministic)."""
@@ -64,7 +64,7 @@ def load_qlearning(cls: type["QLearningLFA"], path: str | os.PathLike) -> "QLear
     check.checksum(fields)
     returns = check.array("episode_returns", fields["episode_returns"], float, (None,))
 
-    def validate(model: "QLearningLFA") -> None:
+    def validate(model: Any) -> None:
         if model.n_episodes != returns.shape[0]:  # before the schedule is built
             raise ValueError(f"n_episodes = {short_repr(model.n_episodes)} is invalid: "
                              f"field 'episode_returns' holds {returns.shape[0]} returns")

@@ -42,7 +42,7 @@ from .basis import BASES, basis_table, check_basis, distinct_observations, fit_b
 from .exploration import draw_block, epsilon_schedule
 from .flat_mdp import FlatMDP, greedy_returns
 from .params import (TRUNCATIONS, check_choice, check_eval_every, check_learning_rate,
-                     check_run_weights, check_unit)
+                     check_obs, check_run_weights, check_unit)
 from .qlearning_file import QLEARNING_FILE, load_qlearning, save_qlearning
 from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
 
@@ -303,10 +303,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
     def q_values(self, obs: ArrayLike) -> NDArray[np.float64]:
         """Q(s, .) of eq. (25) for one feature vector (n_actions,) or a batch (n, n_actions)."""
         check_is_fitted(self, "theta_")
-        phi = np.asarray(obs, dtype=float)
-        if phi.ndim not in (1, 2) or phi.shape[-1:] != (N_FEATURES,):
-            raise ValueError(f"obs of shape {phi.shape} is invalid: expected {N_FEATURES} "
-                             "features in the last axis")
+        phi = check_obs(obs, N_FEATURES)
         x = transform(self.basis_, phi.reshape(-1, N_FEATURES), self.basis)
         bias = int(has_bias(self.basis))
         q = np.asarray(x @ self.theta_[:, bias:].T) + (self.theta_[:, 0] if bias else 0.0)

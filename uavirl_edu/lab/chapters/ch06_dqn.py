@@ -4,7 +4,7 @@ Exercises: the TD target of eq. (26) with a target network for a minibatch, the 
 (eq. (29), the MSE loss, and the Huber loss of the defaults) and the Double DQN target (the
 online network picks the next action, the target network values it). Their references run
 the package's own training step of Algorithm 3,
-:meth:`uavirl_edu.learners.dqn.DQN._gradient_step`.
+:meth:`uavirl_edu.learners.dqn.DQN.minibatch_losses`.
 
 Stored results: ``06-comparison`` (Algorithm 3 with Table 2's values against the defaults, on
 the expert's reward, several seeds) and ``06-irl`` (the DQN inside apprenticeship learning,
@@ -14,7 +14,6 @@ reference or a builder runs, so checking another chapter's answers does not load
 
 from __future__ import annotations
 
-import copy
 from typing import Any
 
 import numpy as np
@@ -41,36 +40,18 @@ def training_step(learner: Any, online: Any, target: Any, batch: tuple[Any, ...]
     ``learner``'s training step computes for ``batch = (s, a, R, s', done)`` (each ``(R, B)``)
     with the stacked networks ``online`` and ``target``.
 
-    It runs :meth:`~uavirl_edu.learners.dqn.DQN._gradient_step` itself on copies of the
-    networks (neither input is changed): a replay memory holding exactly the minibatch, rows
-    drawn in order, and a loss function that records the targets it is given.
+    It runs the learner's own :meth:`~uavirl_edu.learners.dqn.DQN.minibatch_losses` (the
+    targets of :meth:`~uavirl_edu.learners.dqn.DQN.td_targets`, then the loss), without a
+    gradient: neither network is changed.
     """
     import torch
-    import torch.nn.functional as F
 
-    from ...learners.dqn import ReplayMemory
-
-    s, a, r, s_next, done = (np.asarray(x) for x in batch)
-    n_runs, size = s.shape
-    memory = ReplayMemory(n_runs, size)
-    runs = np.arange(n_runs)
-    for i in range(size):
-        memory.add(runs, s[:, i], a[:, i], r[:, i].astype(np.float32), s_next[:, i],
-                   done[:, i].astype(np.float32))
-    uniforms = np.tile((np.arange(size) + 0.5) / size, (n_runs, 1))  # row i of every memory
-    base = F.mse_loss if learner.loss == "mse" else F.smooth_l1_loss
-    seen: list[torch.Tensor] = []
-
-    def recording_loss(old_val: torch.Tensor, td_target: torch.Tensor,
-                       reduction: str = "mean") -> torch.Tensor:
-        seen.append(td_target.detach().clone())
-        return base(old_val, td_target, reduction=reduction)
-
-    online_copy, target_copy = copy.deepcopy(online), copy.deepcopy(target)
-    optimizer = torch.optim.SGD(online_copy.parameters(), lr=0.0)
-    losses = learner._gradient_step(online_copy, target_copy, optimizer, recording_loss, memory,
-                                    uniforms, phi)
-    return seen[0].numpy().astype(float), np.asarray(losses, dtype=float)
+    dtypes = (np.int64, np.int64, np.float32, np.int64, np.float32)  # as the replay memory
+    tensors = [torch.from_numpy(np.ascontiguousarray(np.asarray(x), dtype=dtype))
+               for x, dtype in zip(batch, dtypes)]
+    with torch.no_grad():
+        targets, losses = learner.minibatch_losses(online, target, tensors, phi)
+    return targets.numpy().astype(float), losses.numpy().astype(float)
 
 
 def _td_targets(online: Any, target: Any, batch: tuple[Any, ...], phi: Any, gamma: float,
