@@ -13,7 +13,11 @@ and one ``optimizer.step()`` moves them all. The runs' losses are summed, so no 
 gradient depends on another's; each run draws every random number from its own generator.
 :meth:`DQN.fit` is the batch of one.
 
-The training step reads as in CleanRL's ``dqn.py``::
+The rooms around this loop: the network of Fig. 4 in :mod:`~uavirl_edu.learners.networks`,
+the replay memory in :mod:`~uavirl_edu.learners.replay`, the epsilon schedules in
+:mod:`~uavirl_edu.learners.exploration`, the file in :mod:`~uavirl_edu.learners.dqn_file`.
+The training step (:meth:`DQN.td_targets`, :meth:`DQN.minibatch_losses`) reads as in
+CleanRL's ``dqn.py``::
 
     with torch.no_grad():
         next_q = target_network(next_obs).max(dim=2).values
@@ -44,8 +48,9 @@ from .dqn_file import _as_arrays, load_dqn, save_dqn
 from .exploration import draw_block, exploration_rates
 from .flat_mdp import FlatMDP, greedy_returns
 from .networks import StackedQNetwork, run_state, sequential_network, torch_threads
-from .params import (TRUNCATIONS, check_choice, check_eval_every, check_int, check_learning_rate,
-                     check_obs, check_run_weights, check_unit)
+from .params import (TRUNCATIONS, check_choice, check_eval_every, check_fraction,
+                     check_hidden_sizes, check_int, check_learning_rate, check_obs,
+                     check_run_weights, check_unit)
 from .replay import ReplayMemory
 from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
 
@@ -159,17 +164,9 @@ class DQN(FitRunsMixin, BaseEstimator):
         check_learning_rate(self.learning_rate)
         check_int("batch_size", self.batch_size, 1)
         check_int("buffer_size", self.buffer_size, 1)
-        sizes = self.hidden_sizes
-        if not (isinstance(sizes, tuple) and sizes and all(
-                isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in sizes)):
-            raise ValueError(f"hidden_sizes = {sizes!r} is invalid: expected a non-empty "
-                             "tuple of positive integers")
+        check_hidden_sizes(self.hidden_sizes)
         check_unit("epsilon_min", self.epsilon_min)
-        fraction = self.exploration_fraction
-        if fraction is not None and (isinstance(fraction, bool) or not (
-                isinstance(fraction, (int, float)) and 0.0 < fraction <= 1.0)):
-            raise ValueError(f"exploration_fraction = {fraction!r} is invalid: expected None "
-                             "(Algorithm 3's schedule) or a number in (0, 1]")
+        check_fraction(self.exploration_fraction)
         if self.learning_starts is not None:
             check_int("learning_starts", self.learning_starts, 0)
         check_int("train_frequency", self.train_frequency, 1)
@@ -371,13 +368,9 @@ class DQN(FitRunsMixin, BaseEstimator):
 
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
-        """Write the parameters and the trained network with ``torch.save`` (atomically);
-        returns the path.
-
-        The payload (format version 2): ``format``, ``version``, ``params``, ``state_dict``
-        (the ``nn.Sequential``'s float32 tensors), ``reward_weights``, ``episode_returns``,
-        ``episode_losses``, ``n_gradient_steps``, ``best_episode`` and ``sha256``, the
-        :func:`~uavirl_edu.loading.digest` of all the others."""
+        """Write the parameters and the trained network with ``torch.save`` (atomically, the
+        layout :data:`~uavirl_edu.learners.dqn_file.DQN_FILE`, signed by ``sha256``); returns
+        the path."""
         self._check_fitted()
         return save_dqn(self, path)
 
@@ -386,8 +379,7 @@ class DQN(FitRunsMixin, BaseEstimator):
         """Read a file written by :meth:`save`, with ``torch.load(weights_only=True)``.
 
         A missing file raises ``FileNotFoundError``, a directory ``IsADirectoryError``; any
-        other defect raises ``ValueError`` naming the file and the field: a truncated,
-        corrupted or edited file (the zip's CRCs, then the checksum), another format version,
-        parameters :class:`DQN` rejects, a network whose tensors are not the float32, finite
-        layers of ``hidden_sizes``, and every other field's type, dtype, shape and range."""
+        other defect (truncated, corrupted or edited bytes, another format version, rejected
+        parameters, a tensor of the wrong dtype, shape or range) raises ``ValueError`` naming
+        the file and the field."""
         return load_dqn(cls, path)

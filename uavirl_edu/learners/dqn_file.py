@@ -71,7 +71,8 @@ def load_dqn(cls: type[E], path: str | os.PathLike) -> E:
     check.members(payload, DQN_FILE.fields, noun="fields")
     fields = _as_arrays(check, payload)
     check.checksum(fields)
-    model = check_params(check, cls, payload["params"], cls._validate_params)  # type: ignore[attr-defined]
+    validate = cls._validate_params  # type: ignore[attr-defined]
+    model = check_params(check, cls, payload["params"], validate)
     n_episodes = model.n_episodes
     net = _network(check, fields["state_dict"], model.hidden_sizes)
     model.weights_ = check.array("reward_weights", fields["reward_weights"], float,

@@ -18,7 +18,8 @@ from ..checks import is_integer, is_number
 from ..features import N_FEATURES, check_weights
 
 __all__ = ["TRUNCATIONS", "check_int", "check_unit", "check_learning_rate", "check_choice",
-           "check_eval_every", "check_run_weights", "check_obs"]
+           "check_eval_every", "check_hidden_sizes", "check_fraction", "check_run_weights",
+           "check_obs"]
 
 TRUNCATIONS = ("bootstrap", "terminal")
 """TD targets of a step that cuts an episode short of the destination: eq. (26) as written
@@ -53,6 +54,21 @@ def check_eval_every(value: object) -> None:
     """None (keep the last episode's model) or an integer k >= 1 (fly every k episodes)."""
     if value is not None and not (is_integer(value) and value >= 1):
         raise ValueError(f"eval_every = {value!r} is invalid: expected None or an integer >= 1")
+
+
+def check_hidden_sizes(sizes: object) -> None:
+    """The hidden layer widths of the Q-network of Fig. 4: a non-empty tuple of integers > 0."""
+    if not (isinstance(sizes, tuple) and sizes and all(
+            isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in sizes)):
+        raise ValueError(f"hidden_sizes = {sizes!r} is invalid: expected a non-empty "
+                         "tuple of positive integers")
+
+
+def check_fraction(fraction: object) -> None:
+    """``exploration_fraction``: None (Algorithm 3's schedule) or a number in (0, 1]."""
+    if fraction is not None and not (is_number(fraction) and 0.0 < fraction <= 1.0):
+        raise ValueError(f"exploration_fraction = {fraction!r} is invalid: expected None "
+                         "(Algorithm 3's schedule) or a number in (0, 1]")
 
 
 def check_run_weights(weights: ArrayLike, random_states: Sequence[Any]

@@ -19,7 +19,8 @@ distinct observation of the world (a table over what the UAV observes).
 :class:`~uavirl_edu.learners.flat_mdp.FlatMDP` arrays with a leading runs axis (each run
 restarts when its own episode ends, like a Gymnasium vector environment); ``fit`` is the case
 R = 1. Each run draws its exploration from its own seeded Generator in blocks, so a run gives
-the same bits in a batch as alone.
+the same bits in a batch as alone. The epsilon schedule is in
+:mod:`~uavirl_edu.learners.exploration`, the file in :mod:`~uavirl_edu.learners.qlearning_file`.
 """
 
 from __future__ import annotations
