@@ -5,12 +5,22 @@ picks reward weights w that separate mu_E from the feature expectations of the p
 so far, trains a learner on the reward w . phi, and measures the hyper distance
 D = |w . (mu_E - mu_i)|; the loop stops when D < epsilon_IRL.
 
-Two ways to pick w (Abbeel and Ng, 2004):
+Two ways to pick w (Abbeel and Ng, 2004), lines 7-8 of Algorithm 1, are in
+:mod:`~uavirl_edu.irl_weights` (their names are importable from here too):
 
 - ``"max-margin"``: the SVM problem of eq. (17) as the QP of eqs. (19a)-(19c), solved with
   cvxopt in the standard form of eqs. (20a)-(22): P = 2 I, q = 0, G = [-mu_E; mu_1; ...;
   mu_n], h = -1;
 - ``"projection"``: the projection method, which needs no QP solver.
+
+The loop, for each run (:meth:`ApprenticeshipLearning.fit_runs` trains many at once)::
+
+    mu_E <- eq. (15) of the demonstrations;  mu_0 <- eq. (15) of a random policy's flight
+    for i = 1 .. max_iter:
+        w_i <- max-margin QP or projection on (mu_E; mu_0 .. mu_{i-1})      (lines 7-8)
+        pi_i <- the learner trained on the reward w_i . phi                  (line 9)
+        mu_i <- eq. (15) of pi_i's greedy flight from the source
+        D_i = |w_i . (mu_E - mu_i)|;  stop when D_i < epsilon_IRL
 
 The learner plugs in through the learner contract: a scikit-learn estimator with
 ``fit(env, weights) -> self`` and a greedy ``act(obs, info)`` (``QLearningLFA``, ``DQN`` or the
@@ -25,35 +35,28 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from cvxopt import matrix, solvers
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 from tqdm.auto import tqdm
 
-from .callbacks import callback_points
 from .baselines import RandomPolicy
+from .callbacks import callback_points
 from .env import UAVEnv
+from .irl_weights import (METHODS, MaxMarginSolution, QPMatrices, choose_weights,
+                          max_margin_weights, projection_points, projection_weights,
+                          solve_max_margin, svm_qp)
+from .learners.runs import adopt_fitted
 from .policies import BatchLearner, Learner
 from .regret import Regret, regret
 from .trajectories import Trajectory, rollout
 
-__all__ = ["METHODS", "IRLCallback", "feature_expectation", "QPMatrices", "svm_qp", "MaxMarginSolution",
-           "solve_max_margin", "max_margin_weights", "projection_points", "projection_weights",
-           "IRLIteration", "ApprenticeshipLearning"]
+__all__ = ["METHODS", "IRLCallback", "feature_expectation", "QPMatrices", "svm_qp",
+           "MaxMarginSolution", "solve_max_margin", "max_margin_weights", "projection_points",
+           "projection_weights", "IRLIteration", "ApprenticeshipLearning"]
 
 logger = logging.getLogger(__name__)
 
-METHODS = ("max-margin", "projection")
-"""The two ways of choosing the reward weights w in each iteration of Algorithm 1."""
-
-_QP_OPTIONS = {"show_progress": False}
-"""cvxopt options passed to each call (never written into the global ``solvers.options``)."""
-_FEASIBILITY_TOL = 1e-6
-"""Largest violation of G w <= h (relative to |h| = 1) accepted from the solver."""
-_WELL_SCALED = (1e-6, 1e6)
-"""Range of max |mu_E| in which the QP is handed to cvxopt as it is; outside it the feature
-expectations are divided by max |mu_E| first (w scales by the inverse, its direction not)."""
 IRLCallback = Callable[[int, int, NDArray[np.float64]], None]
 """``callback(iteration, episodes_done, returns_so_far)`` of :meth:`ApprenticeshipLearning.fit`."""
 
@@ -83,159 +86,6 @@ def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99
     for traj in trajs:
         total += gamma ** np.arange(len(traj)) @ traj.obs[1:]
     return total / len(trajs)
-
-
-# -- eqs. (17)-(22): the max-margin QP -------------------------------------------------------
-@dataclass(frozen=True)
-class QPMatrices:
-    """The standard QP form of eq. (20): minimise 1/2 w'Pw + q'w subject to G w <= h (A, b empty)."""
-
-    P: NDArray[np.float64]
-    q: NDArray[np.float64]
-    G: NDArray[np.float64]
-    h: NDArray[np.float64]
-
-
-def _as_mus(mu_expert: ArrayLike, mu_learners: ArrayLike
-            ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Validate mu_E (k,) and the learners' mus (n, k), n >= 0."""
-    mu_e = np.asarray(mu_expert, dtype=float)
-    if mu_e.ndim != 1 or mu_e.size == 0 or not np.all(np.isfinite(mu_e)):
-        raise ValueError(f"mu_expert = {mu_expert!r} is invalid: expected a 1-D array of "
-                         "finite feature expectations")
-    mus = np.asarray(mu_learners, dtype=float)
-    if mus.size == 0:
-        mus = mus.reshape(0, mu_e.size)
-    if mus.ndim != 2 or mus.shape[1] != mu_e.size or not np.all(np.isfinite(mus)):
-        raise ValueError(f"mu_learners of shape {mus.shape} is invalid: expected rows of "
-                         f"{mu_e.size} finite feature expectations, one per learner")
-    return mu_e, mus
-
-
-def svm_qp(mu_expert: ArrayLike, mu_learners: ArrayLike) -> QPMatrices:
-    """The matrices of eqs. (19)-(22) for the SVM problem (17): G of (21), h of (22).
-
-    P = 2 I_k and q = 0 make the objective ||w||^2; the first row of G and h is the expert's
-    constraint w . mu_E >= 1 written as -mu_E . w <= -1, the other rows are the learners'
-    constraints mu_i . w <= -1.
-    """
-    mu_e, mus = _as_mus(mu_expert, mu_learners)
-    k = mu_e.size
-    return QPMatrices(P=2.0 * np.eye(k), q=np.zeros(k), G=np.vstack([-mu_e, mus]),
-                      h=-np.ones(1 + mus.shape[0]))
-
-
-@dataclass(frozen=True)
-class MaxMarginSolution:
-    """What :func:`solve_max_margin` found.
-
-    ``weights`` is the unit-norm w; ``raw_weights`` the QP optimum (its norm is 1 / margin);
-    ``qp`` the problem actually solved, after dropping the ``n_dropped`` oldest learner rows
-    that made it infeasible.
-    """
-
-    weights: NDArray[np.float64]
-    raw_weights: NDArray[np.float64]
-    qp: QPMatrices
-    n_dropped: int
-
-    @property
-    def margin(self) -> float:
-        """Half the gap between the hyperplanes w . mu = +1 and -1: 1 / ||w_raw||."""
-        return float(1.0 / np.linalg.norm(self.raw_weights))
-
-
-def _solve_qp(qp: QPMatrices) -> NDArray[np.float64] | None:
-    """cvxopt's default QP solver, quiet; None unless it reports an optimal, feasible point."""
-    try:
-        result = solvers.qp(matrix(qp.P), matrix(qp.q), matrix(qp.G), matrix(qp.h),
-                            options=_QP_OPTIONS)
-    except (ArithmeticError, ValueError) as err:  # e.g. "domain error" on infeasible sets
-        logger.debug("cvxopt failed on a %d-row QP: %s", qp.G.shape[0], err)
-        return None
-    w = np.array(result["x"]).ravel()
-    if result["status"] != "optimal" or np.max(qp.G @ w - qp.h) > _FEASIBILITY_TOL:
-        return None
-    return w
-
-
-def solve_max_margin(mu_expert: ArrayLike, mu_learners: ArrayLike) -> MaxMarginSolution:
-    """Eqs. (19a)-(19c): min ||w||^2 s.t. w . mu_E >= 1 and w . mu_i <= -1 for every learner i.
-
-    **Infeasibility.** When no w separates mu_E from the learners through the origin (mu_E
-    lies in the cone of the learners' mus, which happens as the learners approach the expert),
-    cvxopt stops with status ``"unknown"`` or raises a "domain error"; it may do the same on a
-    barely separable set (margin ~1e-3). Then, as the authors' code does, the oldest learner
-    row is dropped and the QP solved again, until it is feasible; each drop is logged at
-    debug level on the ``uavirl_edu.irl`` logger and counted in ``n_dropped``. With no
-    learner row left only the expert's constraint remains, whose answer is
-    w = mu_E / ||mu_E||^2 in closed form, so this never fails for a nonzero finite mu_E. A
-    solver's answer is accepted only with status ``"optimal"`` and every constraint met,
-    never silently.
-
-    **Scale.** The constraints are homogeneous: dividing every mu by s divides nothing but
-    multiplies w by s. When max |mu_E| is far from 1 (:data:`_WELL_SCALED`) the QP is solved
-    on mu / s with s = max |mu_E| and w is rescaled, so the unit-norm weights stay exact for
-    feature expectations as small as 1e-300 or as large as 1e300.
-    """
-    mu_e, mus = _as_mus(mu_expert, mu_learners)
-    if not np.any(mu_e):
-        raise ValueError("mu_expert is all zeros: expected a nonzero feature expectation "
-                         "(w . mu_E >= 1 cannot hold)")
-    scale = float(np.max(np.abs(mu_e)))
-    if _WELL_SCALED[0] <= scale <= _WELL_SCALED[1]:
-        scale = 1.0
-    for n_dropped in range(mus.shape[0]):
-        w = _solve_qp(svm_qp(mu_e / scale, mus[n_dropped:] / scale))
-        if w is not None:
-            return MaxMarginSolution(w / np.linalg.norm(w), w / scale,
-                                     svm_qp(mu_e, mus[n_dropped:]), n_dropped)
-        logger.debug("max-margin QP infeasible with %d learner rows: dropping the oldest "
-                     "learner row and solving again", mus.shape[0] - n_dropped)
-    # the expert's constraint alone: min ||w|| on w . mu_E = 1, i.e. w = mu_E / ||mu_E||^2
-    w = (mu_e / scale) / ((mu_e / scale) @ (mu_e / scale))
-    return MaxMarginSolution(w / np.linalg.norm(w), w / scale, svm_qp(mu_e, mus[:0]),
-                             mus.shape[0])
-
-
-def max_margin_weights(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[np.float64]:
-    """The unit-norm w of eqs. (19a)-(19c) (see :func:`solve_max_margin` for infeasible sets)."""
-    return solve_max_margin(mu_expert, mu_learners).weights
-
-
-# -- the projection method (Abbeel and Ng, 2004, section 3.1) -------------------------------
-def projection_points(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[np.float64]:
-    """The points mu_bar_0, ..., mu_bar_n of the projection method, one per learner row.
-
-    mu_bar_0 = mu_0; mu_bar_i is the point of the segment [mu_bar_{i-1}, mu_i] closest to
-    mu_E. Abbeel and Ng project onto the whole line; clipping to the segment keeps mu_bar a
-    mixture of the policies found (with an exact learner the two agree). Either way
-    ||mu_E - mu_bar_i|| never increases.
-    """
-    mu_e, mus = _as_mus(mu_expert, mu_learners)
-    if mus.shape[0] == 0:
-        raise ValueError("mu_learners is empty: the projection method needs at least the "
-                         "initial (random) policy's feature expectation")
-    points = np.empty_like(mus)
-    points[0] = mus[0]
-    for i in range(1, mus.shape[0]):
-        step = mus[i] - points[i - 1]
-        length2 = float(step @ step)
-        t = 0.0 if length2 == 0.0 else float(np.clip(step @ (mu_e - points[i - 1]) / length2,
-                                                     0.0, 1.0))
-        points[i] = points[i - 1] + t * step
-    return points
-
-
-def projection_weights(mu_expert: ArrayLike, mu_learners: ArrayLike) -> NDArray[np.float64]:
-    """The projection method's w = (mu_E - mu_bar) / ||mu_E - mu_bar|| (unit norm)."""
-    mu_e, _ = _as_mus(mu_expert, mu_learners)
-    w = mu_e - projection_points(mu_expert, mu_learners)[-1]
-    norm = float(np.linalg.norm(w))
-    if norm == 0.0:
-        raise ValueError("mu_expert equals the projection point: a mixture of the learners "
-                         "already matches the expert, so no direction w separates them")
-    return w / norm
 
 
 # -- Algorithm 1 ----------------------------------------------------------------------------
@@ -338,7 +188,7 @@ class ApprenticeshipLearning(BaseEstimator):
             lambda iteration, done, returns: callback(iteration, done, returns[0]))
         (fitted,) = self.fit_runs(demonstrations, env, [self.random_state],
                                   callback=run_callback, callback_every=callback_every)
-        self.__dict__.update({k: v for k, v in fitted.__dict__.items() if k.endswith("_")})
+        adopt_fitted(self, fitted)
         return self
 
     def fit_runs(self, demonstrations: Sequence[Trajectory], env: UAVEnv,
@@ -378,16 +228,17 @@ class ApprenticeshipLearning(BaseEstimator):
                     going.remove(run)
             if not going:
                 break
-            chosen = [self._choose_weights(mu_e, mus[run]) for run in going]
+            chosen = [choose_weights(self.method, mu_e, mus[run]) for run in going]
             weights = np.array([w for w, _ in chosen])
             report = callback
             if self.progress:  # the bar shows the episodes each learner has trained
-                def report(iteration: int, done: int, returns: NDArray[np.float64],
-                           n_going: int = len(going)) -> None:
+                def show(iteration: int, done: int, returns: NDArray[np.float64],
+                         n_going: int = len(going)) -> None:
                     bar.set_postfix_str(f"iteration {iteration}: {done} episodes, "
                                         f"{n_going} runs going")
                     if callback is not None:
                         callback(iteration, done, returns)
+                report = show
             policies = self._fit_learners(env, weights, [int(seeds[r][i]) for r in going], i,
                                           report, callback_every)
             for run, (w, n_dropped), policy in zip(list(going), chosen, policies):
@@ -403,7 +254,8 @@ class ApprenticeshipLearning(BaseEstimator):
                 if record.hyper_distance < self.epsilon:
                     converged[run] = True
                     going.remove(run)
-            bar.set_postfix(going=len(going), D=f"{min(h[-1].hyper_distance for h in history):.4f}")
+            closest = min(h[-1].hyper_distance for h in history)
+            bar.set_postfix(going=len(going), D=f"{closest:.4f}")
         bar.close()
         drops = [sum(record.n_dropped for record in run_history) for run_history in history]
         if any(drops):
@@ -423,14 +275,6 @@ class ApprenticeshipLearning(BaseEstimator):
             model.policy_, model.weights_, model.mu_ = best.policy, best.weights, best.mu
             fitted.append(model)
         return fitted
-
-    def _choose_weights(self, mu_e: NDArray[np.float64], mus: list[NDArray[np.float64]]
-                        ) -> tuple[NDArray[np.float64], int]:
-        """Lines 7-8 of Algorithm 1: the unit-norm w, and the QP rows dropped to find it."""
-        if self.method == "projection":
-            return projection_weights(mu_e, mus), 0
-        solution = solve_max_margin(mu_e, mus)
-        return solution.weights, solution.n_dropped
 
     def _fit_learners(self, env: UAVEnv, weights: NDArray[np.float64], seeds: list[int],
                       iteration: int, callback: IRLCallback | None,

@@ -43,7 +43,9 @@ gamma < 1 it ascends the discounted variant ``g`` and the likelihood is only rec
 feature expectations and is matched only as ``||w|| -> inf``: the gap shrinks steadily, the
 norm of ``weights_`` grows, and ``unit_weights_`` is the direction to read.
 
-States are those of :class:`~uavirl_edu.learners.flat_mdp.FlatMDP`,
+The two passes are in :mod:`~uavirl_edu.soft_values`, the checks of the demonstrations in
+:mod:`~uavirl_edu.demonstration_states`; this module holds the loop. States are those of
+:class:`~uavirl_edu.learners.flat_mdp.FlatMDP`,
 ``s = (cell * (hop_limit + 1) + hops) * n_powers + power``; the MDP is ``env.tables`` at fit
 time (a frozen layout when UEs move).
 """
@@ -60,11 +62,14 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 from tqdm.auto import tqdm
 
-from .checks import is_integer, is_number
+from .checks import check_discount, is_integer, is_number
+from .demonstration_states import demonstration_states, mean_log_likelihood
 from .env import UAVEnv
 from .features import check_weights
 from .irl import feature_expectation
-from .learners.flat_mdp import FlatMDP
+from .soft_values import (HopLayers, MaxEntPolicy, SoftValues, check_env,
+                          expected_feature_expectation, soft_backward, soft_forward,
+                          soft_value_iteration)
 from .trajectories import Trajectory
 
 
@@ -73,190 +78,6 @@ __all__ = ["SoftValues", "soft_value_iteration", "expected_feature_expectation",
 
 _ADAM_BETAS = (0.9, 0.999)
 _ADAM_EPS = 1e-8
-_OBS_RTOL, _OBS_ATOL = 1e-5, 1e-6
-"""How closely a demonstration's obs must match the env's feature table (obs are float32)."""
-
-
-# -- the model: the flat MDP cut into hop layers ------------------------------------------
-@dataclass(frozen=True)
-class _Model:
-    """``env.tables`` as a :class:`FlatMDP` and its live states by hop count."""
-
-    mdp: FlatMDP
-    layers: tuple[NDArray[np.int64], ...]  # layers[h]: non-terminal states with h hops
-    shape: tuple[int, int, int]  # (n_cells, hop_limit + 1, n_powers)
-
-    @classmethod
-    def from_env(cls, env: UAVEnv) -> "_Model":
-        mdp = FlatMDP.from_env(env, np.zeros(env.observation_space.shape[0]))
-        shape = env.tables.features.values.shape[:3]
-        _, hops, _ = np.unravel_index(np.arange(mdp.phi.shape[0]), shape)
-        layers = tuple(np.flatnonzero((hops == h) & ~mdp.done)
-                       for h in range(env.tables.hop_limit))
-        return cls(mdp, layers, shape)
-
-    def index(self, cell: Any, hops: Any, power: Any) -> Any:
-        return np.ravel_multi_index((cell, hops, power), self.shape)
-
-
-@dataclass(frozen=True)
-class SoftValues:
-    """Soft value iteration's result on the flat states: ``q`` (n_states, n_actions), ``v``
-    (n_states,), ``log_pi = q - v`` and ``pi = exp(log_pi)``. Terminal states have ``v = 0``,
-    ``q = 0`` and the uniform policy (never used: no action is taken there)."""
-
-    q: NDArray[np.float64]
-    v: NDArray[np.float64]
-    log_pi: NDArray[np.float64]
-    pi: NDArray[np.float64]
-
-
-def _soft_values(model: _Model, weights: NDArray[np.float64], gamma: float) -> SoftValues:
-    mdp = model.mdp
-    reward = mdp.phi @ weights
-    q = np.zeros(mdp.next_state.shape)
-    v = np.zeros(mdp.phi.shape[0])  # stays 0 in terminal states
-    log_pi = np.full(q.shape, -np.log(q.shape[1]))  # uniform in terminal states
-    pi = np.full(q.shape, 1.0 / q.shape[1])
-    for live in reversed(model.layers):  # h = H-1 .. 0: layer h reads only layer h+1
-        nxt = mdp.next_state[live]
-        q_h = reward[nxt] + gamma * np.where(mdp.done[nxt], 0.0, v[nxt])
-        top = q_h.max(axis=1, keepdims=True)  # logsumexp, shifted by the max to stay finite
-        z = np.exp(q_h - top)
-        total = z.sum(axis=1, keepdims=True)
-        q[live], v[live] = q_h, (top + np.log(total))[:, 0]
-        log_pi[live], pi[live] = q_h - v[live, None], z / total
-    return SoftValues(q, v, log_pi, pi)
-
-
-def _forward(model: _Model, pi: NDArray[np.float64], start: NDArray[np.float64],
-             gamma: float) -> NDArray[np.float64]:
-    mdp = model.mdp
-    n_states = mdp.phi.shape[0]
-    visits, mu = start, np.zeros(mdp.phi.shape[1])
-    for t, live in enumerate(model.layers):  # D_t lives on layer t
-        flow = visits[live, None] * pi[live]
-        reached = np.bincount(mdp.next_state[live].ravel(), weights=flow.ravel(),
-                              minlength=n_states)
-        mu += gamma ** t * (reached @ mdp.phi)
-        visits = np.where(mdp.done, 0.0, reached)  # terminal states absorb the flow
-    return mu
-
-
-def soft_value_iteration(env: UAVEnv, weights: ArrayLike, gamma: float = 0.99) -> SoftValues:
-    """Soft (log-sum-exp) backward induction on ``env``'s flat MDP with reward
-    ``weights . phi(s')`` (eq. (12)); for gamma = 1, ``v[s]`` is the log of the sum over every
-    action sequence from ``s`` to the episode's end of ``exp(return)``."""
-    return _soft_values(_Model.from_env(_check_env(env)), check_weights(weights),
-                        _check_gamma(gamma))
-
-
-def expected_feature_expectation(env: UAVEnv, action_probabilities: ArrayLike,
-                                 gamma: float = 0.99) -> NDArray[np.float64]:
-    """Eq. (15) in expectation for the stochastic policy ``action_probabilities``
-    (n_states, n_actions) flown from the source: ``E[sum_t gamma^t phi(s_{t+1})]``, exact."""
-    model = _Model.from_env(_check_env(env))
-    pi = np.asarray(action_probabilities, dtype=float)
-    if pi.shape != model.mdp.next_state.shape or not np.all(np.isfinite(pi)) or np.any(pi < 0):
-        raise ValueError(f"action_probabilities of shape {pi.shape} is invalid: expected "
-                         f"finite probabilities >= 0 of shape {model.mdp.next_state.shape}")
-    start = np.zeros(pi.shape[0])
-    start[model.mdp.start] = 1.0
-    return _forward(model, pi, start, _check_gamma(gamma))
-
-
-# -- argument checks ----------------------------------------------------------------------
-def _check_env(env: object) -> UAVEnv:
-    if not isinstance(env, UAVEnv):
-        raise ValueError(f"env = {env!r} is invalid: expected a UAVEnv")
-    return env
-
-
-def _check_gamma(gamma: object) -> float:
-    if not (is_number(gamma) and 0.0 < float(gamma) <= 1.0):
-        raise ValueError(f"gamma = {gamma!r} is invalid: expected a discount with "
-                         "0 < gamma <= 1 (Table 2: 0.99)")
-    return float(gamma)
-
-
-@dataclass(frozen=True)
-class _Demos:
-    """The demonstrations as flat states: every (s_t, a_t) pair and each start state."""
-
-    states: NDArray[np.int64]
-    actions: NDArray[np.int64]
-    starts: NDArray[np.int64]
-
-
-def _check_demonstrations(demonstrations: object, env: UAVEnv, model: _Model) -> _Demos:
-    """Every demonstration must be a complete episode of ``env``: infos with the true state,
-    obs equal to the env's features there, zero hops at the start, one hop and the action's
-    power per step, no action after the end and an end at the last state. The cell reached is
-    the action's, or one of its neighbours (a wind gust of
-    :func:`~uavirl_edu.expert.demonstrate`)."""
-    if not isinstance(demonstrations, Sequence) or isinstance(demonstrations, (str, bytes)):
-        raise ValueError(f"demonstrations = {demonstrations!r} is invalid: expected a list of "
-                         "Trajectory objects")
-    if len(demonstrations) == 0:
-        raise ValueError("demonstrations = [] is invalid: expected at least one Trajectory")
-    tables, mdp = env.tables, model.mdp
-    n_cells, n_hops, n_powers = model.shape
-    values = tables.features.values
-    states, actions, starts = [], [], []
-    for j, traj in enumerate(demonstrations):
-        name = f"demonstrations[{j}]"
-        if not isinstance(traj, Trajectory):
-            raise ValueError(f"{name} = {type(traj).__name__} is invalid: expected a "
-                             "Trajectory")
-        if traj.obs.shape[1] != values.shape[-1]:
-            raise ValueError(f"{name} has {traj.obs.shape[1]} features: expected "
-                             f"{values.shape[-1]}, those of env")
-        if len(traj.infos) != traj.obs.shape[0] or not all(
-                {"cell", "hops", "power_index"} <= set(info) for info in traj.infos):
-            raise ValueError(f"{name} has no infos with 'cell', 'hops' and 'power_index' for "
-                             "every state: expected a trajectory recorded from a UAVEnv "
-                             "(rollout or demonstrate)")
-        cell, hops, power = (np.array([info[key] for info in traj.infos])
-                             for key in ("cell", "hops", "power_index"))
-        for key, column, size in (("cell", cell, n_cells), ("hops", hops, n_hops),
-                                  ("power_index", power, n_powers)):
-            if column.dtype.kind not in "iu" or column.min() < 0 or column.max() >= size:
-                raise ValueError(f"{name} has infos[...][{key!r}] = {column.tolist()}: "
-                                 f"expected integers in 0..{size - 1}, those of env")
-        if traj.acts.size and traj.acts.max() >= mdp.n_actions:
-            raise ValueError(f"{name}.acts = {traj.acts.tolist()} is invalid: expected actions "
-                             f"in 0..{mdp.n_actions - 1}, those of env")
-        if not np.allclose(traj.obs, values[cell, hops, power], rtol=_OBS_RTOL, atol=_OBS_ATOL):
-            raise ValueError(f"{name}.obs is not env's features phi(s) of eq. (11) at the "
-                             "states in its infos: expected a trajectory recorded from this "
-                             "env (same config, same UE layout)")
-        moved = tables.next_cell[cell[:-1], traj.acts]  # where each action leads
-        gusts = env.world.grid.neighbour_table[moved]  # or one gust further (demonstrate)
-        reachable = (cell[1:] == moved) | np.any(gusts == cell[1:, None], axis=1)
-        if not np.all(reachable):
-            step = int(np.flatnonzero(~reachable)[0])
-            raise ValueError(f"{name} moves from cell {int(cell[step])} to cell "
-                             f"{int(cell[step + 1])} with action {int(traj.acts[step])}: "
-                             f"expected the action's cell {int(moved[step])} or, after a gust, "
-                             "one of its neighbours (no policy of env can fly it)")
-        flat = model.index(cell, hops, power)
-        if (hops[0] != 0 or np.any(np.diff(hops) != 1)
-                or np.any(power[1:] != tables.power_of_action[traj.acts])):
-            raise ValueError(f"{name} has hops {hops.tolist()} and powers {power.tolist()}: "
-                             "expected zero hops at the start, then one hop and the action's "
-                             "power per step, as env.step gives")
-        if np.any(mdp.done[flat[:-1]]) or not mdp.done[flat[-1]]:
-            raise ValueError(f"{name} is not one complete episode: expected its last state, "
-                             "and only that one, to be terminal (destination or hop limit)")
-        states.append(flat[:-1])
-        actions.append(traj.acts)
-        starts.append(flat[0])
-    return _Demos(np.concatenate(states).astype(np.int64),
-                  np.concatenate(actions).astype(np.int64), np.array(starts, dtype=np.int64))
-
-
-def _mean_log_likelihood(values: SoftValues, demos: _Demos) -> float:
-    return float(values.log_pi[demos.states, demos.actions].sum() / demos.starts.size)
 
 
 def log_likelihood(weights: ArrayLike, demonstrations: Sequence[Trajectory], env: UAVEnv,
@@ -264,39 +85,10 @@ def log_likelihood(weights: ArrayLike, demonstrations: Sequence[Trajectory], env
     """The causal log-likelihood of the demonstrations' actions under the soft-optimal policy
     of ``weights``: ``(1/N) sum_j sum_t log pi_w(a_t^j | s_t^j)`` (mean over the N
     demonstrations, so that its gradient for gamma = 1 is ``mu_E - mu_pi``)."""
-    model = _Model.from_env(_check_env(env))
-    demos = _check_demonstrations(demonstrations, env, model)
-    return _mean_log_likelihood(_soft_values(model, check_weights(weights), _check_gamma(gamma)),
-                                demos)
-
-
-# -- the fitted policy --------------------------------------------------------------------
-@dataclass(frozen=True)
-class MaxEntPolicy:
-    """The most likely action of the MaxEnt policy, i.e. greedy on the soft Q.
-
-    ``q[cell, hops, power, action]`` is the soft Q of :class:`SoftValues` on the state grid;
-    ties go to the lowest action id. Follows the package's policy contract ``act(obs, info)``,
-    reading the true state ``info["cell"]``, ``info["hops"]`` and ``info["power_index"]``.
-    """
-
-    q: NDArray[np.float64]
-    done: NDArray[np.bool_]  # [cell, hops, power]
-
-    def action(self, cell: int, hops: int, power_index: int) -> int:
-        """The greedy action in state ``(cell, hops, power_index)``."""
-        for key, value, size in (("cell", cell, self.q.shape[0]), ("hops", hops, self.q.shape[1]),
-                                 ("power_index", power_index, self.q.shape[2])):
-            if not (is_integer(value) and 0 <= value < size):
-                raise ValueError(f"{key} = {value!r} is invalid: expected an integer in "
-                                 f"0..{size - 1}")
-        if self.done[cell, hops, power_index]:
-            raise ValueError(f"state (cell, hops, power_index) = ({cell}, {hops}, "
-                             f"{power_index}) is terminal: the episode is over there")
-        return int(np.argmax(self.q[cell, hops, power_index]))
-
-    def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
-        return self.action(int(info["cell"]), int(info["hops"]), int(info["power_index"]))
+    model = HopLayers.from_env(check_env(env))
+    demos = demonstration_states(demonstrations, env, model)
+    values = soft_backward(model, check_weights(weights), check_discount(gamma))
+    return mean_log_likelihood(values, demos)
 
 
 @dataclass(frozen=True)
@@ -357,7 +149,7 @@ class MaxEntIRL(BaseEstimator):
         self.progress = progress
 
     def _check_params(self) -> None:
-        _check_gamma(self.gamma)
+        check_discount(self.gamma)
         if not (is_number(self.learning_rate) and np.isfinite(self.learning_rate)
                 and self.learning_rate > 0):
             raise ValueError(f"learning_rate = {self.learning_rate!r} is invalid: expected a "
@@ -380,8 +172,8 @@ class MaxEntIRL(BaseEstimator):
     def fit(self, demonstrations: Sequence[Trajectory], env: UAVEnv) -> "MaxEntIRL":
         """Fit w to the expert's ``demonstrations`` recorded in ``env``; returns self."""
         self._check_params()
-        model = _Model.from_env(_check_env(env))
-        demos = _check_demonstrations(demonstrations, env, model)
+        model = HopLayers.from_env(check_env(env))
+        demos = demonstration_states(demonstrations, env, model)
         gamma, lr, l2 = float(self.gamma), float(self.learning_rate), float(self.l2)
         mu_e = feature_expectation(demonstrations, gamma)
         start = np.bincount(demos.starts, minlength=model.mdp.phi.shape[0]) / demos.starts.size
@@ -395,8 +187,8 @@ class MaxEntIRL(BaseEstimator):
         for it in bar:
             try:
                 with np.errstate(over="raise", invalid="raise"):
-                    values = _soft_values(model, w, gamma)  # backward: soft value iteration
-                    mu = _forward(model, values.pi, start, gamma)  # forward: expected features
+                    values = soft_backward(model, w, gamma)  # backward: soft value iteration
+                    mu = soft_forward(model, values.pi, start, gamma)  # forward: features
                     np.linalg.norm(w)
             except FloatingPointError:
                 raise ValueError(f"learning_rate = {self.learning_rate!r} is invalid: the "
@@ -405,7 +197,7 @@ class MaxEntIRL(BaseEstimator):
             gap = mu_e - mu
             distance = float(np.linalg.norm(gap))
             history.append(MaxEntIteration(it, w.copy(), distance,
-                                           _mean_log_likelihood(values, demos)))
+                                           mean_log_likelihood(values, demos)))
             bar.set_postfix(distance=f"{distance:.2e}")
             if distance < self.tol:
                 converged = True
