@@ -1,28 +1,24 @@
-"""The file of a trained DQN (Algorithm 3): ``torch.save`` of the parameters and the network.
-
-:func:`save_dqn` and :func:`load_dqn` are :meth:`DQN.save <uavirl_edu.learners.dqn.DQN.save>`
-and :meth:`DQN.load <uavirl_edu.learners.dqn.DQN.load>`; the layout is
-:data:`DQN_FILE` (:class:`~uavirl_edu.learners.persistence.ModelFile`).
+"""The file of a trained DQN (Algorithm 3), written by ``torch.save`` and read back with
+``torch.load(weights_only=True)``: the parameters, the network of Fig. 4 and the training
+record, in the layout :data:`DQN_FILE`. :func:`save_dqn` and :func:`load_dqn` serve
+``DQN.save`` and ``DQN.load``.
 """
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 import numpy as np
 import torch
 from numpy.typing import NDArray
-from sklearn.base import BaseEstimator
 from torch import nn
 
 from ..env import N_MOVES
 from ..features import N_FEATURES
 from ..loading import FileCheck, check_params, plain_params
-from .persistence import ModelFile
-
-E = TypeVar("E", bound=BaseEstimator)
+from .persistence import Estimator, ModelFile
 
 __all__ = ["DQN_FILE", "save_dqn", "load_dqn"]
 
@@ -53,7 +49,7 @@ def save_dqn(model: Any, path: str | os.PathLike) -> Path:
                           as_read=lambda fields: _as_arrays(DQN_FILE.checker(path), fields))
 
 
-def load_dqn(cls: type[E], path: str | os.PathLike) -> E:
+def load_dqn(cls: type[Estimator], path: str | os.PathLike) -> Estimator:
     """Read a file written by :func:`save_dqn` with ``torch.load(weights_only=True)`` as a
     fitted ``cls``; every defect is a ``ValueError`` naming the file and the field."""
     check = DQN_FILE.checker(path)

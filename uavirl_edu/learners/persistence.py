@@ -13,12 +13,17 @@ import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, TypeVar
+
+from sklearn.base import BaseEstimator
 
 from ..atomic_files import atomic_write
 from ..loading import FileCheck, digest, short_repr
 
-__all__ = ["ModelFile"]
+__all__ = ["ModelFile", "Estimator"]
+
+Estimator = TypeVar("Estimator", bound=BaseEstimator)
+"""The learner class a loader returns a fitted instance of."""
 
 
 @dataclass(frozen=True)

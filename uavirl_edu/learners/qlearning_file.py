@@ -11,19 +11,16 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from sklearn.base import BaseEstimator
 
 from ..env import N_MOVES
 from ..features import N_FEATURES
 from ..loading import check_params, plain_params, short_repr
 from .basis import BASES, basis_table, distinct_observations, fit_basis
-from .persistence import ModelFile
-
-E = TypeVar("E", bound=BaseEstimator)
+from .persistence import Estimator, ModelFile
 
 __all__ = ["QLEARNING_FILE", "save_qlearning", "load_qlearning"]
 
@@ -51,7 +48,7 @@ def save_qlearning(model: Any, path: str | os.PathLike) -> Path:
                                 stored=np.array)
 
 
-def load_qlearning(cls: type[E], path: str | os.PathLike) -> E:
+def load_qlearning(cls: type[Estimator], path: str | os.PathLike) -> Estimator:
     """Read a model written by :func:`save_qlearning` (no pickle) as a fitted ``cls``; every
     defect is a ``ValueError`` naming the file and the field. The basis is refitted on the
     stored distinct observations (deterministic)."""
