@@ -44,7 +44,8 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..callbacks import TrainingCallback, callback_points
 from ..env import UAVEnv
-from .dqn_file import _as_arrays, load_dqn, save_dqn
+from . import dqn_file
+from .dqn_file import load_dqn, save_dqn
 from .exploration import draw_block, exploration_rates
 from .flat_mdp import FlatMDP, greedy_returns
 from .networks import StackedQNetwork, run_state, sequential_network, torch_threads
@@ -61,7 +62,8 @@ _BLOCK_STEPS = 1024
 """Steps whose random numbers each run draws from its generator in one call."""
 LOSSES = ("mse", "huber")
 """The regression losses: eq. (29)'s mean squared error, or Huber's (smooth L1)."""
-_ = _as_arrays  # the file's tensors as arrays, importable here as before
+_as_arrays = dqn_file._as_arrays
+"""A DQN file's payload with its tensors as NumPy arrays (:mod:`~uavirl_edu.learners.dqn_file`)."""
 
 PAPER_DQN: dict[str, Any] = {
     "learning_rate": 1e-3, "batch_size": 24, "buffer_size": 10_000, "hidden_sizes": (30, 30),
