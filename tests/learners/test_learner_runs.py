@@ -7,21 +7,14 @@ import numpy as np
 import pytest
 import torch
 
-from uavirl_edu import SimConfig, UAVEnv
 from uavirl_edu.learners import DQN, QLearningLFA
 from uavirl_edu.learners.exploration import draw_block
 from uavirl_edu.learners.networks import StackedQNetwork, run_state, sequential_network
 from uavirl_edu.learners.params import check_obs, check_run_weights
 from uavirl_edu.learners.runs import EpisodeReports, due_flights, record_episodes
 
-TINY = SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=12, ue_seed=9,
-                 source_cell=0, destination_cell=5)
-W = np.array([-0.5, -0.5, 1.0, 0.0, -1.0])
+W = np.array([-0.5, -0.5, 1.0, 0.0, -1.0])  # the weights of small_env (conftest.py)
 
-
-@pytest.fixture(scope="module")
-def tiny_env() -> UAVEnv:
-    return UAVEnv(TINY, weights=W)
 
 
 def test_reports_come_once_per_point_when_the_slowest_run_gets_there():
@@ -40,11 +33,11 @@ def test_due_flights_every_k_episodes_and_after_the_last():
     assert due_flights(ended, episode, None, 30).size == 0
 
 
-def test_recorded_episodes_are_cells_and_powers_padded_with_minus_one(tiny_env):
-    n_hops, n_powers = tiny_env.tables.features.values.shape[1:3]
+def test_recorded_episodes_are_cells_and_powers_padded_with_minus_one(small_env):
+    n_hops, n_powers = small_env.tables.features.values.shape[1:3]
     state = (4 * n_hops + 2) * n_powers + 1  # cell 4, two hops, power 1
     model = type("Run", (), {})()
-    record_episodes(model, tiny_env, np.array([[state, -1]]))
+    record_episodes(model, small_env, np.array([[state, -1]]))
     assert model.episode_cells_.tolist() == [[4, -1]]
     assert model.episode_powers_.tolist() == [[1, -1]]
 
@@ -64,20 +57,20 @@ def test_run_weights_need_one_row_of_five_finite_numbers_per_seed():
     (np.zeros((1, 2, 5)), r"obs of shape \(1, 2, 5\) is invalid"),
     (np.full(5, np.inf), "obs is invalid: expected finite features"),
 ])
-def test_both_learners_check_observations_alike(tiny_env, obs, message):
+def test_both_learners_check_observations_alike(small_env, obs, message):
     with pytest.raises(ValueError, match=message):
         check_obs(obs, 5)
     for learner in (QLearningLFA(n_episodes=2, random_state=0),
                     DQN(n_episodes=2, learning_starts=1, random_state=0)):
         with pytest.raises(ValueError, match=message):
-            learner.fit(tiny_env, W).q_values(obs)
+            learner.fit(small_env, W).q_values(obs)
 
 
-def test_a_callback_that_is_not_a_function_is_rejected_by_both(tiny_env):
+def test_a_callback_that_is_not_a_function_is_rejected_by_both(small_env):
     for learner in (QLearningLFA(n_episodes=2), DQN(n_episodes=2)):
         with pytest.raises(ValueError, match="callback = 3 is invalid: expected None or a "
                            "function"):
-            learner.fit(tiny_env, W, callback=3)
+            learner.fit(small_env, W, callback=3)
 
 
 def test_draw_block_is_the_generators_stream_in_order():

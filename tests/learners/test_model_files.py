@@ -4,23 +4,16 @@ import numpy as np
 import pytest
 import torch
 
-from uavirl_edu import SimConfig, UAVEnv
 from uavirl_edu.learners import DQN, QLearningLFA
 from uavirl_edu.learners.dqn_file import DQN_FILE
 from uavirl_edu.learners.persistence import ModelFile
 from uavirl_edu.learners.qlearning_file import QLEARNING_FILE
 from uavirl_edu.loading import FileCheck, digest
 
-TINY = SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=12, ue_seed=9,
-                 source_cell=0, destination_cell=5)
-W = np.array([-0.5, -0.5, 1.0, 0.0, -1.0])
+W = np.array([-0.5, -0.5, 1.0, 0.0, -1.0])  # the weights of small_env (conftest.py)
 LAYOUT = ModelFile(format="tests.Toy", version=3, what="Toy",
                    fields=("format", "version", "values", "sha256"))
 
-
-@pytest.fixture(scope="module")
-def tiny_env() -> UAVEnv:
-    return UAVEnv(TINY, weights=W)
 
 
 def write_toy(path, values):
@@ -93,16 +86,16 @@ def test_a_failed_write_leaves_the_old_file_and_no_temp_file(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["toy.npz"]
 
 
-def test_both_learners_use_the_shared_layout(tiny_env, tmp_path):
-    q = QLearningLFA(n_episodes=5, random_state=0).fit(tiny_env, W)
-    dqn = DQN(n_episodes=3, learning_starts=1, random_state=0).fit(tiny_env, W)
+def test_both_learners_use_the_shared_layout(small_env, tmp_path):
+    q = QLearningLFA(n_episodes=5, random_state=0).fit(small_env, W)
+    dqn = DQN(n_episodes=3, learning_starts=1, random_state=0).fit(small_env, W)
     with np.load(q.save(tmp_path / "q.npz")) as data:
         assert set(data.files) == set(QLEARNING_FILE.fields)
         assert str(data["format"]) == QLEARNING_FILE.format
     payload = torch.load(dqn.save(tmp_path / "dqn.pt"), weights_only=True)
     assert list(payload) == list(DQN_FILE.fields)
     assert (payload["format"], payload["version"]) == (DQN_FILE.format, DQN_FILE.version)
-    obs = tiny_env.tables.features.values.reshape(-1, 5)
+    obs = small_env.tables.features.values.reshape(-1, 5)
     np.testing.assert_array_equal(QLearningLFA.load(tmp_path / "q.npz").q_values(obs),
                                   q.q_values(obs))
     np.testing.assert_array_equal(DQN.load(tmp_path / "dqn.pt").q_values(obs),
