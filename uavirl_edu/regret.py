@@ -37,7 +37,7 @@ from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError
 from sklearn.utils.validation import check_is_fitted
 
-from .checks import is_integer
+from .checks import check_discount, is_integer
 from .env import UAVEnv
 from .expert import OptimalExpert
 from .features import N_FEATURES, check_weights
@@ -52,14 +52,6 @@ _DEGENERATE_TOLERANCE = 1e-12
 
 def _flat_mdp(env: UAVEnv, weights: ArrayLike) -> FlatMDP:
     return FlatMDP.from_env(env, weights)
-
-
-def _check_gamma(gamma: object) -> float:
-    if (isinstance(gamma, bool) or not isinstance(gamma, (int, float, np.integer, np.floating))
-            or not 0.0 < float(gamma) <= 1.0):
-        raise ValueError(f"gamma = {gamma!r} is invalid: expected a discount with "
-                         "0 < gamma <= 1 (Table 2: 0.99)")
-    return float(gamma)
 
 
 def _normalise(gap: float, scale: float, optimal: float) -> float:
@@ -272,7 +264,7 @@ def policy_values(env: UAVEnv, weights: ArrayLike, actions: ArrayLike,
     values : float array of shape ``(n_states,)``; 0 in terminal states.
     """
     w = check_weights(weights)
-    gamma = _check_gamma(gamma)
+    gamma = check_discount(gamma)
     mdp = _flat_mdp(env, w)
     n_states, n_actions = mdp.next_state.shape
     acts = np.asarray(actions)
@@ -304,7 +296,7 @@ def random_policy_values(env: UAVEnv, weights: ArrayLike,
     grid). Parameters and return as :func:`policy_values`.
     """
     w = check_weights(weights)
-    gamma = _check_gamma(gamma)
+    gamma = check_discount(gamma)
     mdp = _flat_mdp(env, w)
     live = np.flatnonzero(~mdp.done)
     reached = mdp.next_state[live]  # (n_live, n_actions)
@@ -362,7 +354,7 @@ def regret(policy: Any, env: UAVEnv, weights: ArrayLike | None = None,
     >>> regret(expert, env).source
     0.0
     """
-    gamma = _check_gamma(gamma)
+    gamma = check_discount(gamma)
     _check_fitted(policy)
     w = _training_weights(policy, env) if weights is None else check_weights(weights)
     tables = env.tables
