@@ -286,7 +286,7 @@ def test_each_model_s_expert_reaches_the_destination(controller):
     ("set_preset", "mars", r"preset = 'mars' is invalid"),
     ("set_model", "matlab", r"model = 'matlab'.*\['paper', 'reference-code'\]"),
     ("set_mobility", "yes", r"mobility = 'yes' is invalid"),
-.*'irl_dqn'"),
+    ("set_policy", "oracle", r"policy = 'oracle'.*\['expert', .*'irl_dqn'"),
     ("set_wind", 1.5, r"wind = 1\.5.*probability"),
     ("set_speed", 0, r"speed = 0 is invalid"),
     ("set_live_training", 1, r"live_training = 1 is invalid"),
