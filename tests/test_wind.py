@@ -31,6 +31,19 @@ def test_a_gust_after_every_move_pushes_without_using_a_hop(expert: OptimalExper
     assert same == windy  # the seed fixes every gust
 
 
+def test_random_wind_records_each_gust_of_the_episode(expert: OptimalExpert) -> None:
+    env = UAVEnv()
+    wind = RandomWind(env, 1.0, np.random.default_rng(1))
+    flight = rollout(wind, expert)
+    moved = [int(env.world.grid.move(cell, int(action) % 6))
+             for cell, action in zip(flight.cells, flight.acts)]
+    # a gust after every move but the last (which ends the episode)
+    assert [g[0] for g in wind.gusts] == list(range(1, len(flight)))
+    assert [(g[1], g[2]) for g in wind.gusts] == list(zip(moved, flight.cells[1:]))[:-1]
+    wind.reset()
+    assert wind.gusts == []
+
+
 def test_the_papers_gust_lands_in_cell_5_before_the_first_move(expert: OptimalExpert) -> None:
     env = UAVEnv()
     into_5 = next(name for name, m in MOVES.items() if env.world.grid.move(0, m) == 5)

@@ -31,7 +31,11 @@ StepResult = tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]
 
 class RandomWind(gym.Wrapper):
     """After each move that does not end the episode, with probability ``probability``, a gust
-    pushes the UAV into a neighbour cell drawn uniformly by ``rng``."""
+    pushes the UAV into a neighbour cell drawn uniformly by ``rng``.
+
+    ``gusts`` lists the gusts of the current episode as ``(move, cell blown from, cell blown
+    into)``, ``move`` counting from 1.
+    """
 
     def __init__(self, env: UAVEnv, probability: float, rng: np.random.Generator) -> None:
         if not (is_number(probability) and 0.0 <= probability <= 1.0):
@@ -42,14 +46,22 @@ class RandomWind(gym.Wrapper):
                              "(np.random.default_rng(seed))")
         super().__init__(env)
         self.probability, self.rng = float(probability), rng
+        self.gusts: list[tuple[int, int, int]] = []
+        self._moves = 0
+
+    def reset(self, **kwargs: Any) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        self.gusts, self._moves = [], 0
+        return self.env.reset(**kwargs)
 
     def step(self, action: int) -> StepResult:
         obs, reward, terminated, truncated, info = self.env.step(action)
+        self._moves += 1
         if (self.probability > 0.0 and not (terminated or truncated)
                 and self.rng.random() < self.probability):
             neighbours = self.unwrapped.world.grid.neighbour_table[info["cell"]]
-            obs, reward, terminated, truncated, info = self.unwrapped.push(
-                int(self.rng.choice(neighbours[neighbours >= 0])))
+            target = int(self.rng.choice(neighbours[neighbours >= 0]))
+            self.gusts.append((self._moves, int(info["cell"]), target))
+            obs, reward, terminated, truncated, info = self.unwrapped.push(target)
         return obs, reward, terminated, truncated, info
 
 

@@ -26,6 +26,7 @@ from ..env import UAVEnv
 from ..fitting import fit_method
 from ..policies import HumanPolicy, Policy
 from ..trajectories import Trajectory
+from ..wind import RandomWind
 from ..world import MOVE_NAMES, World
 from .playback import trajectory_html
 
@@ -118,10 +119,11 @@ class SimulatorController:
         if wind is not None:
             self.set_wind(wind, notify=False)
         seed = int(self.rng.integers(2**31 - 1))
-        self.obs, self.info = self.env.reset(seed=seed, options={"start_cell": self.start_cell})
+        self._flight = RandomWind(self.env, self.wind, self.rng)
+        self.obs, self.info = self._flight.reset(seed=seed,
+                                                 options={"start_cell": self.start_cell})
         self.terminated = self.info["cell"] == self.config.destination_cell
         self.done = self.terminated
-        self.gusts: list[tuple[int, int, int]] = []
         self._obs, self._acts, self._infos = [self.obs], [], [self.info]
         self._ues = [self.env.world.ue_positions_m.copy()]
         self._counts = [self.env.world.tables.neighbour_ue_counts.copy()]
@@ -131,21 +133,16 @@ class SimulatorController:
         """One step of the current policy (or the human's move and power); False when the
         episode has already ended.
 
-        Wind as in :func:`uavirl_edu.expert.demonstrate`: after a move that does not end the
-        episode, with probability :attr:`wind` a gust pushes the UAV into a random
-        neighbouring cell (:meth:`UAVEnv.push`, no hop used); :attr:`gusts` records
+        Wind as in :func:`uavirl_edu.expert.demonstrate` (:class:`~uavirl_edu.wind.RandomWind`):
+        after a move that does not end the episode, with probability :attr:`wind` a gust
+        pushes the UAV into a random neighbouring cell (no hop used); :attr:`gusts` records
         ``(step, cell blown from, cell blown into)``.
         """
         if self.done:
             return False
         action = int(self.policy.act(self.obs, self.info))
-        self.obs, _, self.terminated, truncated, self.info = self.env.step(action)
-        if self.wind > 0.0 and not (self.terminated or truncated) \
-                and self.rng.random() < self.wind:
-            neighbours = self.world.grid.neighbour_table[self.info["cell"]]
-            target = int(self.rng.choice(neighbours[neighbours >= 0]))
-            self.gusts.append((len(self._acts) + 1, int(self.info["cell"]), target))
-            self.obs, _, self.terminated, truncated, self.info = self.env.push(target)
+        self._flight.probability = self.wind
+        self.obs, _, self.terminated, truncated, self.info = self._flight.step(action)
         self.done = self.terminated or truncated
         self._obs.append(self.obs)
         self._acts.append(action)
@@ -325,6 +322,11 @@ class SimulatorController:
         self.training_segments = np.cumsum([0] + [len(r) for r in runs])[:-1].tolist()
 
     # -- what the view shows ------------------------------------------------------------------
+    @property
+    def gusts(self) -> list[tuple[int, int, int]]:
+        """The gusts of the current episode: ``(step, cell blown from, cell blown into)``."""
+        return self._flight.gusts
+
     @property
     def world(self) -> World:
         """The environment's world (a new one after each reset when the UEs move)."""
