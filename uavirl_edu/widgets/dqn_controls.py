@@ -27,9 +27,9 @@ from ..env import UAVEnv
 from ..expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert
 from ..learners.dqn import DQN, LOSSES
 from ..plots import draw_path, draw_world
+from ..plots.training import plot_episode_returns
 from ..regret import Regret, regret
 from ..trajectories import Trajectory, rollout
-from .irl_controls import plot_episode_returns
 from .playback import figure_png
 from .view import WidgetView
 

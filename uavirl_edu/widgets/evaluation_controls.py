@@ -15,7 +15,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..evaluation import METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentResult
-from ..reproduce import arrival_summary, plot_step_metric
+from ..plots.section4 import plot_step_metric
+from ..reproduce import arrival_summary
 from .playback import figure_png
 from .view import WidgetView
 

@@ -25,9 +25,9 @@ from ..expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert
 from ..features import check_weights
 from ..learners.qlearning_lfa import QLearningLFA, epsilon_schedule
 from ..plots import draw_path, draw_world
+from ..plots.training import plot_episode_returns
 from ..regret import Regret, regret
 from ..trajectories import Trajectory, rollout
-from .irl_controls import plot_episode_returns
 from .playback import figure_png
 from .view import WidgetView
 
