@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from uavirl_edu.budgets import EpisodeBudget, IRLBudget, TrainingBudget, reproduce_config
+from uavirl_edu.budgets import (EpisodeBudget, IRLBudget, TrainingBudget, dqn_panel_episodes,
+                                reproduce_config)
 from uavirl_edu.evaluation import ExperimentConfig
 from uavirl_edu.methods import BUDGET_KEYS
 
@@ -65,3 +66,10 @@ def test_every_budget_answers_every_key():
         assert [budget.episodes(key) for key in BUDGET_KEYS] == [3, 4]
         with pytest.raises(ValueError, match=r"budget = 'ppo'.*\['qlearning', 'dqn'\]"):
             budget.episodes("ppo")
+
+
+def test_the_dqn_panel_trains_for_seconds_or_less_in_fast_mode():
+    from uavirl_edu.widgets.dqn_controls import default_episodes
+
+    assert default_episodes is dqn_panel_episodes
+    assert dqn_panel_episodes(fast=True) < dqn_panel_episodes(fast=False) == 500

@@ -1,7 +1,9 @@
 """Every training budget of the package in one place: the experiment ``reproduce`` runs
-(section 4), the simulator app's and the IRL controls'.
+(section 4), the simulator app's, the IRL controls' and the DQN panel's.
 
-Each budget answers ``episodes(key)`` for the budget keys of the registry of methods
+The section-4 experiment's own budget fields live in its
+:class:`~uavirl_edu.evaluation.ExperimentConfig`; :func:`reproduce_config` sets them. Each
+budget answers ``episodes(key)`` for the budget keys of the registry of methods
 (:data:`uavirl_edu.methods.BUDGET_KEYS`), so a registered learner trains with the episodes of
 its key wherever it runs. The paper's budget (Table 2) is 1e4 training episodes per IRL
 iteration and at most 10 iterations; the fast budgets (:func:`uavirl_edu.fast_mode`) keep
@@ -19,7 +21,8 @@ from .evaluation import ExperimentConfig
 from .fast import fast_mode
 from .methods import episodes_of
 
-__all__ = ["EpisodeBudget", "TrainingBudget", "IRLBudget", "reproduce_config"]
+__all__ = ["EpisodeBudget", "TrainingBudget", "IRLBudget", "dqn_panel_episodes",
+           "reproduce_config"]
 
 
 @dataclass(frozen=True)
@@ -89,6 +92,12 @@ class IRLBudget(EpisodeBudget):
         if fast_mode() if fast is None else fast:
             return cls(qlearning_episodes=300, dqn_episodes=30, max_iter=3)
         return cls()
+
+
+def dqn_panel_episodes(fast: bool | None = None) -> int:
+    """The DQN panel's training episodes (chapter 06): 500, or 100 when ``fast`` (default:
+    :func:`~uavirl_edu.fast_mode`)."""
+    return 100 if (fast_mode() if fast is None else fast) else 500
 
 
 def reproduce_config(fast: bool = False, n_runs: int | None = None, *, paper_dqn: bool = False,

@@ -21,7 +21,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
-from ..fast import fast_mode
+from ..budgets import dqn_panel_episodes as default_episodes
 from ..checks import is_integer, is_number
 from ..env import UAVEnv
 from ..expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert
@@ -37,12 +37,6 @@ __all__ = ["MAX_EPISODES", "DQNTrainer", "DQNTrainerView", "default_episodes"]
 
 MAX_EPISODES = 20_000
 """The most training episodes the panel accepts (Table 2's NUM_EPS is 1e4)."""
-
-
-def default_episodes(fast: bool | None = None) -> int:
-    """The panel's training budget: a few seconds (500 episodes), 100 in fast mode
-    (default: :func:`~uavirl_edu.fast_mode`)."""
-    return 100 if (fast_mode() if fast is None else fast) else 500
 
 
 class DQNTrainer:
