@@ -17,10 +17,11 @@ Per-step curves have one column per step ``t = 1 .. hop_limit`` (the state after
 action): throughput and interference are NaN once the episode is over (nothing is
 transmitted); the distance keeps its final value (the UAV stays where it stopped).
 
-The package holds one job a module: :mod:`.scoring` (methods, scenarios, one episode scored,
+The package holds one job a module: :mod:`.scoring` (scenarios, one episode scored,
 statistics over runs), :mod:`.records` (the experiment's configuration and records),
 :mod:`.training` (every method of a run trained), :mod:`.experiment` (the runs, the result)
-and :mod:`.curves` (the learners' training curves over runs).
+and :mod:`.curves` (the learners' training curves over runs). The methods compared are
+those of the registry (:mod:`uavirl_edu.methods`).
 """
 
 from __future__ import annotations

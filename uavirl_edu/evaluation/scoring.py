@@ -1,4 +1,4 @@
-"""Scoring of section 4: the methods and scenarios, one episode flown and scored (its return on
+"""Scoring of section 4: the scenarios, one episode flown and scored (its return on
 the expert's weights, its cost of problem (10a)-(10i), its per-step metrics), and the
 statistics over runs."""
 
