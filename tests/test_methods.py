@@ -142,10 +142,16 @@ TOY = Method("irl_toy", "IRL + toy learner", "tab:olive", APPRENTICESHIP,
              reward="Abbeel-Ng (max-margin)", executor="toy, reads the state")
 
 
+TOY_MAXENT = Method("maxent_toy", "MaxEnt IRL + toy learner", "tab:pink", registry.MAXENT,
+                    build=TOY.build, in_app=False)
+
+
 @pytest.fixture
 def toy():
     registry.register(TOY)
+    registry.register(TOY_MAXENT)
     yield TOY
+    registry.unregister(TOY_MAXENT.name)
     registry.unregister(TOY.name)
 
 
@@ -154,14 +160,18 @@ def test_a_registered_learner_runs_in_the_experiment_and_its_report(toy):
 
     from uavirl_edu.reproduce import plot_step_metric, results_dict, results_markdown
 
-    config = ExperimentConfig(n_runs=1, channels=("probabilistic",), qlfa_episodes=20,
+    # two processes: the workers' registry holds only the package's methods, so the toy
+    # reaches them as an object
+    config = ExperimentConfig(n_runs=2, channels=("probabilistic",), qlfa_episodes=20,
                               dqn_episodes=10, irl_max_iter=2, maxent_iterations=5,
-                              n_bc_demos=5)
+                              n_bc_demos=5, n_jobs=2)
     assert "irl_toy" in config.learners and "irl_toy" in config.methods
     result = run_experiment(config, progress=False)
-    (episode,) = result.episodes("probabilistic", "nominal", "irl_toy")
-    assert episode.arrival_step == 6  # the fewest-turn shortest path of the default grid
-    assert result.irl_records("probabilistic", "irl_toy")[0].n_iterations >= 1
+    episodes = result.episodes("probabilistic", "nominal", "irl_toy")
+    assert [e.arrival_step for e in episodes] == [6, 6]  # the fewest-turn shortest path
+    maxent = result.episodes("probabilistic", "nominal", "maxent_toy")
+    assert [e.arrival_step for e in maxent] == [6, 6]
+    assert all(r.n_iterations >= 1 for r in result.irl_records("probabilistic", "irl_toy"))
     data = results_dict(result)["channels"]["probabilistic"]
     assert data["irl"]["irl_toy"]["episodes_per_iteration"] == 20  # its budget key's
     assert data["irl"]["irl_toy"]["label"] == "IRL + toy learner"

@@ -14,18 +14,20 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .checks import is_integer
-from .evaluation import ExperimentConfig
 from .fast import fast_mode
 from .methods import episodes_of
+
+if TYPE_CHECKING:
+    from .evaluation import ExperimentConfig
 
 __all__ = ["EpisodeBudget", "TrainingBudget", "IRLBudget", "dqn_panel_episodes",
            "reproduce_config"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class EpisodeBudget:
     """Training episodes per fit of each learner kind: ``qlearning_episodes`` (Q-learning
     with linear function approximation, Algorithm 2) and ``dqn_episodes`` (Algorithm 3)."""
@@ -47,7 +49,7 @@ class EpisodeBudget:
                                        "dqn": "dqn_episodes"})
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class TrainingBudget(EpisodeBudget):
     """How much training a learned policy of the simulator app gets when first selected
     (small: it is an app).
@@ -79,7 +81,7 @@ class TrainingBudget(EpisodeBudget):
         return cls()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class IRLBudget(EpisodeBudget):
     """Training budget of each learner per iteration of the IRL controls, and the most
     iterations (the paper: 1e4 episodes, 10 iterations)."""
@@ -118,6 +120,8 @@ def reproduce_config(fast: bool = False, n_runs: int | None = None, *, paper_dqn
     ``budget`` overrides any field of :class:`~uavirl_edu.evaluation.ExperimentConfig`
     (e.g. ``dqn_episodes=1_000``).
     """
+    from .evaluation import ExperimentConfig  # the experiment's modules: only when asked for
+
     jobs = min(2, os.cpu_count() or 1)
     paper = ("irl_qlearning_paper", "irl_dqn_paper") if paper_dqn else ("irl_qlearning_paper",)
     if fast:

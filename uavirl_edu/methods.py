@@ -15,8 +15,9 @@ The families:
 
 - ``"reference"``: the exact optimum (:class:`~uavirl_edu.expert.OptimalExpert`), flown
   beside every method as the yardstick;
-- ``"apprenticeship"``: Algorithm 1 (section 3.2) with the method's learner as its RL step
-  (Algorithms 2 and 3 in the paper), trained on the expert's demonstration;
+- ``"apprenticeship"``: Algorithm 1 (sections 3.1-3.2) with the method's learner as its RL
+  step (the paper's are Algorithms 2 and 3; the exact planner is ours), trained on the
+  expert's demonstration;
 - ``"maxent"``: the reward of maximum causal entropy IRL (:mod:`uavirl_edu.maxent`), beyond
   the paper, learned or planned by the method's learner;
 - ``"cloning"``: behavioural cloning (section 3.5) on windy expert demonstrations;
@@ -31,8 +32,8 @@ from dataclasses import dataclass
 from typing import Any
 
 __all__ = ["Method", "FAMILIES", "REFERENCE", "APPRENTICESHIP", "MAXENT", "CLONING",
-           "BASELINE", "HUMAN", "BUDGET_KEYS", "episodes_of", "register", "unregister", "get", "names",
-           "LABELS", "COLOURS"]
+           "BASELINE", "HUMAN", "BUDGET_KEYS", "episodes_of", "register", "unregister", "get",
+           "names", "LABELS", "COLOURS"]
 
 REFERENCE, APPRENTICESHIP, MAXENT, CLONING, BASELINE, HUMAN = (
     "reference", "apprenticeship", "maxent", "cloning", "baseline", "human")

@@ -17,7 +17,7 @@ from .env import UAVEnv
 from .atomic_files import atomic_write
 from .loading import FileCheck
 from .policies import Policy, ScriptedPolicy
-from .reference_code import demonstration_actions
+from .models.reference_code import demonstration_actions
 
 __all__ = ["Trajectory", "rollout", "fly_authors_demonstration", "save_trajectories", "load_trajectories",
            "TRAJECTORY_FORMAT_VERSION"]

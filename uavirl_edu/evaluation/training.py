@@ -103,9 +103,10 @@ class TrainedMethods:
     maxent_weights: NDArray[np.float64] | None = None
 
 
-def make_learner(name: str, config: ExperimentConfig) -> Any:
-    """The unfitted learner of the registered learner method ``name`` at ``config``'s budget."""
-    method = registry.get(name)
+def make_learner(method: str | registry.Method, config: ExperimentConfig) -> Any:
+    """The unfitted learner of the learner method ``method`` (a registered name or a
+    :class:`~uavirl_edu.methods.Method`) at ``config``'s budget."""
+    method = registry.get(method) if isinstance(method, str) else method
     return method.make_learner(config, gamma=config.gamma)
 
 
@@ -117,14 +118,15 @@ def _training_cost(name: str) -> int:
     return 1 if registry.get(name).budget == "dqn" else 0
 
 
-def train_irl(setup: ChannelSetup, config: ExperimentConfig, name: str,
+def train_irl(setup: ChannelSetup, config: ExperimentConfig, method: str | registry.Method,
               seeds: Sequence[int], progress: bool = False) -> tuple[list[Any], float]:
-    """Algorithm 1 with learner ``name`` for every seed at once (one batch); returns the
+    """Algorithm 1 with the learner of ``method`` (a registered name or a
+    :class:`~uavirl_edu.methods.Method`) for every seed at once (one batch); returns the
     fitted apprenticeship learners and the seconds taken."""
     from ..irl import ApprenticeshipLearning
 
     start = time.perf_counter()
-    irl = ApprenticeshipLearning(make_learner(name, config), epsilon=config.irl_epsilon,
+    irl = ApprenticeshipLearning(make_learner(method, config), epsilon=config.irl_epsilon,
                                  max_iter=config.irl_max_iter, gamma=config.gamma,
                                  progress=progress)
     fitted = irl.fit_runs(setup.demonstrations, setup.env, list(seeds))
@@ -136,11 +138,11 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     """Train every learning method of the runs ``seeds`` in ``setup``'s channel.
 
     The IRL learners (``config.learners``): Algorithm 1 on the expert's demonstrations with
-    each learner's budget; maximum causal entropy IRL and its reward's two executors
-    (:func:`train_maxent`); each learner's runs in ``config.n_jobs`` batches spread over as
-    many processes (joblib; each process runs torch on one thread); behavioural
-    cloning: a decision tree per run on ``config.n_bc_demos`` expert demonstrations flown
-    with wind probability ``config.bc_wind``.
+    each learner's budget; maximum causal entropy IRL and every registered ``"maxent"``
+    method on its reward (:func:`train_maxent`); each learner's runs in ``config.n_jobs``
+    batches spread over as many processes (joblib; each process runs torch on one thread);
+    behavioural cloning: a decision tree per run on ``config.n_bc_demos`` expert
+    demonstrations flown with wind probability ``config.bc_wind``.
     """
     from joblib import Parallel, delayed
 
@@ -153,9 +155,12 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     tasks = [(name, chunk) for name in sorted((*config.learners, "maxent"), key=_training_cost,
                                               reverse=True)
              for chunk in chunks]
+    # the methods travel to the worker processes as objects: a worker's registry holds only
+    # the package's own methods, not those registered at run time
     done = Parallel(n_jobs=config.n_jobs)(
-        delayed(train_maxent)(setup, config, chunk) if name == "maxent" else
-        delayed(train_irl)(setup, config, name, chunk, progress) for name, chunk in tasks)
+        delayed(train_maxent)(setup, config, chunk, _maxent_methods()) if name == "maxent" else
+        delayed(train_irl)(setup, config, registry.get(name), chunk, progress)
+        for name, chunk in tasks)
     fitted: dict[str, dict[int, Any]] = {name: {} for name in (*config.learners, "maxent")}
     seconds_of: dict[str, float] = dict.fromkeys((*config.learners, "maxent"), 0.0)
     for (name, chunk), (models, elapsed) in zip(tasks, done):
@@ -175,12 +180,13 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     return trained
 
 
-def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int]
+def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int],
+                 methods: Sequence[registry.Method] | None = None
                  ) -> tuple[list[tuple[NDArray[np.float64], dict[str, Any]]], float]:
     """Maximum causal entropy IRL on the expert's demonstrations for every seed, then its
-    reward learned by every registered ``"maxent"`` method (a batch learner's runs as one
-    batch); returns, per seed, the unit weights and the fitted learners by name, and the
-    seconds taken."""
+    reward learned by each of ``methods`` (default: every registered ``"maxent"`` method
+    flown by default; a batch learner's runs as one batch); returns, per seed, the unit
+    weights and the fitted learners by name, and the seconds taken."""
     from ..maxent import MaxEntIRL
 
     start = time.perf_counter()
@@ -188,12 +194,17 @@ def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[
                                   random_state=seed).fit(setup.demonstrations,
                                                          setup.env).unit_weights_
                         for seed in seeds])
-    per_method = {name: fit_on_rewards(registry.get(name).make_learner(config, config.gamma),
-                                       setup.env, weights, seeds)
-                  for name in registry.names(registry.MAXENT, experiment=True)}
+    methods = _maxent_methods() if methods is None else methods
+    per_method = {method.name: fit_on_rewards(make_learner(method, config), setup.env,
+                                              weights, seeds) for method in methods}
     out = [(w, {name: fitted[run] for name, fitted in per_method.items()})
            for run, w in enumerate(weights)]
     return out, time.perf_counter() - start
+
+
+def _maxent_methods() -> list[registry.Method]:
+    """Every registered ``"maxent"`` method the experiment flies by default."""
+    return [registry.get(name) for name in registry.names(registry.MAXENT, experiment=True)]
 
 
 def fit_on_rewards(learner: Any, env: UAVEnv, weights: NDArray[np.float64],

@@ -57,9 +57,10 @@ def _verdict(k: int, n: int) -> str:
 
 def beyond_the_paper(result: ExperimentResult, channel: str) -> list[dict[str, Any]]:
     """Per pairing of a reward family and who flies its reward (every method that ran whose
-    registry entry names its ``reward`` and ``executor``, :mod:`uavirl_edu.methods`): arrivals in both scenarios (counts
-    with intervals), the median optimality gaps, and whether it arrives after the gust (the
-    paper's section 4.6 claim: IRL does, BC does not), :func:`_verdict` of the wind count."""
+    registry entry names its ``reward`` and ``executor``, :mod:`uavirl_edu.methods`):
+    arrivals in both scenarios (counts with intervals), the median optimality gaps, and
+    whether it arrives after the gust (the paper's section 4.6 claim: IRL does, BC does
+    not), :func:`_verdict` of the wind count."""
     rows = []
     for method in result.config.methods:
         family, executor = registry.get(method).reward, registry.get(method).executor

@@ -165,7 +165,8 @@ class SimulatorApp(WidgetView):
     def redraw(self) -> None:
         """Draw the map, the running plots and the live panel from the controller's state."""
         c = self.controller
-        self.move.disabled = self.power.disabled = c.policy_name != "human"
+        self.move.disabled = self.power.disabled = (
+            registry.get(c.policy_name).family != registry.HUMAN)
         if self.power.options != self._power_options():  # another model's powers
             self.power.options = self._power_options()
         draw_app_figure(self.figure, c)

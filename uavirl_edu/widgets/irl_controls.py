@@ -106,9 +106,10 @@ class IRLRunner:
         outcome = (f"converged after {irl.n_iter_} iteration(s)" if irl.converged_ else
                    f"no D < {epsilon:g} within {irl.n_iter_} iterations")
         reached = "reaches" if best.trajectory.terminal else "does not reach"
-        return (f"{registry.LABELS[learner]}, {method}: {outcome}; last D = {irl.history_[-1].hyper_distance:.4f};"
-                f" the returned policy (iteration {best.iteration}, ||mu_E - mu|| = "
-                f"{best.distance:.3f}) {reached} the destination")
+        return (f"{registry.LABELS[learner]}, {method}: {outcome}; last D = "
+                f"{irl.history_[-1].hyper_distance:.4f}; the returned policy (iteration "
+                f"{best.iteration}, ||mu_E - mu|| = {best.distance:.3f}) {reached} the "
+                "destination")
 
     def draw(self, fig: Figure) -> None:
         """Fig. 6 of the last run beside the returned policy's path and the expert's."""

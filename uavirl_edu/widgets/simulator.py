@@ -62,7 +62,7 @@ class SimulatorController:
 
     Listeners in :attr:`on_change` are called after every state change (the view redraws);
     listeners in :attr:`on_training` when a training starts, every time the learner reports
-    its returns (live training view on, see :meth:`_train_apprentice`) and when it ends.
+    its returns (live training view on, see :meth:`_train`) and when it ends.
     """
 
     def __init__(self, config: SimConfig | None = None, *, policy: str = "shortest_path",
