@@ -1,4 +1,4 @@
-"""Behavioural cloning (section 3.4) and its depth explorer (notebook 07)."""
+"""Behavioural cloning (section 3.5) and its depth explorer (notebook 07)."""
 
 from __future__ import annotations
 

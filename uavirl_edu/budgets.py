@@ -36,9 +36,9 @@ class EpisodeBudget:
     dqn_episodes: int = 1_000
 
     def __post_init__(self) -> None:
-        for item in fields(self):
+        for item in fields(self):  # the counts: every field whose default is an integer
             value = getattr(self, item.name)
-            if item.type == "int" and (not is_integer(value) or value < 1):
+            if is_integer(item.default) and (not is_integer(value) or value < 1):
                 raise ValueError(f"{type(self).__name__}.{item.name} = {value!r} is invalid: "
                                  "expected a positive integer")
 

@@ -47,7 +47,7 @@ from .irl_weights import (METHODS, MaxMarginSolution, QPMatrices, choose_weights
                           max_margin_weights, projection_points, projection_weights,
                           solve_max_margin, svm_qp)
 from .learners.runs import adopt_fitted
-from .policies import BatchLearner, Learner
+from .policies import Learner, fit_each
 from .regret import Regret, regret
 from .trajectories import Trajectory, rollout
 
@@ -282,20 +282,10 @@ class ApprenticeshipLearning(BaseEstimator):
         """Line 9 of Algorithm 1 for every run still going: fresh clones of the learner
         trained on the rewards w_r . phi (reporting to ``callback`` as iteration
         ``iteration`` if the learner can)."""
-        learner = clone(self.learner)
-        has_seed = "random_state" in learner.get_params()
         report = None if callback is None else (
             lambda done, returns: callback(iteration, done, returns))
-        if isinstance(learner, BatchLearner):
-            return learner.fit_runs(env, weights, seeds if has_seed else [None] * len(seeds),
-                                    callback=report, callback_every=callback_every)
-        fitted = []
-        for w, seed in zip(weights, seeds):  # a learner without runs (the exact planner)
-            one = clone(learner)
-            if has_seed:
-                one.set_params(random_state=seed)
-            fitted.append(one.fit(env, weights=w))
-        return fitted
+        return fit_each(clone(self.learner), env, weights, seeds, callback=report,
+                        callback_every=callback_every)
 
     @property
     def hyper_distances_(self) -> NDArray[np.float64]:

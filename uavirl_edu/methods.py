@@ -117,8 +117,7 @@ class Method:
         if not self.is_learner:
             raise ValueError(f"method = {self.name!r} is invalid here: expected a learner of "
                              f"family {list(_LEARNER_FAMILIES)}, got family {self.family!r}")
-        episodes = 0 if self.budget is None else int(budget.episodes(self.budget))
-        return self.build(episodes, gamma, random_state)
+        return self.build(self.episodes(budget), gamma, random_state)
 
     def episodes(self, budget: Any) -> int:
         """Training episodes per fit at ``budget`` (0 when it trains none)."""

@@ -129,14 +129,6 @@ def _known(kind: str, number: str) -> bool:
     return number in table or (kind == "equation" and f"{number}a" in table)
 
 
-def _phrases(kind: str, number: str) -> tuple[str, ...]:
-    table = _TABLES[kind]
-    if number in table:
-        return table[number]
-    return tuple(p for key, names in table.items() if key.rstrip("abcdefghi") == number
-                 for p in names)
-
-
 def check_citations(text: str, window: int = 12) -> list[str]:
     """Problems with the citations of ``text``, one line each: a number the paper does not
     have, or a citation right after a phrase (ending at most ``window`` characters before

@@ -14,10 +14,12 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from sklearn.base import clone
 
 from .env import N_MOVES, UAVEnv, decode_action, encode_action
 
-__all__ = ["Policy", "Learner", "BatchLearner", "RandomPolicy", "ScriptedPolicy", "HumanPolicy"]
+__all__ = ["Policy", "Learner", "BatchLearner", "fit_each", "RandomPolicy", "ScriptedPolicy",
+           "HumanPolicy"]
 
 
 @runtime_checkable
@@ -52,6 +54,20 @@ class BatchLearner(Learner, Protocol):
 
     def fit_runs(self, env: UAVEnv, weights: ArrayLike, random_states: Any, *,
                  callback: Any = None, callback_every: int = 100) -> list[Any]: ...
+
+
+def fit_each(learner: Learner, env: UAVEnv, weights: ArrayLike, random_states: Sequence[Any],
+             *, callback: Any = None, callback_every: int = 100) -> list[Any]:
+    """One fitted copy of ``learner`` per row of ``weights``, run r seeded with
+    ``random_states[r]`` when the learner has a ``random_state``: one batch (``fit_runs``,
+    reporting to ``callback``) for a :class:`BatchLearner`, else one ``fit`` per run."""
+    seeded = "random_state" in learner.get_params()
+    seeds = list(random_states) if seeded else [None] * len(random_states)
+    if isinstance(learner, BatchLearner):
+        return learner.fit_runs(env, weights, seeds, callback=callback,
+                                callback_every=callback_every)
+    return [(clone(learner).set_params(random_state=seed) if seeded else clone(learner)
+             ).fit(env, weights=w) for w, seed in zip(weights, seeds)]
 
 
 class RandomPolicy:

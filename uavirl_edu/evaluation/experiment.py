@@ -28,12 +28,13 @@ def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentCon
     env = setup.env
     policies: dict[str, Policy] = {}
     for name in config.methods:
-        family = registry.get(name).family
-        policies[name] = (setup.expert if family == registry.REFERENCE
-                          else trained.irl[name].policy_ if family == registry.APPRENTICESHIP
-                          else trained.maxent[name] if family == registry.MAXENT
-                          else trained.bc if family == registry.CLONING
-                          else registry.get(name).build(env, seed))
+        method = registry.get(name)
+        policies[name] = (setup.expert if method.family == registry.REFERENCE
+                          else trained.irl[name].policy_
+                          if method.family == registry.APPRENTICESHIP
+                          else trained.maxent[name] if method.family == registry.MAXENT
+                          else trained.bc if method.family == registry.CLONING
+                          else method.build(env, seed))
     scenarios = make_scenarios(env.config, config.wind_cell)
     episodes = {name: {method: evaluate_policy(env, policies[method], scenario,
                                                setup.scoring, seed=seed)

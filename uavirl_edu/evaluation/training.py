@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 from .. import methods as registry
 from ..env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
+from ..policies import fit_each
 from ..trajectories import Trajectory
 from .records import ExperimentConfig, IRLRecord
 from .scoring import Scoring
@@ -195,8 +196,8 @@ def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[
                                                          setup.env).unit_weights_
                         for seed in seeds])
     methods = _maxent_methods() if methods is None else methods
-    per_method = {method.name: fit_on_rewards(make_learner(method, config), setup.env,
-                                              weights, seeds) for method in methods}
+    per_method = {method.name: fit_each(make_learner(method, config), setup.env, weights,
+                                        seeds) for method in methods}
     out = [(w, {name: fitted[run] for name, fitted in per_method.items()})
            for run, w in enumerate(weights)]
     return out, time.perf_counter() - start
@@ -205,18 +206,3 @@ def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[
 def _maxent_methods() -> list[registry.Method]:
     """Every registered ``"maxent"`` method the experiment flies by default."""
     return [registry.get(name) for name in registry.names(registry.MAXENT, experiment=True)]
-
-
-def fit_on_rewards(learner: Any, env: UAVEnv, weights: NDArray[np.float64],
-                   seeds: Sequence[int]) -> list[Any]:
-    """One fitted copy of ``learner`` per row of ``weights`` (and seed): one batch when it is
-    a :class:`~uavirl_edu.policies.BatchLearner`, else one fit per run."""
-    from sklearn.base import clone
-
-    from ..policies import BatchLearner
-
-    if isinstance(learner, BatchLearner):
-        return learner.fit_runs(env, weights, list(seeds))
-    seeded = "random_state" in learner.get_params()
-    return [(clone(learner).set_params(random_state=seed) if seeded else clone(learner)
-             ).fit(env, w) for w, seed in zip(weights, seeds)]
