@@ -317,8 +317,9 @@ def test_other_paths_serve_no_file(app_url: str) -> None:
 
 @pytest.fixture
 def lab(tmp_path: Path, out_dir: Path) -> Iterator[str]:
-    """JupyterLab on a free localhost port over a temp copy of ``notebooks/``'s chapter 00;
-    the notebook's URL (with its token)."""
+    """JupyterLab on a free localhost port over a temp copy of ``notebooks/``'s chapter 00, its
+    application exposed to the page as ``window.jupyterapp``; the notebook's URL (with its
+    token)."""
     notebooks = tmp_path / "notebooks"
     notebooks.mkdir()
     shutil.copy(ROOT / "notebooks" / "00_overview.ipynb", notebooks)
@@ -333,6 +334,7 @@ def lab(tmp_path: Path, out_dir: Path) -> Iterator[str]:
              f"--ServerApp.root_dir={notebooks}", "--ServerApp.port_retries=0",
              f"--LabApp.workspaces_dir={tmp_path / 'workspaces'}",
              f"--LabApp.user_settings_dir={tmp_path / 'settings'}",
+             "--LabApp.expose_app_in_browser=True",  # window.jupyterapp: its command registry
              *(["--allow-root"] if os.geteuid() == 0 else [])],
             stdout=handle, stderr=subprocess.STDOUT, start_new_session=True, env=env,
             cwd=notebooks)
@@ -343,7 +345,66 @@ def lab(tmp_path: Path, out_dir: Path) -> Iterator[str]:
             _stop_group(process)
 
 
+NOTEBOOK_READY = """(path) => {
+    const app = window.jupyterapp;
+    if (app === undefined) {
+        return "JupyterLab's application (window.jupyterapp) not found";
+    }
+    if (app.commands === undefined || !app.commands.hasCommand("notebook:run-all-cells")) {
+        return "JupyterLab's command registry has no notebook:run-all-cells";
+    }
+    const panel = app.shell.currentWidget;
+    if (!panel || !panel.context || panel.context.path !== path) {
+        return `the current widget is not the notebook ${path}`;
+    }
+    const kernel = panel.sessionContext && panel.sessionContext.session
+        && panel.sessionContext.session.kernel;
+    if (!kernel) {
+        return "the notebook has no kernel yet";
+    }
+    return kernel.status === "idle" ? "ready" : `the kernel is ${kernel.status}`;
+}"""
+"""A JavaScript function of a notebook's path: ``"ready"`` once JupyterLab's application, its
+command registry, that notebook as the current widget and its idle kernel are all there, else
+what is missing. It reads only JupyterLab's public objects (``JupyterFrontEnd.commands``,
+``shell.currentWidget``, ``NotebookPanel.sessionContext``), no label of the page."""
+
+
+def _wait_for_lab_state(page: object, script: str, wanted: str, argument: object) -> None:
+    """Poll ``script(argument)`` in the page until it returns ``wanted``; fail with the last
+    answer (what was missing) after WAIT_MS."""
+    deadline = time.monotonic() + WAIT_MS / 1000
+    answer = "the page did not answer"
+    while time.monotonic() < deadline:
+        try:
+            answer = page.evaluate(script, argument)
+        except Exception as error:  # the page navigating or not yet scripted
+            answer = f"the page could not run the check: {error}"
+        if answer == wanted:
+            return
+        time.sleep(0.25)
+    pytest.fail(f"JupyterLab was not ready within {WAIT_MS / 1000:.0f} s: {answer}")
+
+
+def _run_lab_command(page: object, command: str) -> None:
+    """Start one of JupyterLab's commands by its id through the application's command registry
+    (what its menus and shortcuts call), without waiting for it to finish; its rejection, if
+    any, is kept in ``window.uavirlCommandErrors`` for :func:`_lab_command_errors`."""
+    page.evaluate("""(command) => {
+        window.uavirlCommandErrors = window.uavirlCommandErrors || [];
+        window.jupyterapp.commands.execute(command).catch(
+            (error) => window.uavirlCommandErrors.push(`${command}: ${error}`));
+    }""", command)
+
+
+def _lab_command_errors(page: object) -> list[str]:
+    """The rejections of the commands that :func:`_run_lab_command` started."""
+    return page.evaluate("() => window.uavirlCommandErrors || []")
+
+
 def test_jupyterlab_renders_the_app_as_widgets(browser: object, lab: str, out_dir: Path) -> None:
+    from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
+
     stored = (ROOT / "notebooks" / "00_overview.ipynb").read_bytes()
     context = browser.new_context(viewport={"width": 1500, "height": 1000})
     context.set_default_timeout(WAIT_MS)
@@ -351,18 +412,20 @@ def test_jupyterlab_renders_the_app_as_widgets(browser: object, lab: str, out_di
     log = PageLog(page)
     try:
         page.goto(lab, wait_until="domcontentloaded", timeout=WAIT_MS)
-        page.locator(".jp-Notebook .jp-Cell").first.wait_for(timeout=WAIT_MS)
-        page.locator(".jp-StatusBar-Widget", has_text=re.compile(r"Python 3.*\|\s*Idle")) \
-            .first.wait_for(timeout=WAIT_MS)  # the kernel is up
-        page.get_by_role("menuitem", name="Run", exact=True).click()
-        page.get_by_role("menuitem", name=re.compile(r"^Run All Cells")).click()
-        page.locator(".jp-InputPrompt", has_text=re.compile(r"\[(\*|\d+)\]")).first \
-            .wait_for(state="attached", timeout=WAIT_MS)  # it runs
+        _wait_for_lab_state(page, NOTEBOOK_READY, "ready", "00_overview.ipynb")
+        _run_lab_command(page, "notebook:run-all-cells")
         widget = page.locator(".jp-OutputArea-output .widget-button", has_text="step")
         try:
+            page.locator(".jp-InputPrompt", has_text=re.compile(r"\[(\*|\d+)\]")).first \
+                .wait_for(state="attached", timeout=WAIT_MS)  # it runs
             widget.first.wait_for(state="attached", timeout=WAIT_MS)
+        except PlaywrightTimeoutError:
+            pytest.fail("notebook:run-all-cells did not show the app's widgets within "
+                        f"{WAIT_MS / 1000:.0f} s; the command's errors: "
+                        f"{_lab_command_errors(page) or 'none'}")
         finally:  # also when it fails: what the page showed
             page.screenshot(path=str(out_dir / "jupyterlab.png"), timeout=WAIT_MS)
+        assert _lab_command_errors(page) == []
         app_output = page.locator(".jp-OutputArea-output",
                                   has=page.locator(".widget-button", has_text="step"))
         assert app_output.locator("img.widget-image").count() >= 2  # the map, the training view
