@@ -13,6 +13,7 @@ from sklearn.exceptions import NotFittedError
 
 from uavirl_edu import Trajectory, rollout
 from uavirl_edu.expert import OptimalExpert, demonstrate
+from uavirl_edu.irl_mixture import MixturePolicy
 from uavirl_edu.irl import (ApprenticeshipLearning, feature_expectation, max_margin_weights,
                             projection_points, projection_weights, solve_max_margin, svm_qp)
 from uavirl_edu.learners import QLearningLFA
@@ -41,17 +42,39 @@ def brute_force_qp(G, h):
 
 # -- eq. (15) ---------------------------------------------------------------------------------
 def test_feature_expectation_by_hand():
-    obs = np.array([[9.0, 9.0], [1.0, 0.0], [0.0, 2.0]])  # phi(s_0) is not counted
+    """Eq. (15) as printed sums gamma^t phi(s_t) from t = 0; the authors' code's form sums the
+    states reached, gamma^t phi(s_{t+1})."""
+    obs = np.array([[9.0, 9.0], [1.0, 0.0], [0.0, 2.0]])
     traj = Trajectory(obs, np.array([0, 1]))
     other = Trajectory(np.array([[0.0, 0.0], [4.0, 4.0]]), np.array([3]))
-    mu = feature_expectation([traj, other], gamma=0.5)
-    np.testing.assert_allclose(mu, ([1.0, 0.0 + 0.5 * 2.0] + np.array([4.0, 4.0])) / 2)
+    paper = feature_expectation([traj, other], gamma=0.5)
+    np.testing.assert_allclose(paper, ([9.0 + 0.5 * 1.0, 9.0 + 0.25 * 2.0] + np.array(
+        [0.0 + 0.5 * 4.0, 0.0 + 0.5 * 4.0])) / 2)
+    reached = feature_expectation([traj, other], gamma=0.5, form="reached")
+    np.testing.assert_allclose(reached, ([1.0, 0.0 + 0.5 * 2.0] + np.array([4.0, 4.0])) / 2)
+
+
+def test_feature_expectation_of_a_three_step_demonstration_by_hand(env, expert):
+    """A 3-step flight of the real environment, written out term by term."""
+    flown = rollout(env, expert)
+    traj = Trajectory(flown.obs[:4], flown.acts[:3], flown.infos[:4])  # its first 3 steps
+    cells, hops, powers = ([int(info[key]) for info in traj.infos]
+                           for key in ("cell", "hops", "power_index"))
+    phi = [env.features.values[c, h, p] for c, h, p in zip(cells, hops, powers)]
+    by_hand = phi[0] + 0.9 * phi[1] + 0.81 * phi[2] + 0.729 * phi[3]
+    np.testing.assert_allclose(feature_expectation([traj], 0.9), by_hand, rtol=1e-6)
+    np.testing.assert_allclose(feature_expectation([traj], 0.9, "reached"),
+                               phi[1] + 0.9 * phi[2] + 0.81 * phi[3], rtol=1e-6)
+    np.testing.assert_allclose(feature_expectation([traj], 0.9),  # mu_paper = phi(s_0) + g mu
+                               phi[0] + 0.9 * feature_expectation([traj], 0.9, "reached"),
+                               rtol=1e-6)
 
 
 def test_w_dot_mu_is_the_discounted_return(env, demos):
     w = np.array([0.3, -0.2, 0.5, 0.4, -0.6])
     env.set_weights(w)
     obs, info = env.reset()
+    start = np.asarray(obs, dtype=float)
     rewards, done = [], False
     expert = OptimalExpert().fit(env)
     while not done:
@@ -59,8 +82,10 @@ def test_w_dot_mu_is_the_discounted_return(env, demos):
         rewards.append(r)
         done = terminated or truncated
     env.set_weights(None)
-    assert feature_expectation(demos[:1], 0.9) @ w == pytest.approx(
-        sum(0.9 ** t * r for t, r in enumerate(rewards)))
+    ret = sum(0.9 ** t * r for t, r in enumerate(rewards))
+    assert feature_expectation(demos[:1], 0.9, "reached") @ w == pytest.approx(ret)
+    assert feature_expectation(demos[:1], 0.9) @ w == pytest.approx(start @ w + 0.9 * ret,
+                                                                    rel=1e-6)
 
 
 def test_feature_expectation_rejects_bad_input(demos):
@@ -73,6 +98,9 @@ def test_feature_expectation_rejects_bad_input(demos):
     narrow = Trajectory(np.zeros((2, 3)), np.array([0]))
     with pytest.raises(ValueError, match="different numbers of features"):
         feature_expectation([demos[0], narrow])
+    with pytest.raises(ValueError, match=r"form = 'start' is invalid: expected one of "
+                       r"\['paper', 'reached'\]"):
+        feature_expectation(demos, 0.9, "start")
 
 
 # -- eq. (17)-(19) ----------------------------------------------------------------------------
@@ -215,7 +243,7 @@ def test_a_fit_logs_the_dropped_qp_rows_in_one_line(env, demos, caplog):
     # far past convergence the learners' mus crowd mu_E and the QP keeps dropping rows
     with caplog.at_level(logging.WARNING, logger="uavirl_edu.irl"):
         al = ApprenticeshipLearning(OptimalExpert(), epsilon=1e-12, max_iter=30,
-                                    random_state=1, progress=False).fit(demos, env)
+                                    mu_form="reached", random_state=1, progress=False).fit(demos, env)
     dropped = sum(record.n_dropped for record in al.history_)
     assert dropped > 0
     assert len(caplog.records) == 1
@@ -253,8 +281,10 @@ def test_history_records_are_consistent(env, demos):
         assert rec.n_dropped == solution.n_dropped
         seeds.add(rec.policy.random_state)
     assert len(seeds) == 3  # each clone gets its own derived seed
-    assert al.best_iteration_ == int(np.argmin([r.distance for r in al.history_]))
-    assert al.policy_ is al.history_[al.best_iteration_].policy
+    assert al.closest_iteration_ == int(np.argmin([r.distance for r in al.history_]))
+    assert al.stopping_iteration_ == al.returned_iteration_ == 2  # no stop: the last
+    assert al.policy_ is al.history_[2].policy
+    assert "no iteration had D < 1e-09" in al.stop_reason_
     np.testing.assert_array_equal(al.hyper_distances_, [r.hyper_distance for r in al.history_])
     np.testing.assert_array_equal(al.mu_expert_, feature_expectation(demos, al.gamma))
     assert al.learner.get_params()["random_state"] is None  # the template is never fitted
@@ -361,3 +391,66 @@ def test_every_iteration_records_the_learners_regret(env, demos):
         optimum = OptimalExpert().fit(env, record.weights).value_[env.tables.source_cell, 0]
         assert record.regret.optimal[0] == pytest.approx(optimum)
         assert record.regret.source >= -1e-12
+
+
+# -- what Algorithm 1 returns -------------------------------------------------------------------
+def test_the_default_returns_the_stopping_iteration_where_the_closest_differs(env, demos):
+    """Seed 24 with the exact planner stops at iteration 3 (D < 0.1), while iteration 1 is the
+    closest to mu_E in L2: Algorithm 1 returns iteration 3's pi, w and mu."""
+    kwargs = dict(random_state=24, progress=False)
+    al = ApprenticeshipLearning(OptimalExpert(), **kwargs).fit(demos, env)
+    assert al.converged_ and al.hyper_distances_[-1] < al.epsilon
+    assert al.hyper_distances_[:-1].min() >= al.epsilon  # only the last iteration stops
+    closest = int(np.argmin([r.distance for r in al.history_]))
+    assert closest != al.n_iter_ - 1  # the case this test is about
+    assert al.stopping_iteration_ == al.returned_iteration_ == al.n_iter_ - 1
+    assert al.closest_iteration_ == closest
+    stop = al.history_[-1]
+    assert al.policy_ is stop.policy and al.weights_ is stop.weights and al.mu_ is stop.mu
+    assert al.stop_reason_ == f"D = {stop.hyper_distance:.4g} < 0.1 at iteration {al.n_iter_}"
+
+    closest_al = ApprenticeshipLearning(OptimalExpert(), return_policy="closest",
+                                        **kwargs).fit(demos, env)
+    assert closest_al.returned_iteration_ == closest
+    assert closest_al.policy_ is closest_al.history_[closest].policy
+    np.testing.assert_array_equal(closest_al.weights_, al.history_[closest].weights)
+
+
+def test_the_mixture_is_the_closest_point_of_the_hull_and_is_flown_per_episode(env, demos):
+    al = ApprenticeshipLearning(OptimalExpert(), return_policy="mixture", random_state=24,
+                                progress=False).fit(demos, env)
+    mus = np.array([r.mu for r in al.history_])
+    lam = al.mixture_coefficients_
+    assert lam.shape == (al.n_iter_,) and np.all(lam >= 0) and lam.sum() == pytest.approx(1)
+    np.testing.assert_allclose(al.mu_, lam @ mus)
+    mixed = np.linalg.norm(al.mu_expert_ - al.mu_)
+    assert mixed <= min(r.distance for r in al.history_) + 1e-9  # no member is closer
+    assert isinstance(al.policy_, MixturePolicy)
+    assert [m for m in al.policy_.members] == [r.policy for r in al.history_]
+    paths = [tuple(r.trajectory.acts.tolist()) for r in al.history_]
+    flown = [tuple(rollout(env, al).acts.tolist()) for _ in range(200)]
+    assert set(flown) <= set(paths)  # every episode is one member's flight, whole
+    shares = np.array([sum(f == path for f in flown) for path in paths]) / len(flown)
+    unique = [paths.index(path) == k for k, path in enumerate(paths)]  # members' own flights
+    expected = np.array([lam[[j for j, p in enumerate(paths) if p == path]].sum()
+                         for path in paths])
+    np.testing.assert_allclose(shares[unique], expected[unique], atol=0.1)
+    np.testing.assert_array_equal(al.weights_, al.history_[al.stopping_iteration_].weights)
+
+
+def test_mu_form_is_checked_and_used(env, demos):
+    with pytest.raises(ValueError, match="mu_form = 'x' is invalid"):
+        ApprenticeshipLearning(OptimalExpert(), mu_form="x", progress=False).fit(demos, env)
+    al = ApprenticeshipLearning(OptimalExpert(), mu_form="reached", max_iter=2, random_state=0,
+                                progress=False).fit(demos, env)
+    np.testing.assert_array_equal(al.mu_expert_, feature_expectation(demos, 0.99, "reached"))
+    np.testing.assert_allclose(al.history_[0].mu,
+                               feature_expectation([al.history_[0].trajectory], 0.99,
+                                                   "reached"))
+
+
+def test_return_policy_is_checked_before_training(env, demos):
+    with pytest.raises(ValueError, match=r"return_policy = 'best' is invalid: expected one of "
+                       r"\['stopping', 'closest', 'mixture'\]"):
+        ApprenticeshipLearning(OptimalExpert(), return_policy="best",
+                               progress=False).fit(demos, env)

@@ -75,7 +75,7 @@ def test_gradient_is_the_dual_derivative_for_discounted_gamma(toy, toy_demos, se
     gamma = 0.9
     model = MaxEntIRL(gamma=gamma, max_iter=1, random_state=seed).fit(toy_demos, toy)
     starts = [flat_index(toy, t.infos[0]["cell"], 0, 0) for t in toy_demos]
-    mu_e = feature_expectation(toy_demos, gamma)
+    mu_e = feature_expectation(toy_demos, gamma, "reached")
 
     def g(x):
         return x @ mu_e - soft_value_iteration(toy, x, gamma).v[starts].mean()

@@ -29,7 +29,7 @@ def test_demonstration_reproduces_the_stored_feature_expectation(env):
     demo = fly_authors_demonstration(env)
     assert demo.cells == list(rc.DEMO_CELLS) and demo.terminal
     assert [env.config.powers_mw[p] for p in demo.power_indices[1:]] == list(rc.DEMO_POWERS_MW)
-    mu = feature_expectation([demo], gamma=rc.FEATURE_GAMMA)
+    mu = feature_expectation([demo], gamma=rc.FEATURE_GAMMA, form="reached")
     np.testing.assert_allclose(mu, rc.DEMO_MU, rtol=0, atol=1e-5)
 
 
@@ -61,7 +61,8 @@ def test_feature_expectation_matches_a_hand_computation(env):
                (rate(power) / rate(200.0)) ** 2,
                ((interference(cell, power) - i_min) / (i_max - i_min)) ** 2]
         mu += 0.999 ** t * np.array(phi)
-    np.testing.assert_allclose(feature_expectation([fly_authors_demonstration(env)], 0.999), mu,
+    np.testing.assert_allclose(feature_expectation([fly_authors_demonstration(env)], 0.999,
+                                                   "reached"), mu,
                                rtol=1e-6)
 
 
@@ -92,14 +93,14 @@ def test_channel_and_throughput_known_values(env):
 def test_power_sets_with_the_codes_ends_all_reproduce_mu(powers):
     """The stored mu fixes only the powers used (150, 200 mW) and the ends (50, 200 mW)."""
     env = UAVEnv(SimConfig.from_model_preset("reference-code", powers_mw=powers))
-    mu = feature_expectation([fly_authors_demonstration(env)], rc.FEATURE_GAMMA)
+    mu = feature_expectation([fly_authors_demonstration(env)], rc.FEATURE_GAMMA, "reached")
     np.testing.assert_allclose(mu, rc.DEMO_MU, atol=1e-5)
 
 
 def test_other_ends_do_not_reproduce_mu():
     env = UAVEnv(SimConfig.from_model_preset("reference-code",
                                              powers_mw=(80.0, 110.0, 150.0, 200.0)))
-    mu = feature_expectation([fly_authors_demonstration(env)], rc.FEATURE_GAMMA)
+    mu = feature_expectation([fly_authors_demonstration(env)], rc.FEATURE_GAMMA, "reached")
     assert abs(mu[4] - rc.DEMO_MU[4]) > 1e-3
 
 
@@ -159,11 +160,13 @@ def test_apprenticeship_learning_with_the_codes_discounts(env):
     """Algorithm 1 with mu discounted by 0.999 and an exact learner discounting by 0.9."""
     demo = fly_authors_demonstration(env)
     al = ApprenticeshipLearning(OptimalExpert(gamma=rc.TD_GAMMA), gamma=rc.FEATURE_GAMMA,
+                                mu_form="reached",
                                 max_iter=10, random_state=0, progress=False).fit([demo], env)
     np.testing.assert_allclose(al.mu_expert_, rc.DEMO_MU, atol=1e-5)
     assert al.converged_ and al.hyper_distances_[-1] < 0.1
     plan = al.policy_.plan()
     assert plan.reaches_destination
     again = ApprenticeshipLearning(OptimalExpert(gamma=rc.TD_GAMMA), gamma=rc.FEATURE_GAMMA,
+                                mu_form="reached",
                                    max_iter=10, random_state=0, progress=False).fit([demo], env)
     np.testing.assert_array_equal(again.weights_, al.weights_)

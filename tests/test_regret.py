@@ -1,8 +1,12 @@
 """Regret: exact V*, V_pi and V_rand agree with brute force over env.step, the expert's own
-policy has zero regret, the q_values and act code paths agree, and bad input is refused."""
+policy has zero regret, the q_values and act code paths agree, stochastic policies are scored
+by their exact expectation and policies with memory by their flight, and bad input is
+refused."""
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import json
 import math
 
@@ -13,7 +17,10 @@ from sklearn.exceptions import NotFittedError
 from uavirl_edu import (DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Regret, SimConfig, UAVEnv,
                         rollout)
 from uavirl_edu.baselines import ShortestPathPolicy
-from uavirl_edu.regret import policy_actions, policy_values, random_policy_values, regret
+from uavirl_edu.policies import HumanPolicy, RandomPolicy, ScriptedPolicy
+from uavirl_edu.regret import (expected_policy_values, flown_returns, policy_actions,
+                               policy_kind, policy_probabilities, policy_values,
+                               random_policy_values, regret)
 
 GAMMA = 0.99
 # 3x3 cells, two powers (12 joint actions), hop limit 3: 12**3 = 1728 action sequences per
@@ -73,11 +80,95 @@ class TableQ:
 
 
 class ActOnly:
+    """``policy``'s act alone, declared Markov: scored by its action table."""
+
+    markov = True
+
     def __init__(self, policy) -> None:
         self.policy = policy
 
     def act(self, obs, info) -> int:
         return self.policy.act(obs, info)
+
+
+class Undeclared:
+    """``policy``'s act alone, with no declaration: scored by flying it."""
+
+    def __init__(self, policy) -> None:
+        self.policy = policy
+
+    def act(self, obs, info) -> int:
+        return self.policy.act(obs, info)
+
+
+class Declared:
+    """Fixed action probabilities ``table[s]`` over the flat states (stochastic, Markov)."""
+
+    def __init__(self, env: UAVEnv, table: np.ndarray) -> None:
+        self.env, self.table = env, table
+        self.rng = np.random.default_rng(0)
+
+    def action_probabilities(self, obs, info) -> np.ndarray:
+        return self.table[flat_index(self.env, info["cell"], info["hops"], info["power_index"])]
+
+    def act(self, obs, info) -> int:
+        return int(self.rng.choice(self.table.shape[1], p=self.action_probabilities(obs, info)))
+
+
+class EpisodeMixture:
+    """Draws one of ``members`` with ``probabilities`` at the start of every episode."""
+
+    def __init__(self, members, probabilities, seed: int = 0) -> None:
+        self.members, self.probabilities = list(members), np.asarray(probabilities)
+        self.rng, self.member = np.random.default_rng(seed), 0
+
+    def act(self, obs, info) -> int:
+        if info["hops"] == 0:
+            self.member = int(self.rng.choice(len(self.members), p=self.probabilities))
+        return self.members[self.member].act(obs, info)
+
+
+def two_action_table(env: UAVEnv, p_first: float = 0.3) -> np.ndarray:
+    """In cell c: action c % n_actions with probability ``p_first``, action (5c + 7) %
+    n_actions with 1 - p_first."""
+    n_states = env.config.n_cells * (env.config.hop_limit + 1) * env.config.n_powers
+    n_actions = env.action_space.n
+    table = np.zeros((n_states, n_actions))
+    cells = np.arange(n_states) // ((env.config.hop_limit + 1) * env.config.n_powers)
+    table[np.arange(n_states), cells % n_actions] += p_first
+    table[np.arange(n_states), (5 * cells + 7) % n_actions] += 1 - p_first
+    return table
+
+
+def tree_expectation(env: UAVEnv, policy, weights, gamma: float, cell: int, hops: int = 0,
+                     power: int = 0) -> float:
+    """E[sum_t gamma^t r_{t+1}] from (cell, hops, power) by walking, through env.step, every
+    branch of the actions ``policy.action_probabilities`` gives a chance."""
+    env.set_weights(weights)
+    obs, info = start_mid_episode(env, cell, hops, power)
+    probabilities = np.asarray(policy.action_probabilities(obs, info))
+    total = 0.0
+    for action in np.flatnonzero(probabilities):
+        start_mid_episode(env, cell, hops, power)
+        _, reward, terminated, truncated, reached = env.step(int(action))
+        rest = 0.0 if terminated or truncated else tree_expectation(
+            env, policy, weights, gamma, reached["cell"], reached["hops"],
+            reached["power_index"])
+        total += probabilities[action] * (reward + gamma * rest)
+    return total
+
+
+def flight_return(env: UAVEnv, trajectory, weights, gamma: float = GAMMA) -> float:
+    """sum_t gamma^t w . phi(s_{t+1}) of a flown trajectory, phi read from the env's feature
+    table at each state the infos name (the float32 obs agree with it)."""
+    phi = np.array([env.features.values[i["cell"], i["hops"], i["power_index"]]
+                    for i in trajectory.infos[1:]])
+    np.testing.assert_allclose(trajectory.obs[1:], phi.astype(np.float32), rtol=0, atol=0)
+    discounts = gamma ** np.arange(len(trajectory))
+    by_obs = float(discounts @ (trajectory.obs[1:] @ np.asarray(weights)))
+    exact = float(discounts @ (phi @ np.asarray(weights)))
+    assert by_obs == pytest.approx(exact, abs=1e-6)  # obs are float32
+    return exact
 
 
 # -- brute force ------------------------------------------------------------------------------
@@ -233,6 +324,8 @@ def test_q_values_and_act_paths_agree(env):
     assert actions[0] == 0
     w = np.array(RNG_WEIGHTS[1])
     assert regret(both, env, w).to_dict() == regret(ActOnly(both), env, w).to_dict()
+    flown = regret(Undeclared(both), env, w)  # flown: the same values to rounding
+    np.testing.assert_allclose(flown.policy, regret(both, env, w).policy, rtol=0, atol=1e-12)
 
 
 def test_act_gets_the_observation_and_info_of_env_step(tiny):
@@ -264,6 +357,175 @@ def test_shortest_path_policy_matches_its_rollouts(env):
         assert result.policy[i] == pytest.approx(
             episode_return(env, start, trajectory.acts, w), abs=1e-12)
     assert result.source > 0 and 0 < result.normalised_mean < 1
+
+
+# -- how each kind of policy is scored --------------------------------------------------------
+def test_policy_kind_follows_the_declarations_then_the_defaults(env, expert):
+    table = np.zeros((1350, 36))
+    assert policy_kind(RandomPolicy(env)) == "stochastic"
+    assert policy_kind(Declared(env, two_action_table(env))) == "stochastic"
+    assert policy_kind(TableQ(env, table)) == "markov"  # q_values: greedy
+    assert policy_kind(expert) == "markov"  # a fitted scikit-learn estimator
+    assert policy_kind(ActOnly(FixedAction(0))) == "markov"  # markov = True
+    assert policy_kind(EpisodeMixture([FixedAction(0)], [1.0])) == "mixture"
+    for flown in (ShortestPathPolicy(env), ScriptedPolicy([0] * 8), HumanPolicy(6),
+                  FixedAction(0), Undeclared(expert)):
+        assert policy_kind(flown) == "flown"
+    memory = TableQ(env, table)
+    memory.markov = False  # declared memory wins over q_values
+    assert policy_kind(memory) == "flown"
+
+
+def test_shortest_path_policy_is_scored_by_its_flight_the_same_on_every_call(env):
+    """Random powers and a remembered heading: two calls agree, and equal the return of then
+    flying the policy itself from the source (and a copy of it from every other start)."""
+    w = np.array(DEFAULT_EXPERT_WEIGHTS)
+    policy = ShortestPathPolicy(env, random_state=0)
+    pristine = copy.deepcopy(policy)
+    first, second = regret(policy, env, weights=w), regret(policy, env, weights=w)
+    assert first.to_dict() == second.to_dict()
+    assert policy.rng.bit_generator.state == pristine.rng.bit_generator.state
+    for i, start in enumerate(first.start_cells):
+        trajectory = rollout(env, copy.deepcopy(pristine), start_cell=int(start))
+        assert first.policy[i] == pytest.approx(flight_return(env, trajectory, w), abs=1e-12)
+    flown = rollout(env, policy)
+    assert first.policy[0] == pytest.approx(flight_return(env, flown, w), abs=1e-12)
+    assert first.source == pytest.approx(first.optimal[0] - flight_return(env, flown, w),
+                                         abs=1e-12)
+    assert 0 < first.normalised_source < 1
+
+
+def test_policies_with_memory_are_flown_exactly(tiny):
+    """A script (the action at each hop count) and the human pilot's fixed action: the flown
+    value is the return of the open-loop actions through env.step."""
+    w = np.array(RNG_WEIGHTS[0])
+    script = [3, 7, 1]
+    result = regret(ScriptedPolicy(script), tiny, weights=w)
+    human = regret(HumanPolicy(TINY.n_powers, move=2, power_index=1), tiny, weights=w)
+    for i, start in enumerate(result.start_cells):
+        assert result.policy[i] == pytest.approx(episode_return(tiny, int(start), script, w),
+                                                 abs=1e-12)
+        assert human.policy[i] == pytest.approx(episode_return(tiny, int(start), [8] * 3, w),
+                                                abs=1e-12)
+
+
+def test_a_markov_policy_flown_or_tabled_has_the_same_value(tiny):
+    w = np.array(RNG_WEIGHTS[1])
+    for action in (0, 5, 11):
+        tabled, flown = FixedAction(action), FixedAction(action)
+        tabled.markov, flown.markov = True, False
+        np.testing.assert_allclose(regret(flown, tiny, w).policy, regret(tabled, tiny, w).policy,
+                                   rtol=0, atol=1e-12)
+
+
+def test_flights_leave_the_env_and_the_policy_as_they_were(tiny):
+    policy = ShortestPathPolicy(tiny, random_state=5)
+    policy.act(*tiny.reset(options={"start_cell": 2}))
+    state, memory = policy.rng.bit_generator.state, policy._last_move
+    obs, *_ = tiny.step(1)  # mid-episode
+    before = tiny.state, tiny._done, list(tiny.world.uav.path)
+    regret(policy, tiny, weights=DEFAULT_EXPERT_WEIGHTS)
+    assert (tiny.state, tiny._done, list(tiny.world.uav.path)) == before
+    assert policy.rng.bit_generator.state == state and policy._last_move == memory
+    np.testing.assert_array_equal(tiny.step(0)[0], tiny.features.values[
+        tiny.tables.next_cell[before[0][0], 0], 2, 0].astype(np.float32))
+
+
+def test_moving_ues_are_held_still_in_flights(tiny):
+    """With ue_mobility the regret is that of the current layout: a flown policy agrees with
+    its action table, and the env's tables are not touched."""
+    moving = UAVEnv(dataclasses.replace(TINY, ue_mobility=True))
+    moving.reset(seed=1)
+    for action in (4, 9, 2):
+        moving.step(action)  # the UEs have moved
+    tables = moving.tables
+    w = np.array(RNG_WEIGHTS[2])
+    tabled, flown = FixedAction(3), FixedAction(3)
+    tabled.markov, flown.markov = True, False
+    np.testing.assert_allclose(regret(flown, moving, w).policy,
+                               regret(tabled, moving, w).policy, rtol=0, atol=1e-12)
+    assert moving.tables is tables and moving.config.ue_mobility
+
+
+def test_a_declared_stochastic_policy_is_scored_by_its_exact_expectation(tiny):
+    """30/70 between two actions that depend on the cell: the expectation over the tree of
+    every action sequence it may fly, walked through env.step."""
+    w = np.array(RNG_WEIGHTS[0])
+    policy = Declared(tiny, two_action_table(tiny))
+    result = regret(policy, tiny, weights=w, gamma=0.9)
+    assert result.to_dict() == regret(policy, tiny, weights=w, gamma=0.9).to_dict()
+    for i, start in enumerate(result.start_cells):
+        assert result.policy[i] == pytest.approx(
+            tree_expectation(tiny, policy, w, 0.9, int(start)), abs=1e-12)
+    values = expected_policy_values(tiny, w, policy_probabilities(policy, tiny), 0.9)
+    for cell in range(TINY.n_cells):  # mid-episode states too
+        for hops in range(TINY.hop_limit):
+            s = flat_index(tiny, cell, hops, 1)
+            expected = (0.0 if cell == TINY.destination_cell
+                        else tree_expectation(tiny, policy, w, 0.9, cell, hops, 1))
+            assert values[s] == pytest.approx(expected, abs=1e-12)
+
+
+def test_one_hot_probabilities_give_the_deterministic_values(tiny):
+    rng = np.random.default_rng(4)
+    w = rng.uniform(-1, 1, 5)
+    n_states = TINY.n_cells * (TINY.hop_limit + 1) * TINY.n_powers
+    actions = rng.integers(0, tiny.action_space.n, size=n_states)
+    one_hot = np.eye(tiny.action_space.n)[actions]
+    np.testing.assert_allclose(expected_policy_values(tiny, w, one_hot, 0.95),
+                               policy_values(tiny, w, actions, 0.95), rtol=0, atol=1e-12)
+
+
+def test_uniform_probabilities_have_normalised_regret_one_from_every_start(env):
+    n_states = env.config.n_cells * (env.config.hop_limit + 1) * env.config.n_powers
+    uniform = Declared(env, np.full((n_states, env.action_space.n), 1 / env.action_space.n))
+    result = regret(uniform, env, weights=DEFAULT_EXPERT_WEIGHTS)
+    gap = (result.optimal - result.policy) / (result.optimal - result.random)
+    assert np.all(np.isclose(gap, 1.0, rtol=0, atol=1e-12))
+    assert np.isclose(result.normalised_source, 1.0) and np.isclose(result.normalised_mean, 1.0)
+    np.testing.assert_allclose(
+        expected_policy_values(env, DEFAULT_EXPERT_WEIGHTS, uniform.table),
+        random_policy_values(env, DEFAULT_EXPERT_WEIGHTS), rtol=0, atol=1e-12)
+
+
+def test_random_policy_is_scored_by_the_exact_expectation_of_its_draws(tiny, env):
+    """RandomPolicy draws moves that stay on the grid (uniform over them) and any power: its
+    exact value, the same on every call, is the expectation over that tree. It is not the
+    uniform random policy V_rand (which also wastes steps on moves off the grid), except
+    where every move stays on the grid."""
+    w = np.array(DEFAULT_EXPERT_WEIGHTS)
+    policy = RandomPolicy(tiny, random_state=0)
+    state = policy.rng.bit_generator.state
+    result = regret(policy, tiny, weights=w)
+    assert result.to_dict() == regret(policy, tiny, weights=w).to_dict()
+    assert policy.rng.bit_generator.state == state  # scoring draws nothing
+    for i, start in enumerate(result.start_cells):
+        assert result.policy[i] == pytest.approx(
+            tree_expectation(tiny, policy, w, GAMMA, int(start)), abs=1e-12)
+    big = RandomPolicy(env, random_state=0)
+    obs, info = env.reset()
+    for cell in range(env.config.n_cells):
+        info = {**info, "cell": cell}
+        p = big.action_probabilities(obs, info)
+        on_grid = env.world.grid.neighbour_table[cell] >= 0
+        assert p.shape == (env.action_space.n,) and p.sum() == pytest.approx(1.0)
+        np.testing.assert_allclose(p.reshape(env.config.n_powers, -1),
+                                   np.broadcast_to(on_grid / on_grid.sum()
+                                                   / env.config.n_powers, (6, 6)))
+    scored = regret(big, env, weights=w)
+    assert scored.to_dict() == regret(big, env, weights=w).to_dict()
+    assert 0.5 < scored.normalised_mean < 1.5
+
+
+def test_a_per_episode_mixture_is_the_expectation_over_its_members(tiny, env, expert):
+    w = np.array(RNG_WEIGHTS[1])
+    members = [FixedAction(2), OptimalExpert().fit(tiny, w), ScriptedPolicy([1, 4, 9])]
+    p = np.array([0.2, 0.5, 0.3])
+    mixture = EpisodeMixture(members, p)
+    result = regret(mixture, tiny, weights=w)
+    each = np.array([regret(m, tiny, weights=w).policy for m in members])
+    np.testing.assert_allclose(result.policy, p @ each, rtol=0, atol=1e-12)
+    assert result.to_dict() == regret(mixture, tiny, weights=w).to_dict()
 
 
 # -- weights and the result -------------------------------------------------------------------
@@ -329,3 +591,49 @@ def test_bad_policy_output_raises(env):
         policy_actions(TableQ(env, np.full((1350, 36), np.nan)), env)
     with pytest.raises(ValueError, match="actions"):
         policy_values(env, DEFAULT_EXPERT_WEIGHTS, np.zeros(1350))
+
+
+def test_bad_declarations_and_probabilities_raise(tiny):
+    n_states = TINY.n_cells * (TINY.hop_limit + 1) * TINY.n_powers
+    n_actions = tiny.action_space.n
+    vague = FixedAction(0)
+    vague.markov = "yes"
+    with pytest.raises(ValueError, match=r"FixedAction.markov = 'yes' is invalid: expected "
+                                         "True .* or False"):
+        regret(vague, tiny, weights=DEFAULT_EXPERT_WEIGHTS)
+    with pytest.raises(ValueError, match=r"policy = .*act\(obs, info\) or "
+                                         r"action_probabilities\(obs, info\)"):
+        regret(object(), tiny, weights=DEFAULT_EXPERT_WEIGHTS)
+    for table, what in ((np.full((n_states, n_actions), 0.5), "sum"),
+                        (np.full((n_states, 3), 1 / 3), "shape"),
+                        (-np.eye(n_actions)[np.zeros(n_states, int)], "negative")):
+        with pytest.raises(ValueError, match=r"Declared.action_probabilities returned .* in "
+                                             r"state \(cell=0, hops=0, power_index=0\): "
+                                             f"expected {n_actions} finite numbers >= 0 that "
+                                             "sum to 1"):
+            regret(Declared(tiny, table), tiny, weights=DEFAULT_EXPERT_WEIGHTS)
+    with pytest.raises(ValueError, match=r"probabilities has shape \(3, 3\)"):
+        expected_policy_values(tiny, DEFAULT_EXPERT_WEIGHTS, np.ones((3, 3)))
+    with pytest.raises(ValueError, match=r"probabilities\[0\] = .* sum to 1"):
+        expected_policy_values(tiny, DEFAULT_EXPERT_WEIGHTS, np.zeros((n_states, n_actions)))
+    with pytest.raises(ValueError, match="action_probabilities"):
+        policy_probabilities(FixedAction(0), tiny)
+    with pytest.raises(ValueError, match=r"EpisodeMixture.probabilities = \[0.5, 0.6\] is "
+                                         "invalid"):
+        regret(EpisodeMixture([FixedAction(0), FixedAction(1)], [0.5, 0.6]), tiny,
+               weights=DEFAULT_EXPERT_WEIGHTS)
+
+
+def test_bad_flights_raise(tiny):
+    with pytest.raises(ValueError, match=r"FixedAction flown from start cell 0: action = 12 is "
+                                         r"invalid: expected an integer in 0..11"):
+        regret(FixedAction(12), tiny, weights=DEFAULT_EXPERT_WEIGHTS)
+
+    class Uncopyable(FixedAction):
+        def __deepcopy__(self, memo):
+            raise TypeError("cannot pickle '_thread.lock' object")
+
+    with pytest.raises(TypeError, match=r"policy = .* cannot be copied .*markov = True"):
+        regret(Uncopyable(0), tiny, weights=DEFAULT_EXPERT_WEIGHTS)
+    with pytest.raises(ValueError, match="gamma"):
+        flown_returns(FixedAction(0), tiny, DEFAULT_EXPERT_WEIGHTS, gamma=0)

@@ -28,7 +28,7 @@ The keys:
   the paper's budget (1e4 episodes per iteration, up to 10 iterations, epsilon_IRL = 0.1,
   default expert and world), with ``irl_*_iterations``, ``irl_*_min_hyper_distance`` and
   ``irl_*_regret``, the normalised regret from the source of the returned policy on its own
-  reward (``irl.history_[irl.best_iteration_].regret.normalised_source``).
+  reward (``irl.history_[irl.returned_iteration_].regret.normalised_source``).
 - ``expert_fit_reward_ms``, ``expert_fit_paper_ms``, ``expert_windy_demos_per_s``: the exact
   expert.
 - ``reproduce_5_runs_s``: wall time of ``run_experiment(reproduce_config(n_runs=5))``, the
@@ -187,7 +187,7 @@ def _irl_run(learner, max_iter: int) -> tuple[object, float]:
 def _irl_keys(prefix: str, irl, elapsed: float) -> dict[str, float]:
     return {f"{prefix}_s": elapsed, f"{prefix}_iterations": float(irl.n_iter_),
             f"{prefix}_min_hyper_distance": float(irl.hyper_distances_.min()),
-            f"{prefix}_regret": float(irl.history_[irl.best_iteration_].regret
+            f"{prefix}_regret": float(irl.history_[irl.returned_iteration_].regret
                                       .normalised_source)}
 
 

@@ -167,6 +167,7 @@ def reproduce_command(args: argparse.Namespace) -> int:
         raise CommandError(problem)
     from .fast import fast_mode  # the experiment's modules: only once the arguments are good
     from .reproduce import claims, reproduce
+    from .reproduce.claims import claims_summary
     budget = {name: value for name, value in (("qlfa_episodes", args.qlfa_episodes),
                                               ("dqn_episodes", args.dqn_episodes))
               if value is not None}
@@ -182,9 +183,9 @@ def reproduce_command(args: argparse.Namespace) -> int:
         return 130
     print(f"wrote the figures, results.json and results.md into {args.out}/ in "
           f"{sum(result.seconds[k] for k in ('experiment_s', 'writing_s')):.0f} s")
-    print(f"{sum(c.agree for c in rows)} of {len(rows)} claims of the paper agree:")
+    print(claims_summary(rows))
     for claim in rows:
-        print(f"  {'agree ' if claim.agree else 'differ'}  {claim.claim}: {claim.measured}")
+        print(f"  {claim.verdict:<9}  {claim.claim}: {claim.measured}")
     return 0
 
 

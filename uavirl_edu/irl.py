@@ -15,12 +15,26 @@ Two ways to pick w (Abbeel and Ng, 2004), lines 7-8 of Algorithm 1, are in
 
 The loop, for each run (:meth:`ApprenticeshipLearning.fit_runs` trains many at once)::
 
-    mu_E <- eq. (15) of the demonstrations;  mu_0 <- eq. (15) of a random policy's flight
+    mu_E <- eq. (15) of the demonstrations (``mu_form``);  mu_0 <- eq. (15) of a random policy's flight
     for i = 1 .. max_iter:
         w_i <- max-margin QP or projection on (mu_E; mu_0 .. mu_{i-1})      (lines 7-8)
         pi_i <- the learner trained on the reward w_i . phi                  (line 9)
         mu_i <- eq. (15) of pi_i's greedy flight from the source
         D_i = |w_i . (mu_E - mu_i)|;  stop when D_i < epsilon_IRL
+    return pi_i, w_i, mu_i of the iteration that stopped the loop (or of the last iteration)
+
+What is returned is ``return_policy``:
+
+- ``"stopping"`` (the default): Algorithm 1 as written, the iteration whose D broke the loop
+  (the last iteration when none did within ``max_iter``);
+- ``"closest"``: the iteration whose mu_i is closest to mu_E in the L2 norm;
+- ``"mixture"``: Abbeel and Ng's mixture of pi_1 .. pi_n, the point of their convex hull
+  closest to mu_E (:mod:`~uavirl_edu.irl_mixture`), flown as a stochastic policy that draws
+  one member per episode.
+
+All three are recorded on every fit (``stopping_iteration_``, ``closest_iteration_``,
+``mixture_coefficients_``), whichever is returned. D_i is small when pi_i earns as much of the
+*current* reward w_i as the expert does, which does not imply that pi_i flies like the expert.
 
 The learner plugs in through the learner contract: a scikit-learn estimator with
 ``fit(env, weights) -> self`` and a greedy ``act(obs, info)`` (``QLearningLFA``, ``DQN`` or the
@@ -43,6 +57,7 @@ from tqdm.auto import tqdm
 from .baselines import RandomPolicy
 from .callbacks import callback_points
 from .env import UAVEnv
+from .irl_mixture import MixturePolicy, mixture_coefficients
 from .irl_weights import (METHODS, MaxMarginSolution, QPMatrices, choose_weights,
                           max_margin_weights, projection_points, projection_weights,
                           solve_max_margin, svm_qp)
@@ -51,25 +66,40 @@ from .policies import Learner, fit_each
 from .regret import Regret, regret
 from .trajectories import Trajectory, rollout
 
-__all__ = ["METHODS", "IRLCallback", "feature_expectation", "QPMatrices", "svm_qp",
+__all__ = ["METHODS", "MU_FORMS", "RETURN_POLICIES", "IRLCallback", "feature_expectation", "QPMatrices", "svm_qp",
            "MaxMarginSolution", "solve_max_margin", "max_margin_weights", "projection_points",
            "projection_weights", "IRLIteration", "ApprenticeshipLearning"]
 
 logger = logging.getLogger(__name__)
+
+MU_FORMS = ("paper", "reached")
+"""The two readings of eq. (15) (:func:`feature_expectation`): as printed, from phi(s_0), or
+over the states reached, as in the authors' code."""
+
+RETURN_POLICIES = ("stopping", "closest", "mixture")
+"""What :class:`ApprenticeshipLearning` returns: Algorithm 1's stopping iteration, the
+iteration closest to mu_E, or Abbeel and Ng's mixture."""
 
 IRLCallback = Callable[[int, int, NDArray[np.float64]], None]
 """``callback(iteration, episodes_done, returns_so_far)`` of :meth:`ApprenticeshipLearning.fit`."""
 
 
 # -- eq. (15): feature expectations ---------------------------------------------------------
-def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99
-                        ) -> NDArray[np.float64]:
-    """Eq. (15): mu = (1/N) sum_j sum_{t=0}^{T_j - 1} gamma^t phi(s_{t+1}^j).
+def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99,
+                        form: str = "paper") -> NDArray[np.float64]:
+    """Eq. (15), the feature expectation of ``trajectories`` (each of T steps, states
+    s_0 .. s_T), in one of :data:`MU_FORMS`:
 
-    As in the authors' code, the features summed are those of the states *reached*
-    (``obs[1:]``), which are also the ones the reward w . phi(s') of eq. (12) is paid on, so
-    that w . mu is the discounted return of the trajectory.
+    - ``"paper"``: eq. (15) as printed, mu = (1/N) sum_j sum_{t=0}^{T_j} gamma^t phi(s_t^j),
+      the start state's features included;
+    - ``"reached"``: mu = (1/N) sum_j sum_{t=0}^{T_j - 1} gamma^t phi(s_{t+1}^j), the states
+      *reached*, as in the authors' code; they are the ones the reward w . phi(s') of eq. (12)
+      is paid on, so w . mu is the discounted return of eq. (14).
+
+    The two are related by mu_paper = phi(s_0) + gamma * mu_reached for each trajectory.
     """
+    if form not in MU_FORMS:
+        raise ValueError(f"form = {form!r} is invalid: expected one of {list(MU_FORMS)}")
     if not 0.0 < gamma <= 1.0:
         raise ValueError(f"gamma = {gamma!r} is invalid: expected a discount in (0, 1]")
     trajs = list(trajectories)
@@ -84,7 +114,8 @@ def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99
                          "expected all trajectories from the same environment")
     total = np.zeros(widths.pop())
     for traj in trajs:
-        total += gamma ** np.arange(len(traj)) @ traj.obs[1:]
+        summed = traj.obs if form == "paper" else traj.obs[1:]
+        total += gamma ** np.arange(len(summed)) @ summed
     return total / len(trajs)
 
 
@@ -128,7 +159,12 @@ class ApprenticeshipLearning(BaseEstimator):
     epsilon : epsilon_IRL, the loop stops once D < epsilon (paper: 0.1).
     max_iter : the most learner iterations (paper: 10).
     gamma : the discount of the feature expectations (eq. (15)).
-    random_state : seed of the initial random policy and of the learners.
+    mu_form : ``"paper"`` (eq. (15) as printed, from phi(s_0)) or ``"reached"`` (the states
+        reached, as in the authors' code); see :func:`feature_expectation`.
+    return_policy : ``"stopping"`` (Algorithm 1's return), ``"closest"`` or ``"mixture"``
+        (see :data:`RETURN_POLICIES` and the module docstring).
+    random_state : seed of the initial random policy, of the learners and of the mixture's
+        draws.
     progress : show a tqdm progress bar.
 
     Attributes
@@ -136,13 +172,21 @@ class ApprenticeshipLearning(BaseEstimator):
     mu_expert_ : mu_E of the demonstrations (eq. (15)).
     mu_learners_ : (n_iter_ + 1, k) the random policy's mu followed by each mu_i.
     history_ : list of :class:`IRLIteration`, one per iteration.
-    best_iteration_ : index into ``history_`` of the iteration closest to the expert in
-        ||mu_E - mu_i||_2; ``policy_``, ``weights_`` and ``mu_`` are that iteration's.
-    n_iter_, converged_ : iterations run, and whether D < epsilon was reached.
+    stopping_iteration_ : index into ``history_`` of the iteration that stopped the loop, or
+        of the last iteration when none did; ``stop_reason_`` says which, in words.
+    closest_iteration_ : index of the iteration closest to the expert in ||mu_E - mu_i||_2.
+    mixture_coefficients_ : (n_iter_,) Abbeel and Ng's lambda over pi_1 .. pi_n.
+    returned_iteration_ : ``stopping_iteration_`` or ``closest_iteration_`` by
+        ``return_policy`` (``stopping_iteration_`` for ``"mixture"``); ``weights_`` is its w_i.
+    policy_, mu_ : the returned policy and its feature expectation (for ``"mixture"``, a
+        :class:`~uavirl_edu.irl_mixture.MixturePolicy` and ``lambda @ mu_1..n``).
+    n_iter_, converged_ : iterations run, and whether the loop stopped before ``max_iter``
+        ran out (D < epsilon, or with the projection method mu_E reached by a mixture).
     """
 
     def __init__(self, learner: Any, method: str = "max-margin", epsilon: float = 0.1,
-                 max_iter: int = 10, gamma: float = 0.99,
+                 max_iter: int = 10, gamma: float = 0.99, mu_form: str = "paper",
+                 return_policy: str = "stopping",
                  random_state: int | np.random.Generator | None = None,
                  progress: bool = True) -> None:
         self.learner = learner
@@ -150,6 +194,8 @@ class ApprenticeshipLearning(BaseEstimator):
         self.epsilon = epsilon
         self.max_iter = max_iter
         self.gamma = gamma
+        self.mu_form = mu_form
+        self.return_policy = return_policy
         self.random_state = random_state
         self.progress = progress
 
@@ -157,6 +203,12 @@ class ApprenticeshipLearning(BaseEstimator):
         if self.method not in METHODS:
             raise ValueError(f"method = {self.method!r} is invalid: expected one of "
                              f"{list(METHODS)}")
+        if self.mu_form not in MU_FORMS:
+            raise ValueError(f"mu_form = {self.mu_form!r} is invalid: expected one of "
+                             f"{list(MU_FORMS)}")
+        if self.return_policy not in RETURN_POLICIES:
+            raise ValueError(f"return_policy = {self.return_policy!r} is invalid: expected one "
+                             f"of {list(RETURN_POLICIES)}")
         if isinstance(self.epsilon, bool) or not (isinstance(self.epsilon, (int, float))
                                                   and self.epsilon > 0):
             raise ValueError(f"epsilon = {self.epsilon!r} is invalid: expected a number > 0")
@@ -206,7 +258,7 @@ class ApprenticeshipLearning(BaseEstimator):
         callback_points(0, callback, callback_every)  # validates both
         if len(random_states) == 0:
             raise ValueError("random_states = [] is invalid: expected one seed per run")
-        mu_e = feature_expectation(demonstrations, self.gamma)
+        mu_e = feature_expectation(demonstrations, self.gamma, self.mu_form)
         n_runs = len(random_states)
         seeds = [np.random.default_rng(seed).integers(2**31 - 1, size=self.max_iter + 1)
                  for seed in random_states]
@@ -214,9 +266,12 @@ class ApprenticeshipLearning(BaseEstimator):
         for run in range(n_runs):  # line 2: mu_0 of a random policy
             random_policy = RandomPolicy(env, random_state=int(seeds[run][0]))
             mus.append([feature_expectation([rollout(env, random_policy,
-                                                     seed=int(seeds[run][0]))], self.gamma)])
+                                                     seed=int(seeds[run][0]))], self.gamma,
+                                            self.mu_form)])
         history: list[list[IRLIteration]] = [[] for _ in range(n_runs)]
         converged = [False] * n_runs
+        reasons = [f"no iteration had D < {self.epsilon:g} within max_iter = {self.max_iter}: "
+                   "the last iteration"] * n_runs
         going = list(range(n_runs))
         bar = tqdm(range(1, self.max_iter + 1), desc=f"IRL ({self.method}, {n_runs} runs)",
                    unit="iteration", disable=not self.progress)
@@ -225,6 +280,9 @@ class ApprenticeshipLearning(BaseEstimator):
                 for run in [r for r in going if history[r] and np.allclose(
                         projection_points(mu_e, mus[r])[-1], mu_e, rtol=0.0, atol=1e-12)]:
                     converged[run] = True  # a mixture of the policies found matches mu_E
+                    reasons[run] = (f"the projection of mu_E onto the policies found is mu_E "
+                                    f"itself after iteration {len(history[run])}: the last "
+                                    "iteration")
                     going.remove(run)
             if not going:
                 break
@@ -243,7 +301,7 @@ class ApprenticeshipLearning(BaseEstimator):
                                           report, callback_every)
             for run, (w, n_dropped), policy in zip(list(going), chosen, policies):
                 traj = rollout(env, policy, seed=int(seeds[run][i]))
-                mu_i = feature_expectation([traj], self.gamma)
+                mu_i = feature_expectation([traj], self.gamma, self.mu_form)
                 mus[run].append(mu_i)
                 gap = mu_e - mu_i
                 record = IRLIteration(i, w, mu_i, float(abs(w @ gap)),
@@ -253,6 +311,8 @@ class ApprenticeshipLearning(BaseEstimator):
                 history[run].append(record)
                 if record.hyper_distance < self.epsilon:
                     converged[run] = True
+                    reasons[run] = (f"D = {record.hyper_distance:.4g} < {self.epsilon:g} at "
+                                    f"iteration {i}")
                     going.remove(run)
             closest = min(h[-1].hyper_distance for h in history)
             bar.set_postfix(going=len(going), D=f"{closest:.4f}")
@@ -270,11 +330,29 @@ class ApprenticeshipLearning(BaseEstimator):
             model.history_ = history[run]
             model.n_iter_ = len(history[run])
             model.converged_ = converged[run]
-            model.best_iteration_ = int(np.argmin([r.distance for r in history[run]]))
-            best = history[run][model.best_iteration_]
-            model.policy_, model.weights_, model.mu_ = best.policy, best.weights, best.mu
+            model.stop_reason_ = reasons[run]
+            self._choose_returned(model, mu_e, int(seeds[run][0]))
             fitted.append(model)
         return fitted
+
+    def _choose_returned(self, model: "ApprenticeshipLearning", mu_e: NDArray[np.float64],
+                         seed: int) -> None:
+        """Set the fitted ``model``'s three candidate returns and the returned policy."""
+        history = model.history_
+        model.stopping_iteration_ = len(history) - 1  # the loop ends on the stopping iteration
+        model.closest_iteration_ = int(np.argmin([r.distance for r in history]))
+        model.mixture_coefficients_ = mixture_coefficients(mu_e, [r.mu for r in history])
+        model.returned_iteration_ = (model.closest_iteration_
+                                     if self.return_policy == "closest"
+                                     else model.stopping_iteration_)
+        returned = history[model.returned_iteration_]
+        model.weights_ = returned.weights
+        if self.return_policy == "mixture":
+            model.policy_ = MixturePolicy([r.policy for r in history],
+                                          model.mixture_coefficients_, random_state=seed)
+            model.mu_ = model.mixture_coefficients_ @ np.array([r.mu for r in history])
+        else:
+            model.policy_, model.mu_ = returned.policy, returned.mu
 
     def _fit_learners(self, env: UAVEnv, weights: NDArray[np.float64], seeds: list[int],
                       iteration: int, callback: IRLCallback | None,

@@ -175,7 +175,8 @@ class MaxEntIRL(BaseEstimator):
         model = HopLayers.from_env(check_env(env))
         demos = demonstration_states(demonstrations, env, model)
         gamma, lr, l2 = float(self.gamma), float(self.learning_rate), float(self.l2)
-        mu_e = feature_expectation(demonstrations, gamma)
+        mu_e = feature_expectation(demonstrations, gamma, form="reached")  # as the soft
+        # values' expectation counts them: the states reached
         start = np.bincount(demos.starts, minlength=model.mdp.phi.shape[0]) / demos.starts.size
         w = np.random.default_rng(self.random_state).normal(size=mu_e.size)
         w /= np.linalg.norm(w)

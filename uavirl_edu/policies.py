@@ -82,6 +82,15 @@ class RandomPolicy:
         move = int(self.rng.choice(valid)) if valid.size else int(self.rng.integers(N_MOVES))
         return encode_action(move, int(self.rng.integers(self.n_powers)), self.n_powers)
 
+    def action_probabilities(self, obs: NDArray[np.float32], info: dict[str, Any]
+                             ) -> NDArray[np.float64]:
+        """The probability of each joint action ``power_index * 6 + move`` that ``act`` draws
+        in this state: uniform over the moves that stay on the grid times uniform over the
+        powers."""
+        valid = self.grid.neighbour_table[info["cell"]] >= 0
+        moves = valid / valid.sum() if valid.any() else np.full(N_MOVES, 1.0 / N_MOVES)
+        return np.outer(np.full(self.n_powers, 1.0 / self.n_powers), moves).ravel()
+
 
 class ScriptedPolicy:
     """Replays a fixed list of joint actions: the action at ``info["hops"]``."""

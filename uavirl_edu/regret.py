@@ -7,29 +7,74 @@ both scored with the same w and gamma; it is 0 for an optimal policy whatever w 
 tells how well a learner of section 3.3 or 3.4 optimises the reward it was given, apart from
 whether that reward is the expert's (the question of eq. (16)).
 
-Nothing here samples. The environment is deterministic and finite, so ``V_pi`` is computed by
-policy evaluation on the flat MDP (:class:`~uavirl_edu.learners.flat_mdp.FlatMDP`): every step
-uses one hop, so ``hop_limit`` sweeps of the Bellman equation
+Nothing here samples. The environment is deterministic and finite, so ``V_pi`` is exact for
+every kind of policy; :func:`policy_kind` tells which of four ways computes it, by these rules
+in this order:
 
-    V(s) = r(s') + gamma * (1 - done(s')) * V(s'),   s' = next_state[s, pi(s)],
+1. ``"stochastic"``: the policy has a method ``action_probabilities(obs, info)`` returning
+   its probability of each joint action (``n_actions`` numbers >= 0 summing to 1) in the
+   state it is shown, e.g. :class:`~uavirl_edu.policies.RandomPolicy`. It declares itself
+   Markov: the distribution depends on ``(obs, info)`` alone, not on earlier steps.
+2. As declared by a ``markov`` attribute, True or False: ``markov = True`` says that ``act``
+   is a function of ``(obs, info)`` alone (``"markov"``), ``markov = False`` that it has
+   memory or draws random numbers (``"flown"``).
+3. ``"mixture"``: a per-episode mixture, a policy with ``act`` and the attributes ``members``
+   (policies) and ``probabilities`` (one per member, summing to 1), whose ``act`` draws one
+   member with those probabilities at the start of every episode and flies it for the whole
+   episode (:class:`~uavirl_edu.irl_mixture.MixturePolicy`); or a fitted learner whose
+   ``policy_`` is one (:class:`~uavirl_edu.irl.ApprenticeshipLearning` with
+   ``return_policy="mixture"``).
+4. ``"markov"``: the policy has ``q_values(obs)`` (greedy on Q, eq. (24): the learners of
+   :mod:`uavirl_edu.learners`), or it is a scikit-learn estimator, i.e. a fitted
+   :class:`~uavirl_edu.policies.Learner`, which acts on the state it is shown and nothing else
+   (:class:`~uavirl_edu.expert.OptimalExpert`, :class:`~uavirl_edu.maxent.MaxEntIRL`,
+   :class:`~uavirl_edu.bc.BehavioralCloning`, ...).
+5. ``"flown"``: anything else with ``act(obs, info)``, which may keep memory or draw random
+   numbers (:class:`~uavirl_edu.baselines.ShortestPathPolicy` keeps its heading and may draw
+   its power; :class:`~uavirl_edu.policies.ScriptedPolicy` and
+   :class:`~uavirl_edu.policies.HumanPolicy`).
 
-with ``r(s') = w . phi(s')`` (eq. (12)) and ``V = 0`` in terminal states, are exact. The
-uniformly random policy (each of the joint actions with equal probability) has
-``V_rand(s) = mean_a [r(s'_a) + gamma * (1 - done(s'_a)) * V_rand(s'_a)]``; it gives the scale
-of the *normalised* regret ``(V* - V_pi) / (V* - V_rand)``: 0 for an optimal policy, 1 for one
-no better than flying at random.
+How each is scored:
+
+- ``"markov"``: the action table of :func:`policy_actions` (one action per flat state),
+  evaluated by :func:`policy_values`. Every step uses one hop, so ``hop_limit`` sweeps of the
+  Bellman equation
+
+      V(s) = r(s') + gamma * (1 - done(s')) * V(s'),   s' = next_state[s, pi(s)],
+
+  with ``r(s') = w . phi(s')`` (eq. (12)) and ``V = 0`` in terminal states, are exact.
+- ``"stochastic"``: the probability table of :func:`policy_probabilities`, evaluated exactly
+  by :func:`expected_policy_values`,
+  ``V(s) = sum_a pi(a | s) [r(s'_a) + gamma * (1 - done(s'_a)) * V(s'_a)]``.
+- ``"mixture"``: ``sum_k p_k V_k``, each member's ``V_k`` by these same rules.
+- ``"flown"``: the return of flying the policy once from each start cell with
+  :func:`~uavirl_edu.trajectories.rollout` (:func:`flown_returns`). The flight uses a copy of
+  the policy, made afresh for each start, so its memory and random generator are left as they
+  were: two calls give the same number, the return that flying the policy itself from that
+  cell next would give. For a policy that draws random numbers that is the return of one
+  draw, not an expectation (declare ``action_probabilities`` to get the expectation).
+
+The uniformly random policy (each of the joint actions with equal probability) has
+``V_rand(s) = mean_a [r(s'_a) + gamma * (1 - done(s'_a)) * V_rand(s'_a)]``
+(:func:`random_policy_values`); it gives the scale of the *normalised* regret
+``(V* - V_pi) / (V* - V_rand)``: 0 for an optimal policy, 1 for one no better than flying at
+random.
 
 States are those of :class:`~uavirl_edu.learners.flat_mdp.FlatMDP`,
 ``s = (cell * (hop_limit + 1) + hops) * n_powers + power``; an episode starts in
 ``(cell, 0, 0)`` as :meth:`~uavirl_edu.env.UAVEnv.reset` does. The MDP is ``env.tables`` at
 call time (with ``ue_mobility`` the UEs move during an episode, and the regret is that of the
-frozen current layout).
+frozen current layout: flights run in a copy of ``env`` whose UEs stay where they are, and
+``env`` itself is left as it was).
 """
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from collections.abc import Iterator
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -42,12 +87,21 @@ from .env import UAVEnv
 from .expert import OptimalExpert
 from .features import N_FEATURES, check_weights
 from .learners.flat_mdp import FlatMDP
+from .trajectories import rollout
 
 
-__all__ = ["Regret", "policy_actions", "policy_values", "random_policy_values", "regret"]
+__all__ = ["Regret", "PolicyKind", "expected_policy_values", "flown_returns", "policy_actions",
+           "policy_kind", "policy_probabilities", "policy_values", "random_policy_values",
+           "regret"]
+
+PolicyKind = Literal["stochastic", "markov", "mixture", "flown"]
+"""How :func:`regret` computes a policy's ``V_pi`` (see the module docstring)."""
 
 _DEGENERATE_TOLERANCE = 1e-12
 """Relative size under which ``V* - V_rand`` (and ``V* - V_pi``) count as zero."""
+
+_PROBABILITY_TOLERANCE = 1e-9
+"""How far from 1 the sum of a state's declared action probabilities may be."""
 
 
 def _flat_mdp(env: UAVEnv, weights: ArrayLike) -> FlatMDP:
@@ -180,6 +234,84 @@ def _state_info(env: UAVEnv, cell: int, hops: int, power: int) -> dict[str, Any]
         env._cell, env._hops, env._power = saved
 
 
+def _live_states(env: UAVEnv, mdp: FlatMDP
+                 ) -> Iterator[tuple[int, tuple[int, int, int], NDArray[np.float32],
+                                     dict[str, Any]]]:
+    """Every non-terminal flat state in increasing order: its index, ``(cell, hops, power)``,
+    ``obs = phi(s)`` as float32 and the ``info`` dict ``env.step`` returns there."""
+    n_cells, n_hops, n_powers = env.tables.features.values.shape[:3]
+    observations = mdp.phi.astype(np.float32)
+    for s in np.flatnonzero(~mdp.done):
+        cell, hops, power = (int(i) for i in np.unravel_index(s, (n_cells, n_hops, n_powers)))
+        yield int(s), (cell, hops, power), observations[s], _state_info(env, cell, hops, power)
+
+
+def _is_mixture(policy: Any) -> bool:
+    """Whether ``policy`` is a per-episode mixture: ``act``, ``members`` and ``probabilities``."""
+    return (not isinstance(policy, BaseEstimator) and hasattr(policy, "act")
+            and hasattr(policy, "members") and hasattr(policy, "probabilities"))
+
+
+def _mixture_of(policy: Any) -> Any | None:
+    """The per-episode mixture (``members`` and ``probabilities``, as
+    :class:`~uavirl_edu.irl_mixture.MixturePolicy` has) that ``policy`` is, or that it flies
+    as its fitted ``policy_`` if it is a learner; else None."""
+    if _is_mixture(policy):
+        return policy
+    inner = getattr(policy, "policy_", None) if isinstance(policy, BaseEstimator) else None
+    return inner if _is_mixture(inner) else None
+
+
+def _mixture_parts(policy: Any) -> tuple[list[Any], NDArray[np.float64]]:
+    """The members and probabilities of the mixture ``policy`` flies, checked."""
+    mixture = _mixture_of(policy)
+    members = list(mixture.members)
+    p = np.asarray(mixture.probabilities, dtype=float)
+    if (not members or p.shape != (len(members),) or not np.all(np.isfinite(p))
+            or np.any(p < 0) or abs(p.sum() - 1.0) > _PROBABILITY_TOLERANCE):
+        raise ValueError(f"{type(mixture).__name__}.probabilities = {p.tolist()!r} is invalid: "
+                         f"expected {len(members)} numbers >= 0 that sum to 1, one per member "
+                         "(and at least one member)")
+    return members, p
+
+
+def policy_kind(policy: Any) -> PolicyKind:
+    """How :func:`regret` computes ``V_pi`` of ``policy``, by the rules of the module docstring.
+
+    Returns
+    -------
+    kind : ``"stochastic"`` (it declares ``action_probabilities(obs, info)``: exact
+        expectation), ``"markov"`` (its ``markov`` attribute is True, it has ``q_values``, or it
+        is a scikit-learn estimator: one action per state), ``"mixture"`` (a
+        :class:`~uavirl_edu.irl_mixture.MixturePolicy`, or a learner flying one as
+        ``policy_``: the expectation over its members) or ``"flown"`` (``markov`` is False,
+        or nothing else applies: the return of flying it).
+
+    Raises
+    ------
+    ValueError : ``markov`` is set to something other than True or False, or the policy has
+        none of ``action_probabilities``, ``q_values`` and ``act``.
+    """
+    name = type(policy).__name__
+    if callable(getattr(policy, "action_probabilities", None)):
+        return "stochastic"
+    declared = getattr(policy, "markov", None)
+    if declared is not None:
+        if not isinstance(declared, (bool, np.bool_)):
+            raise ValueError(f"{name}.markov = {declared!r} is invalid: expected True (act "
+                             "depends on (obs, info) alone) or False (it has memory or draws "
+                             "random numbers)")
+        return "markov" if declared else "flown"
+    if _mixture_of(policy) is not None:
+        return "mixture"
+    if hasattr(policy, "q_values") or isinstance(policy, BaseEstimator):
+        return "markov"
+    if not hasattr(policy, "act"):
+        raise ValueError(f"policy = {policy!r} is invalid: expected an object with "
+                         "q_values(obs), act(obs, info) or action_probabilities(obs, info)")
+    return "flown"
+
+
 def policy_actions(policy: Any, env: UAVEnv) -> NDArray[np.int64]:
     """The action ``policy`` takes in every state of the flat MDP (-1 in terminal states).
 
@@ -201,9 +333,10 @@ def policy_actions(policy: Any, env: UAVEnv) -> NDArray[np.int64]:
     lowest action id on ties, from one call on the ``(n_states, 5)`` float32 array of every
     state's features. Otherwise ``act`` is called once per non-terminal state, in increasing
     state order, with ``obs = phi(s)`` as float32 and the ``info`` dict ``env.step`` returns
-    in that state (``"cell"``, ``"hops"``, ``"power_index"``, ...). A policy with memory or
-    randomness (:class:`~uavirl_edu.baselines.ShortestPathPolicy` keeps its heading and may
-    draw its power) is scored as the stationary deterministic policy those calls give.
+    in that state (``"cell"``, ``"hops"``, ``"power_index"``, ...). The table describes a
+    deterministic Markov policy; :func:`regret` reads it only for the policies
+    :func:`policy_kind` calls ``"markov"`` (for one with memory or randomness, such as
+    :class:`~uavirl_edu.baselines.ShortestPathPolicy`, it is not the policy that flies).
 
     Raises
     ------
@@ -233,18 +366,56 @@ def policy_actions(policy: Any, env: UAVEnv) -> NDArray[np.int64]:
     if not hasattr(policy, "act"):
         raise ValueError(f"policy = {policy!r} is invalid: expected an object with "
                          "q_values(obs) or act(obs, info)")
-    tables = env.tables
-    n_cells, n_hops, n_powers = tables.features.values.shape[:3]
-    observations = mdp.phi.astype(np.float32)
-    for s in np.flatnonzero(live):
-        cell, hops, power = (int(i) for i in np.unravel_index(s, (n_cells, n_hops, n_powers)))
-        action = _call(policy, "act", observations[s], _state_info(env, cell, hops, power))
+    for s, (cell, hops, power), obs, info in _live_states(env, mdp):
+        action = _call(policy, "act", obs, info)
         if not (is_integer(action) and 0 <= action < n_actions):
             raise ValueError(f"{name}.act returned {action!r} in state (cell={cell}, "
                              f"hops={hops}, power_index={power}): expected an integer in "
                              f"0..{n_actions - 1}")
         actions[s] = action
     return actions
+
+
+def policy_probabilities(policy: Any, env: UAVEnv) -> NDArray[np.float64]:
+    """The probability ``pi(a | s)`` of every joint action in every flat state, as ``policy``
+    declares it (0 in terminal states).
+
+    Parameters
+    ----------
+    policy : an object with ``action_probabilities(obs, info)``, called once per
+        non-terminal state, in increasing state order, with the ``obs`` and ``info`` of
+        :func:`policy_actions`.
+    env : the environment whose ``env.tables`` define the states.
+
+    Returns
+    -------
+    probabilities : float array of shape ``(n_states, n_actions)``; each non-terminal row is
+        the policy's answer there, terminal rows are 0.
+
+    Raises
+    ------
+    ValueError : the policy has no ``action_probabilities``, or returns in some state anything
+        but ``n_actions`` finite numbers >= 0 summing to 1 (within 1e-9).
+    """
+    name = type(policy).__name__
+    if not callable(getattr(policy, "action_probabilities", None)):
+        raise ValueError(f"policy = {policy!r} is invalid: expected an object with "
+                         "action_probabilities(obs, info)")
+    _check_fitted(policy)
+    mdp = _flat_mdp(env, np.zeros(N_FEATURES))
+    n_states, n_actions = mdp.next_state.shape
+    table = np.zeros((n_states, n_actions))
+    for s, (cell, hops, power), obs, info in _live_states(env, mdp):
+        answer = _call(policy, "action_probabilities", obs, info)
+        p = np.asarray(answer, dtype=float)
+        if (p.shape != (n_actions,) or not np.all(np.isfinite(p)) or np.any(p < 0)
+                or abs(p.sum() - 1.0) > _PROBABILITY_TOLERANCE):
+            raise ValueError(f"{name}.action_probabilities returned {answer!r} in state "
+                             f"(cell={cell}, hops={hops}, power_index={power}): expected "
+                             f"{n_actions} finite numbers >= 0 that sum to 1, one per joint "
+                             "action")
+        table[s] = p
+    return table
 
 
 def policy_values(env: UAVEnv, weights: ArrayLike, actions: ArrayLike,
@@ -286,6 +457,61 @@ def policy_values(env: UAVEnv, weights: ArrayLike, actions: ArrayLike,
     return values
 
 
+def _expected_values(env: UAVEnv, weights: ArrayLike, probabilities: ArrayLike | None,
+                     gamma: float) -> NDArray[np.float64]:
+    """Policy evaluation of a stochastic Markov policy: ``hop_limit`` sweeps of
+    ``V(s) = sum_a pi(a | s) [r(s'_a) + gamma * (1 - done(s'_a)) * V(s'_a)]``, with
+    ``pi(a | s) = 1 / n_actions`` (a plain mean) when ``probabilities`` is None."""
+    w = check_weights(weights)
+    gamma = check_discount(gamma)
+    mdp = _flat_mdp(env, w)
+    n_states, n_actions = mdp.next_state.shape
+    live = np.flatnonzero(~mdp.done)
+    if probabilities is not None:
+        table = np.asarray(probabilities, dtype=float)
+        if table.shape != (n_states, n_actions):
+            raise ValueError(f"probabilities has shape {table.shape}: expected ({n_states}, "
+                             f"{n_actions}), one row per state and one column per joint "
+                             "action (policy_probabilities)")
+        rows = table[live]
+        sums = rows.sum(axis=1)
+        bad = ~np.all(np.isfinite(rows), axis=1) | np.any(rows < 0, axis=1) | (
+            np.abs(sums - 1.0) > _PROBABILITY_TOLERANCE)
+        if bad.any():
+            s = int(live[bad][0])
+            raise ValueError(f"probabilities[{s}] = {table[s].tolist()!r} is invalid: "
+                             "expected finite numbers >= 0 that sum to 1 in every "
+                             "non-terminal state")
+    reached = mdp.next_state[live]  # (n_live, n_actions)
+    reward = mdp.reward[reached]
+    carry = gamma * ~mdp.done[reached]
+    values = np.zeros(n_states)
+    for _ in range(env.tables.hop_limit):  # each sweep makes one more hop-to-go exact
+        backup = reward + carry * values[reached]
+        values[live] = (np.mean(backup, axis=1) if probabilities is None
+                        else np.sum(rows * backup, axis=1))
+    return values
+
+
+def expected_policy_values(env: UAVEnv, weights: ArrayLike, probabilities: ArrayLike,
+                           gamma: float = 0.99) -> NDArray[np.float64]:
+    """Exact expected return ``V_pi`` of a stochastic Markov policy in every flat state.
+
+    Parameters
+    ----------
+    env : the environment (its ``env.tables`` at call time).
+    weights : the five reward weights w of eq. (12).
+    probabilities : ``pi(a | s)``, shape ``(n_states, n_actions)``, as
+        :func:`policy_probabilities` returns; rows of terminal states are ignored.
+    gamma : the discount of eq. (14), ``0 < gamma <= 1``.
+
+    Returns
+    -------
+    values : float array of shape ``(n_states,)``; 0 in terminal states.
+    """
+    return _expected_values(env, weights, probabilities, gamma)
+
+
 def random_policy_values(env: UAVEnv, weights: ArrayLike,
                          gamma: float = 0.99) -> NDArray[np.float64]:
     """Exact expected return of the uniformly random policy in every flat state.
@@ -293,19 +519,114 @@ def random_policy_values(env: UAVEnv, weights: ArrayLike,
     Each of the ``n_actions`` joint actions is taken with probability ``1 / n_actions``
     (moves off the grid included, as :class:`~uavirl_edu.env.UAVEnv` allows them; unlike
     :class:`~uavirl_edu.baselines.RandomPolicy`, which only draws moves that stay on the
-    grid). Parameters and return as :func:`policy_values`.
+    grid). :func:`expected_policy_values` with every probability ``1 / n_actions``;
+    parameters and return as :func:`policy_values`.
+    """
+    return _expected_values(env, weights, None, gamma)
+
+
+def _start_cells(env: UAVEnv) -> NDArray[np.int64]:
+    """The start cells of :class:`Regret`: the source, then every other cell but the
+    destination in increasing order."""
+    tables = env.tables
+    n_cells = tables.features.values.shape[0]
+    others = [c for c in range(n_cells) if c not in (tables.source_cell, tables.destination_cell)]
+    return np.array([tables.source_cell, *others], dtype=np.int64)
+
+
+def _start_states(env: UAVEnv, cells: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The flat states ``(cell, 0, 0)`` an episode from each of ``cells`` starts in."""
+    n_hops, n_powers = env.tables.features.values.shape[1:3]
+    return (cells * n_hops + 0) * n_powers + 0
+
+
+def _flight_env(env: UAVEnv) -> UAVEnv:
+    """A copy of ``env`` to fly in: the same ``env.tables``, with the UEs held where they are
+    (``ue_mobility`` off), so that flights see the frozen layout ``V*`` is computed on."""
+    flight = copy.deepcopy(env)
+    if flight.config.ue_mobility:
+        flight.config = dataclasses.replace(flight.config, ue_mobility=False)
+    return flight
+
+
+def flown_returns(policy: Any, env: UAVEnv, weights: ArrayLike,
+                  gamma: float = 0.99) -> NDArray[np.float64]:
+    """The return ``sum_t gamma^t w . phi(s_{t+1})`` of eq. (14) of flying ``policy`` once
+    from each start cell.
+
+    Parameters
+    ----------
+    policy : an object with ``act(obs, info)``.
+    env : the environment (its ``env.tables`` at call time).
+    weights : the five reward weights w of eq. (12).
+    gamma : the discount of eq. (14), ``0 < gamma <= 1``.
+
+    Returns
+    -------
+    returns : float array with one return per start cell of :class:`Regret` (source first).
+
+    Notes
+    -----
+    Each flight is :func:`~uavirl_edu.trajectories.rollout` of a fresh copy
+    (``copy.deepcopy``) of ``policy`` in a copy of ``env`` whose UEs stay where they are, so
+    neither ``policy`` (its memory, its random generator) nor ``env`` changes, and two calls
+    give the same returns: those flying ``policy`` itself from each cell next would give. The
+    reward of each state reached is ``w . phi`` of the flat MDP, as in :func:`policy_values`.
+
+    Raises
+    ------
+    TypeError : ``policy`` cannot be copied.
+    ValueError : bad weights or gamma, or ``act`` returns an invalid action in a flight.
     """
     w = check_weights(weights)
     gamma = check_discount(gamma)
+    name = type(policy).__name__
+    if not hasattr(policy, "act"):
+        raise ValueError(f"policy = {policy!r} is invalid: expected an object with "
+                         "act(obs, info) to fly")
+    _check_fitted(policy)
     mdp = _flat_mdp(env, w)
-    live = np.flatnonzero(~mdp.done)
-    reached = mdp.next_state[live]  # (n_live, n_actions)
-    reward = mdp.reward[reached]
-    carry = gamma * ~mdp.done[reached]
-    values = np.zeros(mdp.next_state.shape[0])
-    for _ in range(env.tables.hop_limit):
-        values[live] = np.mean(reward + carry * values[reached], axis=1)
-    return values
+    n_hops, n_powers = env.tables.features.values.shape[1:3]
+    flight = _flight_env(env)
+    cells = _start_cells(env)
+    returns = np.zeros(cells.size)
+    for i, cell in enumerate(cells):
+        try:
+            pilot = copy.deepcopy(policy)
+        except Exception as exc:
+            raise TypeError(f"policy = {policy!r} cannot be copied ({exc}): regret flies a "
+                            f"copy of a {name} so that its memory and random generator stay "
+                            "as they are; give it markov = True if act depends on (obs, info) "
+                            "alone, or action_probabilities(obs, info)") from exc
+        try:
+            trajectory = rollout(flight, pilot, start_cell=int(cell))
+        except NotFittedError as exc:
+            raise _not_fitted(policy, exc) from exc
+        except ValueError as exc:
+            raise ValueError(f"{name} flown from start cell {int(cell)}: {exc}") from exc
+        total, discount = 0.0, 1.0
+        for info in trajectory.infos[1:]:
+            s = (int(info["cell"]) * n_hops + int(info["hops"])) * n_powers + int(
+                info["power_index"])
+            total += discount * float(mdp.reward[s])
+            discount *= gamma
+        returns[i] = total
+    return returns
+
+
+def _values_from_starts(policy: Any, env: UAVEnv, w: NDArray[np.float64], gamma: float,
+                        starts: NDArray[np.int64]) -> NDArray[np.float64]:
+    """``V_pi`` from each start state, computed as :func:`policy_kind` says."""
+    kind = policy_kind(policy)
+    if kind == "stochastic":
+        return expected_policy_values(env, w, policy_probabilities(policy, env), gamma)[starts]
+    if kind == "mixture":
+        members, p = _mixture_parts(policy)
+        return p @ np.array([_values_from_starts(member, env, w, gamma, starts)
+                             for member in members])  # (n_members,) @ (n_members, n_starts)
+    if kind == "flown":
+        return flown_returns(policy, env, w, gamma)
+    return policy_values(env, w, policy_actions(policy, env), gamma)[starts]
 
 
 def _training_weights(policy: Any, env: UAVEnv) -> NDArray[np.float64]:
@@ -326,8 +647,9 @@ def regret(policy: Any, env: UAVEnv, weights: ArrayLike | None = None,
 
     Parameters
     ----------
-    policy : a fitted learner or policy (see :func:`policy_actions` for how its action in
-        each state is read).
+    policy : a fitted learner or policy; :func:`policy_kind` tells how its ``V_pi`` is
+        computed (the action table of :func:`policy_actions`, the declared probabilities of
+        :func:`policy_probabilities`, the members of a mixture, or :func:`flown_returns`).
     env : the environment (its ``env.tables`` at call time).
     weights : the reward weights w of eq. (12) that score every policy. None: the policy's own
         training weights (its ``weights_`` attribute), else
@@ -343,7 +665,10 @@ def regret(policy: Any, env: UAVEnv, weights: ArrayLike | None = None,
     Raises
     ------
     NotFittedError : ``policy`` is an unfitted learner.
-    ValueError : bad weights (not five finite numbers), bad gamma, or no weights to be found.
+    ValueError : bad weights (not five finite numbers), bad gamma, no weights to be found, a
+        policy with no ``act``, ``q_values`` or ``action_probabilities``, or invalid actions,
+        Q-values or probabilities from it.
+    TypeError : a policy that is flown cannot be copied.
 
     Examples
     --------
@@ -357,12 +682,8 @@ def regret(policy: Any, env: UAVEnv, weights: ArrayLike | None = None,
     gamma = check_discount(gamma)
     _check_fitted(policy)
     w = _training_weights(policy, env) if weights is None else check_weights(weights)
-    tables = env.tables
-    n_cells, n_hops, n_powers = tables.features.values.shape[:3]
-    others = [c for c in range(n_cells) if c not in (tables.source_cell, tables.destination_cell)]
-    cells = np.array([tables.source_cell, *others], dtype=np.int64)
-    starts = (cells * n_hops + 0) * n_powers + 0
+    cells = _start_cells(env)
+    starts = _start_states(env, cells)
     optimal = OptimalExpert(gamma=gamma).fit(env, w).value_[cells, 0]
-    actions = policy_actions(policy, env)
-    return Regret(optimal=optimal, policy=policy_values(env, w, actions, gamma)[starts],
+    return Regret(optimal=optimal, policy=_values_from_starts(policy, env, w, gamma, starts),
                   random=random_policy_values(env, w, gamma)[starts], start_cells=cells)

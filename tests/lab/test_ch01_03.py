@@ -91,11 +91,12 @@ def test_chapter_3_right_wrong_and_malformed(env: UAVEnv) -> None:
     assert lab.check("03-features", lambda c, h, p: _phi(env)(c, h, p)[:4],
                      env=env).status == MALFORMED
     demos = demonstrate(env, OptimalExpert().fit(env), 3, np.random.default_rng(1), wind=0.3)
-    mu = np.mean([0.99 ** np.arange(len(d)) @ d.obs[1:] for d in demos], axis=0)
+    mu = np.mean([0.99 ** np.arange(len(d.obs)) @ d.obs for d in demos], axis=0)
     assert lab.check("03-feature-expectation", mu, trajectories=demos, gamma=0.99).solved
-    mu_from_start = np.mean([0.99 ** np.arange(len(d)) @ d.obs[:-1] for d in demos], axis=0)
-    assert lab.check("03-feature-expectation", mu_from_start, trajectories=demos,
-                     gamma=0.99).status == WRONG
+    for wrong in ([0.99 ** np.arange(len(d)) @ d.obs[1:] for d in demos],  # no phi(s_0)
+                  [0.99 ** np.arange(len(d)) @ d.obs[:-1] for d in demos]):  # no last state
+        assert lab.check("03-feature-expectation", np.mean(wrong, axis=0), trajectories=demos,
+                         gamma=0.99).status == WRONG
     free = (-0.1, -0.1, 0.5, 0.2, 0.0)
     moves = len(OptimalExpert(free).fit(env).plan())
     assert lab.check("03-expert-moves", moves, env=env, weights=free).solved

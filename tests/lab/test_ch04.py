@@ -87,7 +87,7 @@ def test_stored_qlearning_result_matches_the_chapter_setup():
         n = run["n_iter"]
         for key in ("weights", "hyper_distances", "distances", "n_dropped", "regret", "paths"):
             assert len(run[key]) == n
-        assert run["best_iteration"] == int(np.argmin(run["distances"]))
+        assert run["returned_iteration"] == n - 1  # Algorithm 1 returns its last iteration
         assert run["converged"] == (run["hyper_distances"][-1] < stored["epsilon"])
         assert all(abs(np.linalg.norm(w) - 1) < 1e-9 for w in run["weights"])
 
@@ -102,7 +102,7 @@ def test_irl_runs_record_of_a_small_live_run(setup):
     assert record["n_episodes"] == 40 and run["seed"] == 3 and run["n_iter"] == irl.n_iter_
     assert run["hyper_distances"] == [r.hyper_distance for r in irl.history_]
     assert run["paths"] == [list(r.trajectory.cells) for r in irl.history_]
-    assert run["best_iteration"] == irl.best_iteration_
+    assert run["returned_iteration"] == irl.returned_iteration_
     assert np.allclose(record["mu_expert"], irl.mu_expert_)
     with pytest.raises(ValueError, match="seeds"):
         irl_runs_record(runs, env, [3, 4], 40)

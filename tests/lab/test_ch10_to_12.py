@@ -77,7 +77,7 @@ def test_11_soft_value_and_moment_gap(env: UAVEnv, demo) -> None:
     assert check("11-soft-value", float(np.logaddexp.reduce(q)), env=env).status == CORRECT
     assert check("11-soft-value", float(q.max()), env=env).status == WRONG
     assert check("11-soft-value", [3.4, 1.0], env=env).status == MALFORMED
-    gap = feature_expectation([demo], 0.99) - expected_feature_expectation(
+    gap = feature_expectation([demo], 0.99, "reached") - expected_feature_expectation(
         env, soft_value_iteration(env, w).pi)
     assert check("11-moment-gap", gap, env=env, demo=demo).status == CORRECT
     assert check("11-moment-gap", -gap, env=env, demo=demo).status == WRONG
@@ -100,10 +100,10 @@ def test_11_closest_families() -> None:
 
 
 def test_12_mu_e(hand_flight) -> None:
-    mu = (0.99 ** np.arange(len(hand_flight))) @ hand_flight.obs[1:]
+    mu = (0.99 ** np.arange(len(hand_flight.obs))) @ hand_flight.obs
     assert check("12-mu-e", mu, demonstration=hand_flight).status == CORRECT
-    assert check("12-mu-e", (0.99 ** np.arange(len(hand_flight))) @ hand_flight.obs[:-1],
-                 demonstration=hand_flight).status == WRONG
+    assert check("12-mu-e", (0.99 ** np.arange(len(hand_flight))) @ hand_flight.obs[1:],
+                 demonstration=hand_flight).status == WRONG  # the states reached only
     assert check("12-mu-e", mu[:4], demonstration=hand_flight).status == MALFORMED
     assert check("12-mu-e", None, demonstration=hand_flight).status == NOT_SOLVED
 
@@ -126,7 +126,7 @@ def test_an_exact_planner_apprentice_leads_the_demonstration_by_d(env: UAVEnv, a
                                                                    hand_flight) -> None:
     """What chapter 12 states from its data: on the reward it recovered, the exact planner's
     return exceeds the demonstration's by the hyper distance D of that iteration."""
-    record = al.history_[al.best_iteration_]
+    record = al.history_[al.returned_iteration_]
     mu_e = feature_expectation([hand_flight], 0.99)
     lead = record.weights @ (record.mu - mu_e)
     assert lead >= -1e-9

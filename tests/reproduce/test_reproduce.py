@@ -2,6 +2,7 @@
 
 import json
 import math
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
@@ -11,9 +12,11 @@ from uavirl_edu import reproduce as reproduce_module
 from uavirl_edu.reproduce.report import _verdict
 from uavirl_edu.cli import main
 from uavirl_edu.evaluation import METHOD_LABELS, run_experiment
-from uavirl_edu.reproduce import (CLAIM_IDS, FIGURES, _clean, arrival_summary, count_text,
-                                  plot_regret, reproduce, reproduce_config, wilson_interval,
-                                  write_results)
+from uavirl_edu.reproduce import (CLAIM_IDS, FIGURES, _clean, arrival_summary, claims,
+                                  count_text, plot_regret, reproduce, reproduce_config,
+                                  results_markdown, wilson_interval, write_results)
+from uavirl_edu.reproduce.claims import (AGREE, DIFFER, MAIN_LEARNERS, UNDECIDED, VERDICT_RULE,
+                                         VERDICTS, claims_summary, stored_claims)
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 PNG_END = b"IEND\xaeB`\x82"
@@ -49,10 +52,11 @@ def test_results_json_covers_every_claim(out_dir):
     assert data["format"] == "uavirl_edu.results" and data["config"]["n_runs"] == 2
     assert [c["id"] for c in data["claims"]] == list(CLAIM_IDS)
     for claim in data["claims"]:
-        assert isinstance(claim["agree"], bool)
+        assert claim["verdict"] in VERDICTS
         assert claim["paper"] and claim["measured"] and claim["reason"]
     by_id = {c["id"]: c for c in data["claims"]}
-    assert by_id["nominal_shortest_path_step"]["agree"]  # 6 hops from cell 0, always
+    # 6 hops from cell 0, always; but 2/2 [0.34-1.00] contains one half
+    assert by_id["nominal_shortest_path_step"]["verdict"] == UNDECIDED
     assert by_id["nominal_shortest_path_step"]["measured"] == (
         "step 6 in 2/2 runs; the claimed outcome (step 6): 2/2 [0.34-1.00]")
     for channel in ("probabilistic", "los"):
@@ -67,9 +71,12 @@ def test_results_json_covers_every_claim(out_dir):
 def test_results_md_has_the_claims_table(out_dir):
     text = (out_dir / "results.md").read_text()
     assert "| # | claim | paper | ours (probabilistic) | ours (LoS) | verdict | reason |" in text
-    for claim in json.loads((out_dir / "results.json").read_text())["claims"]:
+    rows = json.loads((out_dir / "results.json").read_text())["claims"]
+    for claim in rows:
         assert claim["claim"] in text
     assert "89.08 %" in text and "D = 0.057" in text
+    assert text.count(VERDICT_RULE) == 1
+    assert claims_summary(stored_claims({"claims": rows})) in text
 
 
 def test_timings_are_kept_apart(out_dir):
@@ -131,7 +138,7 @@ def test_results_json_has_every_learner_with_regrets_and_counts(out_dir):
         for learner, entry in irl.items():
             assert len(entry["regrets"]) == 2 and len(entry["mean_regrets"]) == 2
             for run in range(2):
-                n_iter, best = entry["n_iterations"][run], entry["best_iteration"][run]
+                n_iter, best = entry["n_iterations"][run], entry["returned_iteration"][run]
                 assert len(entry["regrets"][run]) == n_iter == len(entry["hyper_distances"][run])
                 assert entry["returned_regret"][run] == entry["regrets"][run][best]
                 assert entry["returned_mean_regret"][run] == entry["mean_regrets"][run][best]
@@ -186,9 +193,13 @@ def test_theclaim_verdict_of_a_pairing():
 def test_count_claims_carry_their_interval(out_dir):
     data = json.loads((out_dir / "results.json").read_text())
     by_id = {c["id"]: c for c in data["claims"]}
-    for cid in ("irl_qlearning_stops", "irl_dqn_stops"):
-        k = data["channels"]["probabilistic"]["irl"][cid[:-len("_stops")]]["stopped"]["k"]
-        assert by_id[cid]["measured"].startswith(f"{count_text(k, 2)} runs stop with D < 0.1")
+    for learner in MAIN_LEARNERS:
+        entry = data["channels"]["probabilistic"]["irl"][learner]
+        at_10 = sum(c and i == 10 for i, c in zip(entry["n_iterations"], entry["converged"]))
+        assert by_id[f"{learner}_stops"]["measured"].startswith(
+            f"{count_text(at_10, 2)} runs stop with D < 0.1 at iteration 10")
+        assert by_id[f"{learner}_stops_within_10"]["measured"].startswith(
+            f"{count_text(entry['stopped']['k'], 2)} runs stop with D < 0.1 within 10 iterations")
     for cid in CLAIM_IDS:
         if cid.startswith(("nominal_", "wind_")):
             assert "; the claimed outcome (" in by_id[cid]["measured"]
@@ -248,3 +259,108 @@ def test_an_interrupted_write_leaves_only_complete_files(result, tmp_path, monke
     assert files == [f"{FIGURES[0]}.png"]  # no temp file, no half figure, no results.json
     data = (tmp_path / files[0]).read_bytes()
     assert data.startswith(PNG_MAGIC) and data.endswith(PNG_END)
+
+
+def _runs(result, n=25, stops=None, arrivals=None):
+    """``result`` with ``n`` runs, each the first run's but for: IRL learner ``learner`` of run r
+    runs ``stops[learner][r] = (iterations, converged)`` iterations and stops with D < 0.1
+    (``converged``) or not; ``method`` arrives in ``scenario`` at step
+    ``arrivals[scenario, method][r]`` (None: never). At most 10 IRL iterations."""
+    stops, arrivals = stops or {}, arrivals or {}
+
+    def irl(run, r):
+        return {learner: replace(old, converged=stops[learner][r][1],
+                                 hyper_distances=np.linspace(
+                                     1.0, 0.05 if stops[learner][r][1] else 0.5,
+                                     stops[learner][r][0]))
+                if learner in stops else old for learner, old in run.irl.items()}
+
+    def episodes(run, r):
+        return {scenario: {method: replace(e, arrival_step=arrivals[scenario, method][r])
+                           if (scenario, method) in arrivals else e
+                           for method, e in flown.items()}
+                for scenario, flown in run.episodes.items()}
+
+    runs = {channel: [replace(run_list[0], irl=irl(run_list[0], r),
+                              episodes=episodes(run_list[0], r)) for r in range(n)]
+            for channel, run_list in result.runs.items()}
+    return replace(result, config=result.config.replace(irl_max_iter=10), runs=runs)
+
+
+def test_stops_at_iteration_10_as_written_and_within_10(result):
+    stops = {"irl_qlearning": [(10, True)] * 21 + [(3, True)] * 4,
+             "irl_dqn": [(10, True)] * 4 + [(4, True)] * 11 + [(10, False)] * 10}
+    by_id = {c.id: c for c in claims(_runs(result, stops=stops))}
+    q, q_10 = by_id["irl_qlearning_stops"], by_id["irl_qlearning_stops_within_10"]
+    d, d_10 = by_id["irl_dqn_stops"], by_id["irl_dqn_stops_within_10"]
+    # as written: only the runs that stop at iteration 10 exactly
+    assert q.measured.startswith("21/25 [0.65-0.94] runs stop with D < 0.1 at iteration 10")
+    assert q.verdict == AGREE
+    assert d.measured.startswith("4/25 [0.06-0.35] runs stop with D < 0.1 at iteration 10")
+    assert d.verdict == DIFFER  # the 10 runs that ran 10 iterations without stopping do not count
+    # read as a bound: every run that stops
+    assert q_10.measured.startswith("25/25 [0.87-1.00] runs stop with D < 0.1 within 10")
+    assert q_10.verdict == AGREE
+    assert d_10.measured.startswith("15/25 [0.41-0.77] runs stop with D < 0.1 within 10")
+    assert d_10.verdict == UNDECIDED and "contains one half" in d_10.reason
+    assert q.paper == d.paper == q_10.paper == "stops at iteration 10"
+
+
+def test_arrival_claims_count_the_claimed_outcome_not_the_mode(result):
+    arrivals = {("nominal", "irl_dqn"): [7] * 12 + [8] * 5 + [6] * 4 + [None] * 4,
+                ("wind", "bc"): [None] * 10 + [6] * 8 + [7] * 7,
+                ("wind", "irl_qlearning"): [None] * 21 + [8] * 4,
+                ("nominal", "bc"): [6] * 4 + [7] * 21}
+    by_id = {c.id: c for c in claims(_runs(result, arrivals=arrivals))}
+    dqn = by_id["nominal_dqn_step"]  # step 7 is the most common outcome, in 12 of 25 runs
+    assert dqn.measured == ("step 7 in 12/25 runs, step 8 in 5/25 runs, step 6 in 4/25 runs, "
+                            "never in 4/25 runs; the claimed outcome (step 7): 12/25 [0.30-0.67]")
+    assert dqn.verdict == UNDECIDED and "most often arrives at step 7" in dqn.reason
+    assert by_id["wind_bc_fails"].verdict == UNDECIDED  # never: 10/25, the most common
+    assert by_id["wind_qlearning_fails"].verdict == AGREE  # never: 21/25 [0.65-0.94]
+    assert by_id["nominal_bc_step"].verdict == DIFFER  # step 6: 4/25 [0.06-0.35]
+
+
+def test_stored_claims_read_back_and_judge_an_older_file_again(result):
+    many = _runs(result, stops={"irl_qlearning": [(10, True)] * 20 + [(2, True)] * 5,
+                                "irl_dqn": [(3, True)] * 15 + [(10, False)] * 10},
+                 arrivals={("wind", "bc"): [None] * 13 + [6] * 12})
+    rows = claims(many)
+    data = {"claims": _clean([asdict(c) for c in rows])}
+    assert stored_claims(data) == rows
+    # a file written when a claim had agree: true / false, without the within-10 rows
+    cfg = many.config
+    channels = {channel: {
+        "irl": {learner: {"n_iterations": [r.n_iterations for r in many.irl_records(channel,
+                                                                                   learner)],
+                          "converged": [r.converged for r in many.irl_records(channel, learner)],
+                          "episodes_per_iteration": 100, "label": METHOD_LABELS[learner]}
+                for learner in MAIN_LEARNERS},
+        "scenarios": {s: {m: {"arrival_steps": many.arrival_steps(channel, s, m)}
+                          for m in cfg.methods} for s in ("nominal", "wind")}}
+        for channel in many.runs}
+    legacy = [{k: v for k, v in asdict(c).items() if k != "verdict"} | {"agree": True}
+              for c in rows if not c.id.endswith("_within_10")]
+    old = {"config": {"irl_epsilon": 0.1, "irl_max_iter": 10}, "channels": channels,
+           "claims": legacy}
+    again = stored_claims(old)
+    assert [c.id for c in again] == [c.id for c in rows]
+    for new, read in zip(rows, again):
+        if new.id.startswith(("irl_", "nominal_", "wind_")) and new.id != "irl_final_distance":
+            assert (read.verdict, read.measured, read.measured_los) == (
+                new.verdict, new.measured, new.measured_los)  # judged again
+        else:
+            assert read.verdict == AGREE  # a value claim keeps its stored verdict
+    by_id = {c.id: c.verdict for c in again}
+    assert by_id["irl_qlearning_stops"] == AGREE  # 20/25 at iteration 10
+    assert by_id["irl_dqn_stops"] == DIFFER and by_id["irl_dqn_stops_within_10"] == UNDECIDED
+    with pytest.raises(ValueError, match="neither a verdict nor an agree flag"):
+        stored_claims(old | {"claims": [{"id": "bc_depth", "measured": "9"}]})
+
+
+def test_results_md_states_the_rule_once_and_counts_every_verdict(result):
+    many = _runs(result, stops={"irl_dqn": [(4, True)] * 15 + [(10, False)] * 10})
+    text = results_markdown(many)
+    assert text.count(VERDICT_RULE) == 1
+    assert claims_summary(claims(many)) in text
+    assert "| undecided |" in text  # IRL + DQN within 10 iterations: 15/25

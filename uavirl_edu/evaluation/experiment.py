@@ -14,8 +14,8 @@ from .scoring import (SCENARIOS, STEP_METRICS, Episode, StepStats, evaluate_poli
                       step_statistics)
 
 from .records import BCRecord, ExperimentConfig, IRLRecord, RunResult
-from .training import (ChannelSetup, TrainedMethods, _irl_record, setup_channel,
-                       train_methods)
+from .training import (ChannelSetup, TrainedMethods, _irl_record, compare_mu_forms,
+                       setup_channel, train_methods)
 
 def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentConfig,
              seed: int) -> RunResult:
@@ -40,7 +40,8 @@ def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentCon
                                                setup.scoring, seed=seed)
                        for method in config.methods}
                 for name, scenario in scenarios.items()}
-    records = {name: _irl_record(env, irl) for name, irl in trained.irl.items()}
+    records = {name: _irl_record(env, irl, scenarios, setup.scoring)
+               for name, irl in trained.irl.items()}
     bc = BCRecord(float(trained.bc.accuracy_), int(trained.bc.depth_),
                   int(trained.bc.n_leaves_))
     return RunResult(seed, records, bc, episodes, policies)
@@ -58,6 +59,9 @@ class ExperimentResult:
     setups: dict[str, ChannelSetup]
     runs: dict[str, list[RunResult]]
     seconds: dict[str, float] = field(default_factory=dict)
+    mu_forms: dict[str, dict[str, list[IRLRecord]]] = field(default_factory=dict)
+    """``mu_forms[channel][form]``: the exact planner's Algorithm 1 under each reading of
+    eq. (15) (:func:`~uavirl_edu.evaluation.training.compare_mu_forms`)."""
 
     def episodes(self, channel: str, scenario: str, method: str) -> list[Episode]:
         """The episode of ``method`` in ``scenario`` of every run of ``channel``."""
@@ -81,6 +85,37 @@ class ExperimentResult:
         optimum = self.episodes(channel, scenario, "expert")
         return np.array([o.expert_return - e.expert_return
                          for o, e in zip(optimum, self.episodes(channel, scenario, method))])
+
+    def return_rule_outcomes(self, channel: str, scenario: str, learner: str, rule: str
+                             ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Per run, for the policy that return rule ``rule`` (one of
+        :data:`~uavirl_edu.irl.RETURN_POLICIES`) picks from apprenticeship learner
+        ``learner``'s Algorithm 1 flown in ``scenario``: its optimality gap (the expert's
+        discounted return minus its own, on the expert's weights) and its arrival (1.0 / 0.0;
+        for the mixture both are expectations over its draw of one member)."""
+        return self._rule_outcomes(channel, scenario, self.irl_records(channel, learner), rule)
+
+    def mu_form_outcomes(self, channel: str, scenario: str, form: str
+                         ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """As :meth:`return_rule_outcomes`, for the exact planner's Algorithm 1 under the
+        reading ``form`` of eq. (15) (:attr:`mu_forms`), under Algorithm 1's return rule."""
+        if form not in self.mu_forms.get(channel, {}):
+            raise ValueError(f"form = {form!r} is invalid: expected one of "
+                             f"{list(self.mu_forms.get(channel, {}))} (channel {channel!r})")
+        return self._rule_outcomes(channel, scenario, self.mu_forms[channel][form],
+                                   "stopping")
+
+    def _rule_outcomes(self, channel: str, scenario: str, records: list[IRLRecord],
+                       rule: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        from ..irl import RETURN_POLICIES
+
+        if rule not in RETURN_POLICIES:
+            raise ValueError(f"rule = {rule!r} is invalid: expected one of "
+                             f"{list(RETURN_POLICIES)}")
+        optimum = self.episodes(channel, scenario, "expert")
+        outcomes = [record.rule_outcome(rule, scenario) for record in records]
+        return (np.array([o.expert_return - value for o, (value, _) in zip(optimum, outcomes)]),
+                np.array([arrived for _, arrived in outcomes]))
 
     def paper_cost_gaps(self, channel: str, scenario: str, method: str) -> NDArray[np.float64]:
         """Per run: the method's cost of problem (10) minus the exact optimum of (10) from the
@@ -129,6 +164,8 @@ def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = T
     setups = {channel: setup_channel(config, channel) for channel in config.channels}
     runs: dict[str, list[RunResult]] = {channel: [] for channel in config.channels}
     seconds: dict[str, float] = {}
+    mu_forms = {channel: compare_mu_forms(setup, config, config.seeds)
+                for channel, setup in setups.items()}
     trained: list[TrainedMethods] = []
     for channel, setup in setups.items():
         if not trained or config.train_per_channel:
@@ -139,5 +176,5 @@ def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = T
         for seed, methods in tqdm(list(zip(config.seeds, trained)), unit="run",
                                   desc=f"flying, {channel} channel", disable=not progress):
             runs[channel].append(run_once(setup, methods, config, seed))
-    return ExperimentResult(config, setups, runs, seconds)
+    return ExperimentResult(config, setups, runs, seconds, mu_forms)
 

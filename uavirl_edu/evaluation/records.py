@@ -24,6 +24,10 @@ class ExperimentConfig:
     inside the IRL loop (the paper's Table 2: 1e4 epochs); behavioural cloning learns from
     ``n_bc_demos`` expert demonstrations flown with wind probability ``bc_wind``.
 
+    ``mu_form``: the reading of eq. (15) Algorithm 1 matches (``"paper"``, as printed, or
+    ``"reached"``, the authors' code's; :func:`~uavirl_edu.irl.feature_expectation`); the
+    experiment also runs Algorithm 1 with the exact planner under both forms to compare them.
+
     ``train_per_channel``: True trains the learners of every run once per channel; False
     trains them once per run in the first channel and flies the same policies in every
     channel. On the default map both give the same policies up to float noise: the channel
@@ -36,6 +40,7 @@ class ExperimentConfig:
     channels: tuple[str, ...] = CHANNELS
     wind_cell: int = 5
     gamma: float = 0.99
+    mu_form: str = "paper"
     irl_epsilon: float = 0.1
     irl_max_iter: int = 10
     qlfa_episodes: int = 10_000
@@ -76,6 +81,9 @@ class ExperimentConfig:
         if not 0.0 < self.gamma <= 1.0:
             raise ValueError(f"ExperimentConfig.gamma = {self.gamma!r} is invalid: expected a "
                              "number in (0, 1]")
+        if self.mu_form not in ("paper", "reached"):
+            raise ValueError(f"ExperimentConfig.mu_form = {self.mu_form!r} is invalid: "
+                             "expected 'paper' or 'reached'")
         if not self.irl_epsilon > 0.0:
             raise ValueError(f"ExperimentConfig.irl_epsilon = {self.irl_epsilon!r} is invalid: "
                              "expected a number > 0")
@@ -124,6 +132,14 @@ class IRLRecord:
     is worse than flying at random). ``training``
     holds per-episode metrics of the training of the returned policy (Fig. 9): the mean
     throughput and interference over the episode's steps and the hop distance where it ended.
+
+    The three policies Algorithm 1 can return (:data:`~uavirl_edu.irl.RETURN_POLICIES`), as
+    0-based iteration indices: ``stopping_iteration`` (the paper's), ``closest_iteration``
+    (closest to mu_E in L2) and ``returned_iteration`` (the one the experiment flew), with
+    Abbeel and Ng's ``mixture`` coefficients over the iterations.
+    ``iteration_returns[scenario][i]`` is the discounted return, on the expert's weights, of
+    iteration i's policy flown in that scenario and ``iteration_arrivals[scenario][i]``
+    whether it reached the destination; they score every rule (the mixture by expectation).
     """
 
     hyper_distances: NDArray[np.float64]
@@ -131,10 +147,36 @@ class IRLRecord:
     mean_regrets: NDArray[np.float64]
     distances: NDArray[np.float64]
     converged: bool
-    best_iteration: int
+    returned_iteration: int
+    stopping_iteration: int
+    closest_iteration: int
     weights: NDArray[np.float64]
+    mixture: NDArray[np.float64] = field(repr=False)
+    iteration_returns: dict[str, NDArray[np.float64]] = field(repr=False)
+    iteration_arrivals: dict[str, NDArray[np.bool_]] = field(repr=False)
     episode_returns: tuple[NDArray[np.float64], ...] = field(repr=False)
     training: dict[str, NDArray[np.float64]] = field(repr=False)
+
+    def rule_iteration(self, rule: str) -> int:
+        """The 0-based iteration that ``rule`` ("stopping" or "closest") returns."""
+        if rule not in ("stopping", "closest"):
+            raise ValueError(f"rule = {rule!r} is invalid: expected 'stopping' or 'closest' "
+                             "(the mixture has no single iteration)")
+        return self.stopping_iteration if rule == "stopping" else self.closest_iteration
+
+    def rule_outcome(self, rule: str, scenario: str) -> tuple[float, float]:
+        """``(return, arrival)`` of the policy ``rule`` returns, flown in ``scenario``: the
+        return on the expert's weights and 1.0 / 0.0 for arriving; for ``"mixture"`` both are
+        expectations over its draw of one member."""
+        if scenario not in self.iteration_returns:
+            raise ValueError(f"scenario = {scenario!r} is invalid: expected one of "
+                             f"{list(self.iteration_returns)}")
+        returns = self.iteration_returns[scenario]
+        arrivals = self.iteration_arrivals[scenario].astype(float)
+        if rule == "mixture":
+            return float(self.mixture @ returns), float(self.mixture @ arrivals)
+        i = self.rule_iteration(rule)
+        return float(returns[i]), float(arrivals[i])
 
     @property
     def n_iterations(self) -> int:

@@ -18,7 +18,7 @@ from ..expert import OptimalExpert, demonstrate
 from ..policies import fit_each
 from ..trajectories import Trajectory
 from .records import ExperimentConfig, IRLRecord
-from .scoring import Scoring
+from .scoring import Scenario, Scoring, evaluate_policy
 
 
 def training_metrics(env: UAVEnv, learner: Any) -> dict[str, NDArray[np.float64]]:
@@ -45,19 +45,31 @@ def training_metrics(env: UAVEnv, learner: Any) -> dict[str, NDArray[np.float64]
     }
 
 
-def _irl_record(env: UAVEnv, irl: Any) -> IRLRecord:
+def _irl_record(env: UAVEnv, irl: Any, scenarios: dict[str, Scenario],
+                scoring: Scoring) -> IRLRecord:
+    """What the experiment keeps of one fitted Algorithm 1: its curves, its three candidate
+    returns, and every iteration's policy flown in every scenario."""
     history = irl.history_
-    best = history[irl.best_iteration_]
+    returned = history[irl.returned_iteration_]
+    flown = {name: [evaluate_policy(env, r.policy, scenario, scoring) for r in history]
+             for name, scenario in scenarios.items()}
     return IRLRecord(
         hyper_distances=np.array([r.hyper_distance for r in history]),
         regrets=np.array([r.regret.normalised_source for r in history]),
         mean_regrets=np.array([r.regret.normalised_mean for r in history]),
         distances=np.array([r.distance for r in history]),
         converged=bool(irl.converged_),
-        best_iteration=int(irl.best_iteration_),
+        returned_iteration=int(irl.returned_iteration_),
         weights=np.asarray(irl.weights_, dtype=float),
         episode_returns=tuple(np.asarray(r.episode_returns, dtype=float) for r in history),
-        training=training_metrics(env, best.policy),
+        training=training_metrics(env, returned.policy),
+        stopping_iteration=int(irl.stopping_iteration_),
+        closest_iteration=int(irl.closest_iteration_),
+        mixture=np.asarray(irl.mixture_coefficients_, dtype=float),
+        iteration_returns={name: np.array([e.expert_return for e in episodes])
+                           for name, episodes in flown.items()},
+        iteration_arrivals={name: np.array([e.reached for e in episodes])
+                            for name, episodes in flown.items()},
     )
 
 
@@ -120,18 +132,35 @@ def _training_cost(name: str) -> int:
 
 
 def train_irl(setup: ChannelSetup, config: ExperimentConfig, method: str | registry.Method,
-              seeds: Sequence[int], progress: bool = False) -> tuple[list[Any], float]:
+              seeds: Sequence[int], progress: bool = False, mu_form: str | None = None
+              ) -> tuple[list[Any], float]:
     """Algorithm 1 with the learner of ``method`` (a registered name or a
     :class:`~uavirl_edu.methods.Method`) for every seed at once (one batch); returns the
-    fitted apprenticeship learners and the seconds taken."""
+    fitted apprenticeship learners and the seconds taken. ``mu_form`` overrides
+    ``config.mu_form``."""
     from ..irl import ApprenticeshipLearning
 
     start = time.perf_counter()
     irl = ApprenticeshipLearning(make_learner(method, config), epsilon=config.irl_epsilon,
                                  max_iter=config.irl_max_iter, gamma=config.gamma,
-                                 progress=progress)
+                                 mu_form=mu_form or config.mu_form, progress=progress)
     fitted = irl.fit_runs(setup.demonstrations, setup.env, list(seeds))
     return fitted, time.perf_counter() - start
+
+
+def compare_mu_forms(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int]
+                     ) -> dict[str, list[IRLRecord]]:
+    """Algorithm 1 with the exact planner (perfect RL) under both readings of eq. (15), one
+    record per seed and form: how the form alone changes w, the stopping iteration, the
+    arrivals and the gaps."""
+    from ..irl import MU_FORMS
+    from .scoring import make_scenarios
+
+    scenarios = make_scenarios(setup.env.config, config.wind_cell)
+    return {form: [_irl_record(setup.env, irl, scenarios, setup.scoring)
+                   for irl in train_irl(setup, config, "irl_planner", seeds,
+                                        mu_form=form)[0]]
+            for form in MU_FORMS}
 
 
 def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int],

@@ -81,11 +81,20 @@ def _irl_record(entry: dict[str, Any], run: int) -> IRLRecord:
 
     returns = tuple(np.array(r, dtype=float) for r in entry["first_seed_episode_returns_binned"]
                     ) if run == 0 else ()
+    def per_scenario(key: str, dtype: type) -> dict[str, np.ndarray]:
+        return {scenario: np.array(values[run], dtype=dtype)
+                for scenario, values in entry[key].items()}
+
     return IRLRecord(hyper_distances=floats("hyper_distances"), regrets=floats("regrets"),
                      mean_regrets=floats("mean_regrets"), distances=floats("feature_distances"),
                      converged=bool(entry["converged"][run]),
-                     best_iteration=int(entry["best_iteration"][run]),
-                     weights=floats("weights"), episode_returns=returns, training={})
+                     returned_iteration=int(entry["returned_iteration"][run]),
+                     stopping_iteration=int(entry["stopping_iteration"][run]),
+                     closest_iteration=int(entry["closest_iteration"][run]),
+                     weights=floats("weights"), mixture=floats("mixture"),
+                     iteration_returns=per_scenario("iteration_returns", float),
+                     iteration_arrivals=per_scenario("iteration_arrivals", bool),
+                     episode_returns=returns, training={})
 
 
 def experiment_from_results(data: dict[str, Any]) -> ExperimentResult:

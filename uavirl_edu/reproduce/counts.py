@@ -1,6 +1,6 @@
-"""Counts over runs: the 95 % Wilson score interval and the "k/n [lo-hi]" text of every
-count the report gives, and the per-run summaries of the learners' regrets (the training
-curves are :mod:`uavirl_edu.evaluation.curves`)."""
+"""Counts over runs: the 95 % Wilson score interval, the "k/n [lo-hi]" text of every count
+the report gives and the verdict on a count (:func:`count_verdict`), and the per-run summaries
+of the learners' regrets (the training curves are :mod:`uavirl_edu.evaluation.curves`)."""
 
 from __future__ import annotations
 
@@ -41,6 +41,27 @@ def count_text(k: int, n: int) -> str:
     return f"{k}/{n} [{lo:.2f}-{hi:.2f}]"
 
 
+AGREE = "agree"
+"""The verdict on a claim our measurement supports."""
+DIFFER = "differ"
+"""The verdict on a claim our measurement contradicts."""
+UNDECIDED = "undecided"
+"""The verdict on a count claim whose runs cannot settle it (its interval contains 1/2)."""
+VERDICTS = (AGREE, DIFFER, UNDECIDED)
+"""Every verdict a claim can get."""
+
+
+def count_verdict(k: int, n: int) -> str:
+    """The verdict on a claim that k of n runs show: :data:`AGREE` when the 95 % Wilson
+    interval of k/n (:func:`wilson_interval`) lies entirely above one half, :data:`DIFFER`
+    when it lies entirely below, :data:`UNDECIDED` when it contains one half.
+
+    15/25 [0.41-0.77] is undecided, 21/25 [0.65-0.94] agrees, 4/25 [0.06-0.35] differs; a bad
+    k or n raises ``ValueError`` (as :func:`wilson_interval`)."""
+    lo, hi = wilson_interval(k, n)
+    return AGREE if lo > 0.5 else DIFFER if hi < 0.5 else UNDECIDED
+
+
 def _count(k: int, n: int) -> dict[str, Any]:
     """A count over runs for results.json: k, n and the 95 % Wilson interval."""
     return {"k": int(k), "n": int(n), "interval_95": list(wilson_interval(int(k), int(n)))}
@@ -48,8 +69,8 @@ def _count(k: int, n: int) -> dict[str, Any]:
 
 def _returned_regrets(records: Sequence[Any], mean: bool = False) -> NDArray[np.float64]:
     """Per run: the normalised regret (from the source, or the mean over start cells) of the
-    policy apprenticeship learning returned (the iteration ``best_iteration``)."""
-    return np.array([(r.mean_regrets if mean else r.regrets)[r.best_iteration]
+    policy apprenticeship learning returned (the iteration ``returned_iteration``)."""
+    return np.array([(r.mean_regrets if mean else r.regrets)[r.returned_iteration]
                      for r in records], dtype=float)
 
 

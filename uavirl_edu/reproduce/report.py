@@ -16,7 +16,8 @@ from ..checks import is_integer
 from ..evaluation import (METHOD_LABELS, SCENARIOS, STEP_METRICS, ExperimentConfig, ExperimentResult,
                          channel_feature_gap, make_scenarios)
 from ..plots.labels import CHANNEL_LABELS
-from .claims import Claim, MAIN_CHANNEL, MAIN_LEARNERS, arrival_summary, claims
+from .claims import (Claim, MAIN_CHANNEL, MAIN_LEARNERS, VERDICT_RULE, arrival_summary, claims,
+                     claims_summary)
 from ..evaluation.curves import binned, episodes_per_iteration, training_curves
 from .counts import _count, _median, _returned_regrets, count_text, wilson_interval
 
@@ -84,8 +85,10 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
     and the paper settings that ran) holds, per run, D of every IRL iteration (Fig. 6) and
     the normalised regret of every iteration's learner on its own reward w_i (``regrets``:
     from the source, ``mean_regrets``: over every start cell; 0 = optimal, 1 = no better than
-    random), the returned policy's (``returned_regret``, at ``best_iteration``) and their
-    median; counts over runs (``stopped``: D < epsilon_IRL; ``arrivals`` per scenario) as
+    random), the returned policy's (``returned_regret``, at ``returned_iteration``) and their
+    median; the three return rules' iterations and mixture coefficients, every iteration's
+    return and arrival per scenario, and per rule the arrivals and median optimality gap
+    (``return_rules``); counts over runs (``stopped``: D < epsilon_IRL; ``arrivals`` per scenario) as
     ``{"k", "n", "interval_95"}`` with the Wilson score interval. ``scenarios[s][method]``
     holds every method of ``config.methods``. ``n_jobs`` (processes, not a result) is left
     out of ``config``.
@@ -116,7 +119,15 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
                 "n_iterations": [r.n_iterations for r in records],
                 "converged": [r.converged for r in records],
                 "stopped": _count(sum(r.converged for r in records), len(records)),
-                "best_iteration": [r.best_iteration for r in records],
+                "returned_iteration": [r.returned_iteration for r in records],
+                "stopping_iteration": [r.stopping_iteration for r in records],
+                "closest_iteration": [r.closest_iteration for r in records],
+                "mixture": [r.mixture for r in records],
+                "iteration_returns": {name: [r.iteration_returns[name] for r in records]
+                                      for name in SCENARIOS},
+                "iteration_arrivals": {name: [r.iteration_arrivals[name].tolist()
+                                              for r in records] for name in SCENARIOS},
+                "return_rules": _return_rules(result, channel, learner),
                 "hyper_distances": [r.hyper_distances for r in records],
                 "feature_distances": [r.distances for r in records],
                 "regrets": [r.regrets for r in records],
@@ -155,7 +166,7 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
         maxent_weights = [run.policies["maxent_planner"].weights_ for run in runs
                           if "maxent_planner" in run.policies]
         channels[channel] = {
-            "expert": expert, "irl": irl,
+            "expert": expert, "irl": irl, "mu_forms": _mu_forms(result, channel),
             "beyond_the_paper": {"pairings": beyond_the_paper(result, channel),
                                  "maxent_weights": maxent_weights},
             "bc": {"accuracy": [r.accuracy for r in bc], "depth": [r.depth for r in bc],
@@ -166,6 +177,109 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
                    "claims": [asdict(c) for c in claims(result)], "channels": channels})
 
 
+def _return_rules(result: ExperimentResult, channel: str, learner: str) -> dict[str, Any]:
+    """Per return rule and scenario: the arrivals (the mixture's expected count, rounded
+    down for its interval) and the median optimality gap over runs."""
+    from ..irl import RETURN_POLICIES
+
+    out: dict[str, Any] = {}
+    for rule in RETURN_POLICIES:
+        out[rule] = {}
+        for scenario in SCENARIOS:
+            gaps, arrivals = result.return_rule_outcomes(channel, scenario, learner, rule)
+            out[rule][scenario] = {"arrivals_expected": float(arrivals.sum()),
+                                   "n": int(arrivals.size),
+                                   "optimality_gap_median": _median(gaps)}
+    return out
+
+
+def _mu_forms(result: ExperimentResult, channel: str) -> dict[str, Any]:
+    """Per reading of eq. (15): the exact planner's Algorithm 1 per run (its w, stopping
+    iteration, whether it stopped) and per scenario its arrivals and median gap."""
+    out: dict[str, Any] = {}
+    for form, records in result.mu_forms.get(channel, {}).items():
+        out[form] = {"weights": [r.weights for r in records],
+                     "stopping_iteration": [r.stopping_iteration for r in records],
+                     "converged": [r.converged for r in records], "scenarios": {}}
+        for scenario in SCENARIOS:
+            gaps, arrivals = result.mu_form_outcomes(channel, scenario, form)
+            out[form]["scenarios"][scenario] = {
+                "arrivals": _count(int(arrivals.sum()), arrivals.size),
+                "optimality_gap_median": _median(gaps)}
+    return out
+
+
+def _mu_forms_markdown(result: ExperimentResult) -> list[str]:
+    """Eq. (15) as printed beside the authors' code's form, with the exact planner."""
+    lines: list[str] = []
+    for channel in result.runs:
+        forms = result.mu_forms.get(channel, {})
+        if len(forms) != 2:
+            continue
+        (first, a), (second, b) = forms.items()
+        angles = [float(np.degrees(np.arccos(np.clip(x.weights @ y.weights, -1.0, 1.0))))
+                  for x, y in zip(a, b)]
+        same_stop = sum(x.stopping_iteration == y.stopping_iteration for x, y in zip(a, b))
+        lines += ["", f"## Eq. (15) as printed or as the authors' code reads it, "
+                  f"{CHANNEL_LABELS[channel]}", "",
+                  "Algorithm 1 with the exact planner (perfect RL, so the learner adds no "
+                  "noise), once per run under each reading of eq. (15): *paper* sums "
+                  "gamma^t phi(s_t) from t = 0, the start state included (the package's "
+                  "default); *reached* sums gamma^t phi(s_{t+1}), the states reached, as the "
+                  f"authors' code does. Between the two, the returned w differ by "
+                  f"{_fmt(float(np.median(angles)))} degrees in the median run (range "
+                  f"{_fmt(min(angles))}-{_fmt(max(angles))}), and {same_stop}/{len(a)} runs "
+                  "stop at the same iteration.", ""]
+        rows = []
+        for form, records in forms.items():
+            cells = []
+            for scenario in SCENARIOS:
+                gaps, arrivals = result.mu_form_outcomes(channel, scenario, form)
+                cells += [count_text(int(arrivals.sum()), arrivals.size), _fmt(_median(gaps))]
+            stops = [r.stopping_iteration + 1 for r in records]
+            rows.append((form, count_text(sum(r.converged for r in records), len(records)),
+                         f"{np.median(stops):g}", *cells))
+        lines += _md_table(("eq. (15) read as", f"runs stopping with D < "
+                            f"{result.config.irl_epsilon:g}", "median stopping iteration",
+                            "nominal: arrives", "nominal: median gap", "wind: arrives",
+                            "wind: median gap"), rows)
+    return lines
+
+
+def _return_rules_markdown(result: ExperimentResult) -> list[str]:
+    """The three return rules of Algorithm 1 side by side, for every apprenticeship learner."""
+    from ..irl import RETURN_POLICIES
+
+    lines: list[str] = []
+    for channel in result.runs:
+        lines += ["", f"## What Algorithm 1 returns, {CHANNEL_LABELS[channel]}", "",
+                  "Each fitted run is scored under the three return rules of "
+                  "`ApprenticeshipLearning(return_policy=...)`: *stopping* (Algorithm 1 as "
+                  "written, the iteration whose D broke the loop, else the last; the "
+                  "experiment flies this one), *closest* (the iteration closest to mu_E in "
+                  "L2) and *mixture* (Abbeel and Ng's mixture of the iterations' policies, "
+                  "one drawn per episode; its arrivals and gaps are expectations over the "
+                  "draw). Arrivals are counts over runs, the mixture's an expected count.", ""]
+        rows = []
+        for learner in result.config.learners:
+            records = result.irl_records(channel, learner)
+            differ = sum(r.stopping_iteration != r.closest_iteration for r in records)
+            for rule in RETURN_POLICIES:
+                cells = []
+                for scenario in SCENARIOS:
+                    gaps, arrivals = result.return_rule_outcomes(channel, scenario, learner,
+                                                                 rule)
+                    count = (count_text(int(round(arrivals.sum())), arrivals.size)
+                             if rule != "mixture" else f"{arrivals.sum():.1f}/{arrivals.size}")
+                    cells += [count, _fmt(_median(gaps))]
+                rows.append((METHOD_LABELS[learner], rule, *cells,
+                             f"{differ}/{len(records)}" if rule == "closest" else ""))
+        lines += _md_table(("learner", "return rule", "nominal: arrives",
+                            "nominal: median gap", "wind: arrives", "wind: median gap",
+                            "runs where closest is not stopping"), rows)
+    return lines
+
+
 def _md_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
     cells = [[str(c).replace("|", "/") for c in row] for row in rows]
     return (["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -173,11 +287,20 @@ def _md_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]
 
 
 def claims_markdown(rows: Sequence[Claim]) -> str:
-    """The claims as a Markdown table (the first table of ``results.md``)."""
+    """The claims as a Markdown table (the first table of ``results.md``), each row with its
+    verdict (:data:`~uavirl_edu.reproduce.claims.VERDICTS`)."""
     return "\n".join(_md_table(
         ("#", "claim", "paper", "ours (probabilistic)", "ours (LoS)", "verdict", "reason"),
-        [(i + 1, c.claim, c.paper, c.measured, c.measured_los, "agree" if c.agree else "differ",
-          c.reason) for i, c in enumerate(rows)]))
+        [(i + 1, c.claim, c.paper, c.measured, c.measured_los, c.verdict, c.reason)
+         for i, c in enumerate(rows)]))
+
+
+def claims_section(rows: Sequence[Claim]) -> list[str]:
+    """The section of ``results.md`` on the paper's claims: the verdict rule
+    (:data:`~uavirl_edu.reproduce.claims.VERDICT_RULE`), stated once, how many claims get
+    each verdict, and the table (:func:`claims_markdown`)."""
+    return ["## The paper's numeric claims", "", VERDICT_RULE + " " + claims_summary(rows), "",
+            claims_markdown(rows)]
 
 
 def results_markdown(result: ExperimentResult,
@@ -201,9 +324,8 @@ def results_markdown(result: ExperimentResult,
             f"at most {channel_feature_gap(result.setups):.1e}, below float32 resolution, so "
             "the observations, and the training, would be the same."), "",
         "", _settings_text(cfg), "",
-        "## The paper's numeric claims", "",
     ]
-    lines.append(claims_markdown(claims(result)))
+    lines += claims_section(claims(result))
     for channel in result.runs:
         lines += ["", f"## The apprenticeship learners, {CHANNEL_LABELS[channel]}", ""]
         lines += _md_table(
@@ -217,6 +339,8 @@ def results_markdown(result: ExperimentResult,
               "one no better than uniformly random moves and powers (every iteration's in "
               "regret_per_iteration.png). The optimality gap scores the flown path with the "
               "expert's weights instead."]
+    lines += _return_rules_markdown(result)
+    lines += _mu_forms_markdown(result)
     lines += _beyond_the_paper_markdown(result)
     for channel in result.runs:
         for scenario in SCENARIOS:

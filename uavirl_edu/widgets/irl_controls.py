@@ -102,7 +102,7 @@ class IRLRunner:
         if self.result is None:
             return "not run yet: choose the knobs and press run"
         irl, (epsilon, method, learner) = self.result, self.result_knobs
-        best = irl.history_[irl.best_iteration_]
+        best = irl.history_[irl.returned_iteration_]
         outcome = (f"converged after {irl.n_iter_} iteration(s)" if irl.converged_ else
                    f"no D < {epsilon:g} within {irl.n_iter_} iterations")
         reached = "reaches" if best.trajectory.terminal else "does not reach"
@@ -127,7 +127,7 @@ class IRLRunner:
         ax_d.legend(fontsize=8)
         ax_d.set_title(f"{registry.LABELS[self.result_knobs[2]]}, {self.result_knobs[1]}",
                        fontsize=9)
-        best = self.result.history_[self.result.best_iteration_].trajectory
+        best = self.result.history_[self.result.returned_iteration_].trajectory
         draw_path(ax_map, self.env.world, best.cells, best.power_indices, colour="tab:purple",
                   label="returned policy")
         ax_map.legend(fontsize=8, loc="lower right")

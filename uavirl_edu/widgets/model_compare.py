@@ -77,7 +77,7 @@ class ModelComparison:
     @property
     def mu(self) -> NDArray[np.float64]:
         """Eq. (15) of the demonstration with :attr:`gamma`."""
-        return feature_expectation([self.trajectory], self.gamma)
+        return feature_expectation([self.trajectory], self.gamma, form="reached")  # as DEMO_MU
 
     def summary(self) -> str:
         """One line: the models, mu, and how far it is from the code's stored mu_E."""

@@ -43,8 +43,9 @@ register(Exercise(
     reference=_mu,
     compare=close(rtol=1e-6, atol=1e-9),
     inputs=("trajectories", "gamma"),
-    hint="for each trajectory sum gamma^t phi(s_{t+1}) over its steps t = 0, 1, ... (the "
-         "states reached: traj.obs[1:]), then average over the trajectories; 5 numbers",
+    hint="for each trajectory sum gamma^t phi(s_t) over its states t = 0, 1, ..., T (eq. (15) "
+         "as printed, the start included: traj.obs), then average over the trajectories; "
+         "5 numbers",
 ))
 
 

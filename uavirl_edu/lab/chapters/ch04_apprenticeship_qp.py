@@ -102,7 +102,7 @@ def irl_runs_record(runs: Sequence[ApprenticeshipLearning], env: UAVEnv,
 
     Per run: whether D fell below epsilon_IRL, the iterations, and per iteration the weights
     w_i, D, ||mu_E - mu_i||, the QP rows dropped, the learner's normalised regret on its own
-    w_i and the greedy path; then the returned policy (``best_iteration``, 0-based), its
+    w_i and the greedy path; then the returned policy (``returned_iteration``, 0-based), its
     rollout from the source and its regret on the expert's weights
     (``DEFAULT_EXPERT_WEIGHTS``).
     """
@@ -118,7 +118,7 @@ def irl_runs_record(runs: Sequence[ApprenticeshipLearning], env: UAVEnv,
             "seed": int(seed),
             "converged": bool(irl.converged_),
             "n_iter": int(irl.n_iter_),
-            "best_iteration": int(irl.best_iteration_),
+            "returned_iteration": int(irl.returned_iteration_),
             "weights": [[float(v) for v in r.weights] for r in irl.history_],
             "hyper_distances": [float(r.hyper_distance) for r in irl.history_],
             "distances": [float(r.distance) for r in irl.history_],

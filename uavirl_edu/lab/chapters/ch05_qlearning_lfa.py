@@ -50,7 +50,7 @@ LEARNER_SETTINGS: dict[str, dict[str, Any]] = {
 GREEDY_MAP_STATE = (2, 3)
 """(hops, power index) at which the greedy move of every cell is stored."""
 _RETURN_CURVES = ("one-hot (default)", "Algorithm 2 (paper)")
-_FIG7_ITERATIONS = (1, 3, 4)
+_FIG7_ITERATIONS = (1, 2, 3)
 
 
 # -- exercises --------------------------------------------------------------------------------
@@ -163,7 +163,7 @@ def build_irl_fig7() -> dict[str, Any]:
     ``QLearningLFA`` at :data:`N_EPISODES` episodes as its learner, one run per seed of
     :data:`IRL_SEEDS`, on one demonstration of the exact expert: every iteration's D, w_i,
     regret on w_i and greedy path, the returned policy's regret on the expert's weights, and
-    the training returns of Fig. 7 (iterations 1, 3, 4 of the first seed)."""
+    the training returns of Fig. 7 (iterations 1, 2, 3 of the first seed, as its caption)."""
     from ...expert import OptimalExpert, demonstrate
     from ...irl import ApprenticeshipLearning
 

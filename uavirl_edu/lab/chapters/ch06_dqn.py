@@ -227,7 +227,7 @@ def build_irl() -> dict[str, Any]:
     seconds = time.perf_counter() - start
     return {
         "n_episodes": IRL_EPISODES, "max_iter": IRL_ITERATIONS, "seconds": round(seconds, 1),
-        "n_iter": int(irl.n_iter_), "best_iteration": int(irl.best_iteration_),
+        "n_iter": int(irl.n_iter_), "returned_iteration": int(irl.returned_iteration_),
         "expert": _flight(demos[0]), "returned": _flight(rollout(env, irl.policy_)),
         "iterations": [{
             "iteration": int(r.iteration), "hyper_distance": float(r.hyper_distance),

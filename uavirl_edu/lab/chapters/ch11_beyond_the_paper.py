@@ -22,7 +22,7 @@ def _soft_value(*, env: Any) -> float:
 
 def _moment_gap(*, env: Any, demo: Any) -> np.ndarray:
     w = np.asarray(DEFAULT_EXPERT_WEIGHTS, dtype=float)
-    mu_e = feature_expectation([demo], 0.99)  # eq. (15)
+    mu_e = feature_expectation([demo], 0.99, form="reached")  # eq. (15), states reached
     return mu_e - expected_feature_expectation(env, soft_value_iteration(env, w).pi)
 
 
@@ -55,7 +55,8 @@ register(Exercise(
     reference=_moment_gap,
     inputs=("env", "demo"),
     compare=close(rtol=1e-9, atol=1e-9),
-    hint="mu_E is feature_expectation([demo], 0.99); mu_pi is "
+    hint="mu_E is feature_expectation([demo], 0.99, form='reached') (the states reached, as "
+         "mu_pi counts them); mu_pi is "
          "expected_feature_expectation(env, soft_value_iteration(env, w).pi) at the expert's "
          "weights w",
 ))

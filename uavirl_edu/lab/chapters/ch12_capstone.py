@@ -16,8 +16,8 @@ register(Exercise(
     reference=lambda *, demonstration: feature_expectation([demonstration], 0.99),
     inputs=("demonstration",),
     compare=close(rtol=1e-6, atol=1e-9),
-    hint="mu_E = sum_t gamma^t phi(s_{t+1}): the features of the states reached, "
-         "demonstration.obs[1:], the first one undiscounted",
+    hint="mu_E = sum_{t=0}^{T} gamma^t phi(s_t), eq. (15) as printed: the features of every "
+         "state from the start, demonstration.obs, the first one undiscounted",
 ))
 
 
