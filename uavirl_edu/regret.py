@@ -448,13 +448,10 @@ def policy_values(env: UAVEnv, weights: ArrayLike, actions: ArrayLike,
     if bad.any():
         raise ValueError(f"actions[{int(live[bad][0])}] = {int(chosen[bad][0])} is invalid: "
                          f"expected 0..{n_actions - 1} in every non-terminal state")
-    reached = mdp.next_state[live, chosen]
-    reward = mdp.reward[reached]
-    carry = gamma * ~mdp.done[reached]
-    values = np.zeros(n_states)
-    for _ in range(env.tables.hop_limit):  # each sweep makes one more hop-to-go exact
-        values[live] = reward + carry * values[reached]
-    return values
+    one_hot = np.zeros((n_states, n_actions))  # the deterministic policy as probabilities
+    one_hot[live, chosen] = 1.0
+    one_hot[mdp.done, 0] = 1.0  # terminal rows are ignored
+    return _expected_values(env, w, one_hot, gamma)
 
 
 def _expected_values(env: UAVEnv, weights: ArrayLike, probabilities: ArrayLike | None,

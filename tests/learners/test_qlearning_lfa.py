@@ -263,7 +263,7 @@ def test_finds_the_optimal_policy_of_a_tiny_grid(tiny, tiny_best, seed):
                          **dict(ALGORITHM_2, learning_rate=0.05)).fit(tiny, W)
     traj = rollout(tiny, model)
     assert traj.terminal and len(traj) == tiny.world.hop_distance_to_destination[0]
-    assert feature_expectation([traj]) @ W == pytest.approx(tiny_best)
+    assert feature_expectation([traj], form="reached") @ W == pytest.approx(tiny_best)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -272,7 +272,7 @@ def test_defaults_fly_a_shortest_path_of_a_tiny_grid(tiny, tiny_best, seed):
     model = QLearningLFA(n_episodes=2000, random_state=seed).fit(tiny, W)
     traj = rollout(tiny, model)
     assert traj.terminal and len(traj) == tiny.world.hop_distance_to_destination[0]
-    assert tiny_best - 0.1 < feature_expectation([traj]) @ W <= tiny_best + 1e-12
+    assert tiny_best - 0.1 < feature_expectation([traj], form="reached") @ W <= tiny_best + 1e-12
 
 
 @pytest.mark.parametrize("world, params", [("env", dict()), ("env", dict(AUTHORS_CODE)),

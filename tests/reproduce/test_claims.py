@@ -3,9 +3,10 @@ and the claims of a results.json read back (stored_claims)."""
 
 import pytest
 
-from uavirl_edu.reproduce.claims import (AGREE, CLAIM_IDS, DIFFER, MAIN_LEARNERS, UNDECIDED,
-                                         VERDICTS, Check, Claim, claims_summary, count_verdict,
-                                         stored_claims, verdict_counts)
+from uavirl_edu.reproduce.claims import (AGREE, CLAIM_IDS, DIFFER, GUST_CLAIMS, MAIN_LEARNERS,
+                                         UNDECIDED, VERDICTS, Check, Claim, claim_channel,
+                                         claims_summary, count_verdict, stored_claims,
+                                         verdict_counts)
 from uavirl_edu.reproduce.counts import wilson_interval
 
 
@@ -60,3 +61,15 @@ def test_stored_claims_refuses_a_claim_with_other_fields():
         stored_claims({"claims": [row | {"extra": 1}]})
     with pytest.raises(ValueError, match="verdict = 'maybe' is invalid"):
         stored_claims({"claims": [row | {"verdict": "maybe"}]})
+
+
+def test_each_claim_names_the_channel_its_verdict_is_measured_on():
+    assert claim_channel("training_distance_los") == "los"
+    assert claim_channel("training_distance_probabilistic") == "probabilistic"
+    assert claim_channel("wind_bc_fails") == claim_channel("bc_depth") == "probabilistic"
+    assert claim_channel("bc_depth", ["los"]) == "los"  # the main channel did not run
+
+
+def test_the_gust_claims_are_one_per_learner_the_paper_flies_there():
+    # section 4.6: the DQN finds the destination, Q-learning fails to, BC never does
+    assert GUST_CLAIMS == {"irl_dqn": True, "irl_qlearning": False, "bc": False}

@@ -70,7 +70,12 @@ def test_results_json_covers_every_claim(out_dir):
 
 def test_results_md_has_the_claims_table(out_dir):
     text = (out_dir / "results.md").read_text()
-    assert "| # | claim | paper | ours (probabilistic) | ours (LoS) | verdict | reason |" in text
+    assert ("| # | claim | paper | verdict measured on | ours | ours, LoS channel | verdict | "
+            "reason |") in text
+    # a claim about one channel says which: the LoS training row is measured on the LoS channel
+    assert "| training, LoS channel: " in text
+    los_row = next(line for line in text.splitlines() if "| training, LoS channel: " in line)
+    assert "| LoS channel |" in los_row and "| probabilistic channel |" not in los_row
     rows = json.loads((out_dir / "results.json").read_text())["claims"]
     for claim in rows:
         assert claim["claim"] in text
@@ -176,15 +181,31 @@ def test_beyond_the_paper_compares_every_pairing_in_json_and_md(out_dir):
     text = (out_dir / "results.md").read_text()
     assert "## Beyond the paper: who flies the recovered reward, probabilistic channel" in text
     assert "| maximum causal entropy, exact planner, reads the state |" in text
+    lines = text.splitlines()
+    for row in beyond["pairings"]:  # each pairing judged against the paper's claim for it
+        expected = reproduce_module.expected_to_arrive(row["method"])
+        line = next(x for x in lines if x.startswith(f"| {row['family']}, {row['executor']} | ")
+                    and x.count("|") == 6)
+        verdict = reproduce_module.claim_verdict(row["arrives_after_gust"], expected)
+        assert line.endswith(f"| {reproduce_module.claim_text(expected)} | {verdict} |")
 
 
 def test_theclaim_verdict_of_a_pairing():
     verdict = reproduce_module.claim_verdict
-    assert verdict("yes", expected_to_arrive=True) == "supported"
-    assert verdict("no", expected_to_arrive=True) == "contradicted"
-    assert verdict("yes", expected_to_arrive=False) == "contradicted"  # BC arrives
-    assert verdict("no", expected_to_arrive=False) == "supported"
-    assert verdict("undecided", expected_to_arrive=False) == "undecided"
+    assert verdict("yes", expected_to_arrive=True) == AGREE
+    assert verdict("no", expected_to_arrive=True) == DIFFER
+    assert verdict("yes", expected_to_arrive=False) == DIFFER  # BC arrives
+    assert verdict("no", expected_to_arrive=False) == AGREE
+    assert verdict("undecided", expected_to_arrive=False) == UNDECIDED
+    assert verdict("yes", expected_to_arrive=None) == reproduce_module.NO_CLAIM
+    with pytest.raises(ValueError, match="arrives = 'maybe' is invalid"):
+        verdict("maybe", expected_to_arrive=True)
+    # section 4.6's claim per learner: the DQN arrives, Q-learning and BC do not (the same
+    # claims as wind_dqn_step, wind_qlearning_fails and wind_bc_fails); nothing for the rest
+    expected = reproduce_module.expected_to_arrive
+    assert [expected(m) for m in ("irl_dqn", "irl_qlearning", "bc")] == [True, False, False]
+    assert expected("irl_planner") is None and expected("maxent_planner") is None
+    assert verdict("yes", expected("irl_qlearning")) == DIFFER  # as wind_qlearning_fails
     assert _verdict(25, 25) == "yes"
     assert _verdict(0, 25) == "no"
     assert _verdict(13, 25) == "undecided"

@@ -179,8 +179,10 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     from ..bc import BehavioralCloning
 
     seeds = list(seeds)
-    # every learner's runs in n_jobs batches, the slowest learners first; a run's result does
-    # not depend on the batch it is trained in
+    # every learner's runs in n_jobs batches, the slowest learners first; the batch a run is
+    # trained in does not change its flights or verdicts: Q-learning's run is the run alone
+    # bit for bit, the DQN's weights agree with the run alone to float32 rounding (2.1e-7 at
+    # most where measured), not bitwise
     chunks = [list(c) for c in np.array_split(seeds, min(config.n_jobs, len(seeds))) if len(c)]
     tasks = [(name, chunk) for name in sorted((*config.learners, "maxent"), key=_training_cost,
                                               reverse=True)

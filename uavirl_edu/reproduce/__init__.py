@@ -40,12 +40,14 @@ from .counts import count_text, wilson_interval
 from .figures import (COLOURS, FIGURES, METRIC_LABELS, make_figures, plot_hyper_distance,
                       plot_optimality_gaps, plot_paths, plot_regret, plot_reward_convergence,
                       plot_step_metric, plot_training_metric)
-from .report import (_clean, beyond_the_paper, claim_verdict,
-                     claims_markdown, results_dict, results_markdown)
+from .report import (NO_CLAIM, _clean, beyond_the_paper, beyond_the_paper_section, claim_text,
+                     claim_verdict, claims_markdown, expected_to_arrive, gust_claims_table,
+                     results_dict, results_markdown)
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
-           "count_text", "arrival_summary", "beyond_the_paper",
-           "claim_verdict", "claims", "claims_markdown", "results_dict", "results_markdown",
+           "count_text", "arrival_summary", "beyond_the_paper", "beyond_the_paper_section",
+           "gust_claims_table", "expected_to_arrive", "claim_text", "claim_verdict", "NO_CLAIM",
+           "claims", "claims_markdown", "results_dict", "results_markdown",
            "plot_step_metric", "plot_hyper_distance", "plot_reward_convergence",
            "plot_training_metric", "plot_paths", "plot_optimality_gaps", "plot_regret",
            "make_figures", "write_results", "reproduce", "COLOURS", "CHANNEL_LABELS",

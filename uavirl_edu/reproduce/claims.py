@@ -35,9 +35,9 @@ VERDICT_RULE = (
 """The one rule every verdict of :func:`claims` follows, as ``results.md`` states it."""
 
 __all__ = ["AGREE", "DIFFER", "UNDECIDED", "VERDICTS", "VERDICT_RULE", "MAIN_LEARNERS",
-           "MAIN_CHANNEL", "PAPER_STOP_ITERATION", "CLAIM_IDS", "Check", "Claim",
-           "count_verdict", "arrival_summary", "claims", "stored_claims", "verdict_counts",
-           "claims_summary"]
+           "MAIN_CHANNEL", "PAPER_STOP_ITERATION", "CLAIM_IDS", "GUST_CLAIMS", "Check", "Claim",
+           "claim_channel", "count_verdict", "arrival_summary", "claims", "stored_claims",
+           "verdict_counts", "claims_summary"]
 
 
 def _check_verdict(verdict: object) -> None:
@@ -319,17 +319,36 @@ paper's "stops at iteration 10" as written; ``irl_<learner>_stops_within_10`` re
 bound."""
 
 
+GUST_CLAIMS: Mapping[str, bool] = {
+    check.method: check.step is not None for _, _, _, check in _CLAIMS
+    if isinstance(check, _CheckArrival) and check.scenario == "wind"}
+"""Section 4.6's claim for each method the paper flies after the gust, read from the wind
+claims of :data:`CLAIM_IDS`: True when the paper has it reach the destination (IRL + DQN,
+"DQN found the destination cell"), False when it does not (IRL + Q-learning "fails to reach
+the destination", BC "never reaches the destination cell"). A method not in it is one the
+paper does not fly there, so the paper claims nothing for it."""
+
+
+def claim_channel(claim_id: str, channels: Sequence[str] = (MAIN_CHANNEL, "los")) -> str:
+    """The channel the verdict of claim ``claim_id`` is measured on, among ``channels`` (those
+    that ran): the one its id names (``"training_distance_los"``: ``"los"``), else the main
+    channel (:data:`MAIN_CHANNEL`, or the first of ``channels`` when it did not run)."""
+    named = next((c for c in channels if claim_id.endswith(f"_{c}")), None)
+    return named or (MAIN_CHANNEL if MAIN_CHANNEL in channels else channels[0])
+
+
 def _rows(channels: Sequence[str], check: Callable[[str, str], Check | None]) -> list[Claim]:
     """Every claim of :data:`_CLAIMS` that ``channels`` allow, ``check(claim id, channel)``
     giving its check on one channel (None: leave the claim out): the main channel's, and the
     LoS measurement beside it."""
-    main = MAIN_CHANNEL if MAIN_CHANNEL in channels else channels[0]
+    main = claim_channel("", channels)
     rows = []
     for cid, text, paper, _ in _CLAIMS:
-        named = next((c for c in channels if cid.endswith(f"_{c}")), None)
+        channel = claim_channel(cid, channels)
+        named = channel if cid.endswith(f"_{channel}") else None
         if cid.startswith("training_") and named is None:
             continue  # that channel was not run
-        verdict = check(cid, named or main)
+        verdict = check(cid, channel)
         if verdict is None:
             continue
         los_check = check(cid, "los") if not named and "los" in channels and main != "los" \

@@ -4,7 +4,7 @@ paper beside our measured value (counts over runs with a 95 % Wilson score inter
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, fields
 from typing import Any
 
@@ -16,10 +16,10 @@ from ..checks import is_integer
 from ..evaluation import (METHOD_LABELS, SCENARIOS, STEP_METRICS, ExperimentConfig, ExperimentResult,
                          channel_feature_gap, make_scenarios)
 from ..plots.labels import CHANNEL_LABELS
-from .claims import (Claim, MAIN_CHANNEL, MAIN_LEARNERS, VERDICT_RULE, arrival_summary, claims,
-                     claims_summary)
+from .claims import (AGREE, DIFFER, GUST_CLAIMS, UNDECIDED, Claim, MAIN_CHANNEL, MAIN_LEARNERS,
+                     VERDICT_RULE, arrival_summary, claim_channel, claims, claims_summary)
 from ..evaluation.curves import binned, episodes_per_iteration, training_curves
-from .counts import _count, _median, _returned_regrets, count_text, wilson_interval
+from .counts import _count, _median, _returned_regrets, count_text, count_verdict
 
 
 # -- results.json and results.md ----------------------------------------------------------------
@@ -50,18 +50,18 @@ def _stats(values: NDArray[np.float64]) -> dict[str, Any]:
 
 
 def _verdict(k: int, n: int) -> str:
-    """A majority outcome beyond the noise of n runs: ``"yes"`` when the Wilson interval of
-    k/n lies above 1/2, ``"no"`` when below, else ``"undecided"``."""
-    lo, hi = wilson_interval(k, n)
-    return "yes" if lo > 0.5 else "no" if hi < 0.5 else "undecided"
+    """A majority outcome beyond the noise of n runs, by the rule of the claims
+    (:func:`~uavirl_edu.reproduce.counts.count_verdict`): ``"yes"`` when the Wilson interval
+    of k/n lies above 1/2, ``"no"`` when below, else ``"undecided"``."""
+    return {AGREE: "yes", DIFFER: "no", UNDECIDED: "undecided"}[count_verdict(k, n)]
 
 
 def beyond_the_paper(result: ExperimentResult, channel: str) -> list[dict[str, Any]]:
     """Per pairing of a reward family and who flies its reward (every method that ran whose
     registry entry names its ``reward`` and ``executor``, :mod:`uavirl_edu.methods`):
     arrivals in both scenarios (counts with intervals), the median optimality gaps, and
-    whether it arrives after the gust (the paper's section 4.6 claim: IRL does, BC does
-    not), :func:`_verdict` of the wind count."""
+    whether it arrives after the gust, :func:`_verdict` of the wind count (what section 4.6
+    claims for it is :func:`expected_to_arrive`)."""
     rows = []
     for method in result.config.methods:
         family, executor = registry.get(method).reward, registry.get(method).executor
@@ -287,12 +287,15 @@ def _md_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]
 
 
 def claims_markdown(rows: Sequence[Claim]) -> str:
-    """The claims as a Markdown table (the first table of ``results.md``), each row with its
-    verdict (:data:`~uavirl_edu.reproduce.claims.VERDICTS`)."""
+    """The claims as a Markdown table (the first table of ``results.md``), each row with the
+    channel its verdict is measured on (:func:`~uavirl_edu.reproduce.claims.claim_channel`:
+    the probabilistic channel, but for a claim about the LoS channel), that measurement, the
+    LoS channel's beside it and the verdict (:data:`~uavirl_edu.reproduce.claims.VERDICTS`)."""
     return "\n".join(_md_table(
-        ("#", "claim", "paper", "ours (probabilistic)", "ours (LoS)", "verdict", "reason"),
-        [(i + 1, c.claim, c.paper, c.measured, c.measured_los, c.verdict, c.reason)
-         for i, c in enumerate(rows)]))
+        ("#", "claim", "paper", "verdict measured on", "ours", "ours, LoS channel", "verdict",
+         "reason"),
+        [(i + 1, c.claim, c.paper, CHANNEL_LABELS[claim_channel(c.id)], c.measured,
+          c.measured_los, c.verdict, c.reason) for i, c in enumerate(rows)]))
 
 
 def claims_section(rows: Sequence[Claim]) -> list[str]:
@@ -373,13 +376,22 @@ def results_markdown(result: ExperimentResult,
 
 
 def _beyond_the_paper_markdown(result: ExperimentResult) -> list[str]:
-    """The section "Beyond the paper" of ``results.md``: every reward family x executor
-    pairing in both scenarios, and the paper's unseen-state claim checked per pairing."""
+    """The section "Beyond the paper" of ``results.md`` (:func:`beyond_the_paper_section`) for
+    the main channel of ``result``."""
     channel = MAIN_CHANNEL if MAIN_CHANNEL in result.runs else next(iter(result.runs))
-    rows = beyond_the_paper(result, channel)
+    return beyond_the_paper_section(beyond_the_paper(result, channel),
+                                    len(result.runs[channel]), result.config.wind_cell, channel)
+
+
+def beyond_the_paper_section(rows: Sequence[Mapping[str, Any]], n: int, wind_cell: int,
+                             channel: str) -> list[str]:
+    """The lines of the section "Beyond the paper" of ``results.md``: every reward family x
+    executor pairing in both scenarios, and section 4.6's claim for each pairing the paper
+    flies checked against it (:func:`claim_verdict`). ``rows``: :func:`beyond_the_paper`'s,
+    or the ``pairings`` a results.json holds (the same keys); ``n`` runs; the gust pushes the
+    UAV into ``wind_cell``."""
     if not rows:
         return []
-    n = len(result.runs[channel])
     lines = ["", f"## Beyond the paper: who flies the recovered reward, {CHANNEL_LABELS[channel]}",
              "", "The same demonstrations, two IRL families (Abbeel and Ng's Algorithm 1 with "
              "the max-margin QP; maximum causal entropy IRL), and who flies the reward each "
@@ -393,24 +405,64 @@ def _beyond_the_paper_markdown(result: ExperimentResult) -> list[str]:
                          count_text(r["arrivals"]["wind"]["k"], n),
                          f"{r['optimality_gap_median']['nominal']:.4g} / "
                          f"{r['optimality_gap_median']['wind']:.4g}") for r in rows])
-    lines += ["", "The paper's claim for unseen states (section 4.6): after the gust into cell "
-              f"{result.config.wind_cell}, IRL reaches the destination and BC does not. "
-              "Checked per pairing (a majority of runs beyond the noise: the 95 % interval of "
-              "the count above or below one half):", ""]
-    lines += _md_table(("condition", "after the gust", "arrives (majority)",
-                        "the paper's claim for it"),
-                       [(f"{r['family']}, {r['executor']}",
-                         count_text(r["arrivals"]["wind"]["k"], n), r["arrives_after_gust"],
-                         claim_verdict(r["arrives_after_gust"], expected_to_arrive=(
-                             r["method"] != "bc"))) for r in rows])
-    return lines
+    lines += ["", "The paper's claims for unseen states (section 4.6), after the gust into cell "
+              f"{wind_cell}, are one per learner it flies there: "
+              + "; ".join(f"{METHOD_LABELS[m]} {claim_text(e)}" for m, e in GUST_CLAIMS.items())
+              + "; it flies no other pairing. Each pairing the paper flies is checked against "
+              "its own claim by the rule of the claims (the 95 % interval of the count above or "
+              "below one half):", ""]
+    return lines + gust_claims_table(rows, n)
 
 
-def claim_verdict(arrives: str, expected_to_arrive: bool) -> str:
-    """Section 4.6's claim for one pairing: IRL arrives after the gust, BC does not."""
+def gust_claims_table(rows: Sequence[Mapping[str, Any]], n: int) -> list[str]:
+    """The Markdown table (as lines) of section 4.6's claim per pairing: its arrivals after the
+    gust over ``n`` runs, whether most runs arrive, the paper's claim for its learner
+    (:func:`expected_to_arrive`, :func:`claim_text`) and the verdict (:func:`claim_verdict`).
+    ``rows`` as for :func:`beyond_the_paper_section`."""
+    return _md_table(("condition", "after the gust", "arrives (majority)",
+                      "the paper's claim for it", "verdict"),
+                     [(f"{r['family']}, {r['executor']}",
+                       count_text(r["arrivals"]["wind"]["k"], n), r["arrives_after_gust"],
+                       claim_text(expected_to_arrive(r["method"])),
+                       claim_verdict(r["arrives_after_gust"], expected_to_arrive(r["method"])))
+                      for r in rows])
+
+
+NO_CLAIM = "no claim"
+"""The verdict of :func:`claim_verdict` on a pairing the paper does not fly after the gust."""
+
+
+def expected_to_arrive(method: str) -> bool | None:
+    """What section 4.6 claims for ``method`` after the gust
+    (:data:`~uavirl_edu.reproduce.claims.GUST_CLAIMS`): True for IRL + DQN (it reaches the
+    destination), False for IRL + Q-learning and BC (they do not), None for a method the paper
+    does not fly there (the exact planner, maximum causal entropy IRL)."""
+    return GUST_CLAIMS.get(method)
+
+
+def claim_text(expected: bool | None) -> str:
+    """The paper's claim after the gust, in words, for :func:`expected_to_arrive`'s answer."""
+    return {True: "reaches the destination", False: "does not reach the destination",
+            None: "none (the paper does not fly it)"}[expected]
+
+
+def claim_verdict(arrives: str, expected_to_arrive: bool | None) -> str:
+    """The verdict on section 4.6's claim for one pairing, by the rule of the claims
+    (:data:`~uavirl_edu.reproduce.claims.VERDICT_RULE`). ``arrives``: whether most runs arrive
+    after the gust (``"yes"``, ``"no"`` or ``"undecided"``, :func:`_verdict` of the count);
+    ``expected_to_arrive``: the paper's claim for that learner (:func:`expected_to_arrive`).
+    :data:`~uavirl_edu.reproduce.counts.AGREE` when the runs settle it as claimed,
+    :data:`~uavirl_edu.reproduce.counts.DIFFER` when they settle it the other way,
+    :data:`~uavirl_edu.reproduce.counts.UNDECIDED` when they do not settle it, and
+    :data:`NO_CLAIM` when the paper claims nothing for the pairing (None)."""
+    if arrives not in ("yes", "no", "undecided"):
+        raise ValueError(f"arrives = {arrives!r} is invalid: expected 'yes', 'no' or "
+                         "'undecided'")
+    if expected_to_arrive is None:
+        return NO_CLAIM
     if arrives == "undecided":
-        return "undecided"
-    return "supported" if (arrives == "yes") == expected_to_arrive else "contradicted"
+        return UNDECIDED
+    return AGREE if (arrives == "yes") == expected_to_arrive else DIFFER
 
 
 def _settings_text(cfg: ExperimentConfig) -> str:

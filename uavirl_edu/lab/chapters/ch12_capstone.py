@@ -33,8 +33,9 @@ register(Exercise(
     reference=_apprentice_matches,
     inputs=("al", "env", "demonstration"),
     compare=equal(),
-    hint="Algorithm 1 matches feature expectations, not cells: several paths share nearly "
-         "the same mu, and the exact planner flies the optimum of the recovered reward",
+    hint="Algorithm 1 sees your flight only through mu_E and stops once D < epsilon_IRL; the "
+         "exact planner then flies the optimum of the recovered reward: are your cells optimal "
+         "for it? (matching feature expectations neither forces nor forbids matching cells)",
 ))
 register(Exercise(
     key="12-hyper-distance",
