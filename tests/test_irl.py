@@ -243,7 +243,8 @@ def test_a_fit_logs_the_dropped_qp_rows_in_one_line(env, demos, caplog):
     # far past convergence the learners' mus crowd mu_E and the QP keeps dropping rows
     with caplog.at_level(logging.WARNING, logger="uavirl_edu.irl"):
         al = ApprenticeshipLearning(OptimalExpert(), epsilon=1e-12, max_iter=30,
-                                    mu_form="reached", random_state=1, progress=False).fit(demos, env)
+                                    mu_form="reached", random_state=1,
+                                    progress=False).fit(demos, env)
     dropped = sum(record.n_dropped for record in al.history_)
     assert dropped > 0
     assert len(caplog.records) == 1

@@ -15,7 +15,8 @@ Two ways to pick w (Abbeel and Ng, 2004), lines 7-8 of Algorithm 1, are in
 
 The loop, for each run (:meth:`ApprenticeshipLearning.fit_runs` trains many at once)::
 
-    mu_E <- eq. (15) of the demonstrations (``mu_form``);  mu_0 <- eq. (15) of a random policy's flight
+    mu_E <- eq. (15) of the demonstrations (``mu_form``)
+    mu_0 <- eq. (15) of a random policy's flight
     for i = 1 .. max_iter:
         w_i <- max-margin QP or projection on (mu_E; mu_0 .. mu_{i-1})      (lines 7-8)
         pi_i <- the learner trained on the reward w_i . phi                  (line 9)
@@ -66,7 +67,8 @@ from .policies import Learner, fit_each
 from .regret import Regret, regret
 from .trajectories import Trajectory, rollout
 
-__all__ = ["METHODS", "MU_FORMS", "RETURN_POLICIES", "IRLCallback", "feature_expectation", "QPMatrices", "svm_qp",
+__all__ = ["METHODS", "MU_FORMS", "RETURN_POLICIES", "IRLCallback", "feature_expectation",
+           "QPMatrices", "svm_qp",
            "MaxMarginSolution", "solve_max_margin", "max_margin_weights", "projection_points",
            "projection_weights", "IRLIteration", "ApprenticeshipLearning"]
 

@@ -164,8 +164,6 @@ def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = T
     setups = {channel: setup_channel(config, channel) for channel in config.channels}
     runs: dict[str, list[RunResult]] = {channel: [] for channel in config.channels}
     seconds: dict[str, float] = {}
-    mu_forms = {channel: compare_mu_forms(setup, config, config.seeds)
-                for channel, setup in setups.items()}
     trained: list[TrainedMethods] = []
     for channel, setup in setups.items():
         if not trained or config.train_per_channel:
@@ -176,5 +174,10 @@ def run_experiment(config: ExperimentConfig | None = None, *, progress: bool = T
         for seed, methods in tqdm(list(zip(config.seeds, trained)), unit="run",
                                   desc=f"flying, {channel} channel", disable=not progress):
             runs[channel].append(run_once(setup, methods, config, seed))
+    mu_forms = {}  # the experiment's own exact-planner runs are the comparison's config.mu_form
+    for channel, setup in setups.items():
+        known = ({config.mu_form: [run.irl["irl_planner"] for run in runs[channel]]}
+                 if "irl_planner" in config.learners else None)
+        mu_forms[channel] = compare_mu_forms(setup, config, config.seeds, known)
     return ExperimentResult(config, setups, runs, seconds, mu_forms)
 

@@ -5,7 +5,7 @@ cloning."""
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -148,18 +148,22 @@ def train_irl(setup: ChannelSetup, config: ExperimentConfig, method: str | regis
     return fitted, time.perf_counter() - start
 
 
-def compare_mu_forms(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int]
+def compare_mu_forms(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[int],
+                     known: Mapping[str, list[IRLRecord]] | None = None
                      ) -> dict[str, list[IRLRecord]]:
     """Algorithm 1 with the exact planner (perfect RL) under both readings of eq. (15), one
     record per seed and form: how the form alone changes w, the stopping iteration, the
-    arrivals and the gaps."""
+    arrivals and the gaps. ``known[form]``: records already at hand for a form (the
+    experiment's own "IRL + exact planner" runs, trained under ``config.mu_form``), taken as
+    they are rather than trained again."""
+    known = dict(known or {})
     from ..irl import MU_FORMS
     from .scoring import make_scenarios
 
     scenarios = make_scenarios(setup.env.config, config.wind_cell)
-    return {form: [_irl_record(setup.env, irl, scenarios, setup.scoring)
-                   for irl in train_irl(setup, config, "irl_planner", seeds,
-                                        mu_form=form)[0]]
+    return {form: known[form] if form in known else
+            [_irl_record(setup.env, irl, scenarios, setup.scoring)
+             for irl in train_irl(setup, config, "irl_planner", seeds, mu_form=form)[0]]
             for form in MU_FORMS}
 
 
