@@ -3,6 +3,7 @@ stored outputs that need no internet and show a picture where widgets cannot run
 
 from __future__ import annotations
 
+import json
 import os
 import re
 from pathlib import Path
@@ -11,6 +12,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
+from uavirl_edu.lab.checker import GRADE_LOG, LOG_ANSWERS
 from uavirl_edu.lab.student import (BEGIN_HIDDEN, BEGIN_SOLUTION, tag_for_nbgrader,
                                    write_student_versions)
 
@@ -54,6 +56,20 @@ def test_every_check_has_a_solution_above_it_and_a_hidden_test(path: Path) -> No
             since_last_check.append(previous.source)
         assert any(BEGIN_SOLUTION in source for source in since_last_check), (
             f"cell {index}: no solution region between the previous check and this one")
+
+
+def test_every_exercise_with_hidden_cases_runs_them_in_its_hidden_test_asserted() -> None:
+    from uavirl_edu.lab import exercises
+    sources = {key: cell.source for path in CHAPTERS for cell in _cells(path)
+               if cell.cell_type == "code" for key in CHECK.findall(cell.source)}
+    for key, exercise in exercises().items():
+        if exercise.hidden_cases is None or key.startswith("99-"):
+            continue
+        source = sources[key]
+        hidden = source.split(BEGIN_HIDDEN, 1)[1]
+        assert re.search(rf"hidden_verdict = lab\.check\(\s*\"{key}\".*hidden=True", hidden,
+                         flags=re.DOTALL), key
+        assert "assert hidden_verdict.solved" in hidden, key
 
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
@@ -116,10 +132,48 @@ def student_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return folder
 
 
+def _shown(cell: nbformat.NotebookNode) -> str:
+    """Everything a code cell's outputs show: streams, text, markdown and HTML."""
+    parts = []
+    for output in cell.get("outputs", []):
+        parts.append(output.get("text", ""))
+        data = output.get("data", {})
+        parts += [str(data.get(kind, "")) for kind in ("text/plain", "text/markdown",
+                                                        "text/html")]
+    return "\n".join(parts)
+
+
+def _spoilers(notebook: nbformat.NotebookNode, log: list[dict]) -> list[str]:
+    """Each place where a cell before an exercise's check shows its answer or uses the
+    function that computes it: outputs since the previous check, code since the start."""
+    checks = [i for i, cell in enumerate(notebook.cells)
+              if cell.cell_type == "code" and CHECK.search(cell.source)]
+    public = [entry for entry in log if not entry["hidden"]]
+    found, previous = [], -1
+    for index, entry in zip(checks, public):
+        for before in range(index):
+            cell = notebook.cells[before]
+            if cell.cell_type != "code":
+                continue
+            for name in entry["names"]:
+                if re.search(rf"\b{re.escape(name)}\b", cell.source):
+                    found.append(f"{entry['key']}: cell {before} uses {name}")
+            if before > previous:
+                for text in entry["printed"]:
+                    if re.search(rf"(?<![\w.]){re.escape(text)}(?![\w]|\.\d)", _shown(cell)):
+                        found.append(f"{entry['key']}: cell {before} shows {text!r}")
+        previous = index
+    return found
+
+
 @pytest.mark.parametrize("name", [p.name for p in CHAPTERS], ids=lambda n: n[:-6])
-def test_the_student_version_runs_and_every_check_is_not_solved_yet(
-        name: str, student_folder: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_student_version_runs_every_check_is_not_solved_yet_and_no_answer_shows_early(
+        name: str, student_folder: Path, monkeypatch: pytest.MonkeyPatch,
+        tmp_path: Path) -> None:
     monkeypatch.setenv("UAVIRL_FAST", os.environ.get("UAVIRL_FAST", "1"))
+    log = tmp_path / "verdicts.jsonl"
+    monkeypatch.setenv(GRADE_LOG, str(log))
+    monkeypatch.setenv(LOG_ANSWERS, "1")
     notebook = nbformat.read(student_folder / name, as_version=4)
     NotebookClient(notebook, timeout=900, kernel_name="python3",
                    resources={"metadata": {"path": str(student_folder)}}).execute()
@@ -129,3 +183,5 @@ def test_the_student_version_runs_and_every_check_is_not_solved_yet(
                               if o.get("output_type") == "stream")
             assert printed.count("[not solved yet]") == len(CHECK.findall(cell.source)), (
                 f"cell {index}: {printed!r}")
+    entries = [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
+    assert _spoilers(notebook, entries) == []

@@ -98,26 +98,58 @@ def app_command(args: argparse.Namespace) -> int:
         raise CommandError(str(error)) from None
 
 
+def _grade(args: argparse.Namespace) -> int:
+    """``lab grade DIR``: grade every submitted chapter in DIR and write the gradebook."""
+    from .lab.grading import grade_submissions, write_gradebook
+    out = args.out if args.out is not None else args.submissions / "gradebook.csv"
+    problem = check_out_dir(out.parent)
+    if problem is not None:
+        raise CommandError(problem.replace("--out = ", "the gradebook's folder = "))
+    try:
+        rows = grade_submissions(args.submissions, args.notebooks, args.timeout)
+    except ValueError as error:
+        raise CommandError(str(error)) from None
+    totals: dict[str, list[int]] = {}
+    for row in rows:
+        earned = totals.setdefault(row.student_file, [0, 0, 0])
+        earned[0] += row.points or 0
+        earned[1] += row.max_points if row.points is not None else 0
+        earned[2] += row.points is None
+    for name, (points, possible, by_hand) in totals.items():
+        extra = f", {by_hand} written answer(s) to grade by hand" if by_hand else ""
+        print(f"{name}: {points}/{possible} points{extra}")
+    print(f"wrote {write_gradebook(rows, out)}")
+    return 0
+
+
 def lab_command(args: argparse.Namespace) -> int:
-    """``lab student``: write the chapters' student versions into ``--out``; ``lab list``:
-    print every exercise's key and title; ``lab data``: rebuild the chapters' stored results."""
+    """``lab student``: write the chapters' student versions into ``--out``; ``lab grade``:
+    grade submitted chapters into a gradebook; ``lab list``: print every exercise's key and
+    title; ``lab data``: rebuild the chapters' stored results."""
     if args.lab_command == "time":
         import nbformat
 
         from .lab.student import default_notebooks_dir
-        from .lab.timing import time_chapters, words_in
+        from .lab.timing import (WORDS_PER_MINUTE, chapter_exercises, planned_minutes,
+                                 time_chapters, words_in)
         folder = args.notebooks or default_notebooks_dir()
         seconds = time_chapters(args.chapters, folder)
-        print(f"{'chapter':<32} {'run s':>7} {'words':>6}")
+        print("| chapter | run (s) | words | read (min) | exercises | total (min) |")
+        print("|---|---|---|---|---|---|")
         for name, run_s in seconds.items():
-            words = words_in(nbformat.read(folder / name, as_version=4))
-            print(f"{name:<32} {run_s:>7.1f} {words:>6}")
+            notebook = nbformat.read(folder / name, as_version=4)
+            words = words_in(notebook)
+            print(f"| [{name[:-6]}]({name}) | {run_s:.0f} | {words:,} | "
+                  f"{-(-words // WORDS_PER_MINUTE)} | {len(chapter_exercises(notebook))} | "
+                  f"{planned_minutes(notebook, run_s)} |")
         return 0
     if args.lab_command == "data":
         from .lab.stored import build_stored
         for path in build_stored(args.only):
             print(f"wrote {path}")
         return 0
+    if args.lab_command == "grade":
+        return _grade(args)
     if args.lab_command == "list":
         from .lab import exercises
         for key, exercise in exercises().items():
@@ -319,8 +351,20 @@ def _parser() -> argparse.ArgumentParser:
     p_student.add_argument("--notebooks", type=Path, default=None,
                            help="the chapters' folder (default: this clone's notebooks/)")
     lab_sub.add_parser("list", parents=[common], help="every exercise's key and title")
+    p_grade = lab_sub.add_parser("grade", parents=[common], help="run every submitted chapter "
+                                 "in DIR in a fresh kernel with its hidden tests and write a "
+                                 "gradebook (CSV)")
+    p_grade.add_argument("submissions", type=Path, help="folder of submitted chapters "
+                         "(searched recursively, e.g. one subfolder per student)")
+    p_grade.add_argument("--out", type=Path, default=None,
+                         help="the gradebook (default: DIR/gradebook.csv)")
+    p_grade.add_argument("--timeout", type=_positive, default=300,
+                         help="seconds each notebook may run (default 300)")
+    p_grade.add_argument("--notebooks", type=Path, default=None,
+                         help="the instructor's chapters (default: this clone's notebooks/)")
     p_time = lab_sub.add_parser("time", parents=[common], help="run each chapter in a fresh "
-                                "kernel at its defaults and print its seconds and words")
+                                "kernel at its defaults and print the lab guide's table "
+                                "(seconds, words, exercises, minutes)")
     p_time.add_argument("chapters", nargs="*", help="chapter prefixes (default: all), e.g. 05")
     p_time.add_argument("--notebooks", type=Path, default=None,
                         help="the chapters' folder (default: this clone's notebooks/)")

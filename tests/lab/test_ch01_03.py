@@ -98,14 +98,19 @@ def test_chapter_3_right_wrong_and_malformed(env: UAVEnv) -> None:
         assert lab.check("03-feature-expectation", np.mean(wrong, axis=0), trajectories=demos,
                          gamma=0.99).status == WRONG
     free = (-0.1, -0.1, 0.5, 0.2, 0.0)
-    moves = len(OptimalExpert(free).fit(env).plan())
-    assert lab.check("03-expert-moves", moves, env=env, weights=free).solved
-    assert lab.check("03-expert-moves", moves - 2, env=env, weights=free).status == WRONG
-    assert lab.check("03-expert-moves", float(moves), env=env,
-                     weights=free).status == MALFORMED
+    cells = [int(c) for c in OptimalExpert(free).fit(env).plan().cells]
+    assert lab.check("03-expert-path", cells, env=env, weights=free).solved
+    default_cells = [int(c) for c in OptimalExpert().fit(env).plan().cells]
+    assert default_cells != cells  # the plausible guess: the default expert's path
+    assert lab.check("03-expert-path", default_cells, env=env, weights=free).status == WRONG
+    assert lab.check("03-expert-path", cells[1:], env=env, weights=free).status == WRONG
+    assert lab.check("03-expert-path", len(cells) - 1, env=env, weights=free
+                     ).status == MALFORMED
+    assert lab.check("03-expert-path", [float(c) for c in cells], env=env, weights=free
+                     ).status == MALFORMED
 
 
 def test_the_free_expert_dawdles_where_the_default_one_does_not(env: UAVEnv) -> None:
-    """The prediction of exercise 03-expert-moves is interesting: more than the fewest moves."""
+    """The prediction of exercise 03-expert-path is interesting: more than the fewest moves."""
     fewest = int(env.world.hop_distance_to_destination[env.config.source_cell])
     assert len(OptimalExpert((-0.1, -0.1, 0.5, 0.2, 0.0)).fit(env).plan()) > fewest + 1

@@ -3,15 +3,15 @@
 import numpy as np
 import pytest
 
-from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, lab
+from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, SimConfig, UAVEnv, lab
 from uavirl_edu.env import encode_action
-from uavirl_edu.lab.chapters.ch05_qlearning_lfa import LEARNER_SETTINGS, SEEDS
+from uavirl_edu.lab.chapters.ch05_qlearning_lfa import LEARNER_SETTINGS, LOOP_SETTINGS, SEEDS
 from uavirl_edu.lab.stored import load_stored, stored_builders
 from uavirl_edu.learners import QLearningLFA
 from uavirl_edu.learners.basis import distinct_observations
 from uavirl_edu.learners.flat_mdp import FlatMDP
-from uavirl_edu.learners.qlearning_lfa import exploration_draws
 from uavirl_edu.regret import regret
+from uavirl_edu.textbook import algorithm_2
 
 W = np.array(DEFAULT_EXPERT_WEIGHTS)
 
@@ -21,30 +21,119 @@ def mdp(env):
     return FlatMDP.from_env(env, W)
 
 
-def _two_steps_by_hand(mdp, alpha=0.01, gamma=0.99, seed=7):
-    draws = exploration_draws(np.random.default_rng(seed), 36)
-    (_, a0), (_, a1) = next(draws), next(draws)
-    raw = lambda state: np.r_[1.0, mdp.phi[state]]  # noqa: E731
-    s1 = mdp.next_state[mdp.start, a0]
-    s2 = mdp.next_state[s1, a1]
-    theta = np.zeros((36, 6))
-    theta[a0] = alpha * mdp.reward[s1] * raw(mdp.start)
-    q_plus = mdp.reward[s2] + gamma * np.max(theta @ raw(s2))
-    theta[a1] += alpha * (q_plus - theta[a1] @ raw(s1)) * raw(s1)
-    return theta
+@pytest.fixture(scope="module")
+def small_env():
+    """The chapter's small world (part 1): 2x3 cells, hop limit 3, the expert's weights."""
+    return UAVEnv(SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=12,
+                            ue_seed=9, source_cell=0, destination_cell=5), weights=W)
 
 
-def test_td_step_right_wrong_malformed_and_unsolved(env, mdp):
-    inputs = dict(env=env, weights=W, alpha=0.01, gamma=0.99, seed=7)
-    theta = _two_steps_by_hand(mdp)
-    assert lab.check("05-td-step", theta, **inputs).solved
-    wrong = theta.copy()
-    wrong[0, 0] += 1e-3
-    assert lab.check("05-td-step", wrong, **inputs).status == "not yet right"
-    assert lab.check("05-td-step", theta[:, 1:], **inputs).status == "malformed"
-    assert lab.check("05-td-step", None, **inputs).status == "not solved yet"
+# -- 05-td-step ------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def td_setup(small_env):
+    """The chapter's setup: made-up models, one raw-basis step from the source."""
+    theta = np.random.default_rng(5).normal(0.0, 0.5, (36, 6))
+    obs, _ = small_env.reset()
+    action = encode_action(move=2, power_index=4)
+    obs_next, reward, terminated, _, _ = small_env.step(action)
+    return dict(theta=theta, x_s=algorithm_2.raw_basis(obs), action=action, reward=reward,
+                x_next=algorithm_2.raw_basis(obs_next), terminated=terminated, gamma=0.99,
+                alpha=0.1)
 
 
+def _step_by_hand(theta, x_s, action, reward, x_next, terminated, gamma, alpha,
+                  bootstrap=True, every_row=False):
+    after = theta.copy()
+    q_plus = reward + (gamma * np.max(theta @ x_next) if bootstrap and not terminated else 0.0)
+    rows = slice(None) if every_row else action
+    after[rows] += alpha * (q_plus - theta[action] @ x_s) * x_s
+    return after
+
+
+def test_td_step_setup_has_a_bootstrap_term_and_a_prediction(td_setup):
+    s = td_setup
+    assert not s["terminated"]
+    assert abs(s["gamma"] * np.max(s["theta"] @ s["x_next"])) > 0.1
+    assert abs(s["theta"][s["action"]] @ s["x_s"]) > 0.1
+
+
+def test_td_step_right_wrong_malformed_and_unsolved(td_setup):
+    right = _step_by_hand(**td_setup)
+    assert lab.check("05-td-step", right, **td_setup).solved
+    no_bootstrap = _step_by_hand(**td_setup, bootstrap=False)
+    assert lab.check("05-td-step", no_bootstrap, **td_setup).status == "not yet right"
+    every_row = _step_by_hand(**td_setup, every_row=True)
+    assert lab.check("05-td-step", every_row, **td_setup).status == "not yet right"
+    assert lab.check("05-td-step", right[:, 1:], **td_setup).status == "malformed"
+    assert lab.check("05-td-step", None, **td_setup).status == "not solved yet"
+
+
+# -- 05-episode-loop -------------------------------------------------------------------------
+def _algorithm_2(mistake=None):
+    """The chapter's solution of the episode loop, or one with a plausible ``mistake``."""
+    gamma, alpha, epsilon_min = (LOOP_SETTINGS[k] for k in ("gamma", "alpha", "epsilon_min"))
+
+    def update(theta, x_s, action, reward, x_next, terminated, truncated):
+        if mistake == "no bootstrap at the hop limit":
+            terminated = terminated or truncated
+        if mistake == "bootstrap on the destination":
+            terminated = False
+        if mistake == "no bootstrap at all":
+            terminated = True
+        if mistake == "every row":
+            q_plus = reward + (0.0 if terminated else gamma * np.max(theta @ x_next))
+            theta += alpha * (q_plus - theta[action] @ x_s) * x_s
+            return
+        algorithm_2.td_update(theta, x_s, action, reward, x_next, terminated, gamma, alpha)
+
+    def my_algorithm_2(env, feature_map, seed, n_episodes):
+        n_actions = env.action_space.n
+        draws = algorithm_2.exploration_draws(np.random.default_rng(seed), n_actions)
+        obs, _ = env.reset(seed=seed)
+        theta = np.zeros((n_actions, len(feature_map(obs))))
+        epsilon = 1.0
+        for episode in range(n_episodes):
+            if mistake == "not solved":
+                raise NotImplementedError()
+            obs, _ = env.reset()
+            x_s = feature_map(obs)
+            terminated = truncated = False
+            while not (terminated or truncated):
+                u, random_action = next(draws)
+                greedy = int(np.argmax(theta @ x_s))
+                action = random_action if u < epsilon else greedy
+                obs, reward, terminated, truncated, _ = env.step(action)
+                x_next = feature_map(obs)
+                update(theta, x_s, action, reward, x_next, terminated, truncated)
+                x_s = x_next
+            if epsilon > epsilon_min and episode > n_episodes / 10:
+                epsilon = max(epsilon - 1 / n_episodes, epsilon_min)
+        return theta
+    return my_algorithm_2
+
+
+def test_episode_loop_solution_passes_public_and_hidden_checks(small_env):
+    answer = _algorithm_2()
+    assert lab.check("05-episode-loop", answer, env=small_env).solved
+    assert lab.check("05-episode-loop", answer, hidden=True, env=small_env).solved
+
+
+@pytest.mark.parametrize("mistake", ["no bootstrap at the hop limit",
+                                     "bootstrap on the destination", "no bootstrap at all",
+                                     "every row"])
+def test_episode_loop_rejects_plausible_mistakes(small_env, mistake):
+    verdict = lab.check("05-episode-loop", _algorithm_2(mistake), env=small_env)
+    assert verdict.status == "not yet right", verdict.message
+
+
+def test_episode_loop_unsolved_and_malformed(small_env):
+    assert lab.check("05-episode-loop", _algorithm_2("not solved"),
+                     env=small_env).status == "not solved yet"
+    assert lab.check("05-episode-loop", lambda env: None, env=small_env).status == "malformed"
+    assert lab.check("05-episode-loop", np.zeros((36, 6)), env=small_env).status == "malformed"
+
+
+# -- 05-one-hot-x, 05-normalised-regret ------------------------------------------------------
 def test_one_hot_x(mdp):
     state = int(mdp.next_state[mdp.start, encode_action(move=1, power_index=3)])
     observations = distinct_observations(mdp.phi)

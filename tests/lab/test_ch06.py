@@ -1,19 +1,24 @@
-"""lab.chapters.ch06_dqn: chapter 6's exercises (references from the DQN's own training step) and
-its stored results."""
+"""lab.chapters.ch06_dqn: chapter 6's exercises (the training step written into the textbook
+loop, checked by behaviour; references from the DQN's own training step) and its stored
+results."""
 
 import copy
 
 import numpy as np
 import pytest
 import torch
+import torch.nn.functional as F
 
 from uavirl_edu import UAVEnv
 from uavirl_edu.expert import DEFAULT_EXPERT_WEIGHTS
 from uavirl_edu.lab import check
-from uavirl_edu.lab.chapters.ch06_dqn import training_step
+from uavirl_edu.lab.chapters import ch06_dqn as ch06
+from uavirl_edu.lab.chapters.ch06_dqn import (HIDDEN_STEPS, PUBLIC_STEPS, step_arguments,
+                                              training_step)
 from uavirl_edu.lab.stored import stored_builders
 from uavirl_edu.learners.dqn import DQN, StackedQNetwork
 from uavirl_edu.learners.flat_mdp import FlatMDP
+from uavirl_edu.textbook.algorithm_3 import training_step as textbook_step
 
 
 @pytest.fixture(scope="module")
@@ -40,15 +45,62 @@ def _by_hand(network, batch, phi, gamma=0.99):
         return (r + gamma * network(phi[s_next]).max(dim=2).values * (1 - done)).numpy()
 
 
-def test_dqn_target_right_wrong_and_malformed(minibatch):
-    online, target, batch, phi = minibatch
-    inputs = dict(target=target, batch=batch, phi=phi, gamma=0.99)
-    assert check("06-dqn-target", _by_hand(target, batch, phi), **inputs).solved
-    assert check("06-dqn-target", _by_hand(online, batch, phi), **inputs).status == \
-        "not yet right"
-    assert check("06-dqn-target", _by_hand(target, batch, phi)[0], **inputs).status == \
-        "malformed"
-    assert check("06-dqn-target", None, **inputs).status == "not solved yet"
+def _step(target_from_online=False, no_done=False, no_zero_grad=False, huber=False,
+          gradient_through_target=False, no_optimizer_step=False):
+    """A student's training step, right by default, or with one plausible mistake."""
+    def step(memory, rng, q_network, target_network, optimizer, batch_size, gamma):
+        obs, actions, rewards, next_obs, dones = memory.sample(rng, batch_size)
+        bootstrap = q_network if target_from_online else target_network
+        with torch.set_grad_enabled(gradient_through_target):
+            next_q = bootstrap(next_obs).max(dim=1).values
+        td_target = rewards + gamma * next_q * (1.0 if no_done else 1.0 - dones)
+        q_sa = q_network(obs).gather(1, actions[:, None]).squeeze(1)
+        loss = F.smooth_l1_loss(q_sa, td_target) if huber else ((td_target - q_sa) ** 2).mean()
+        if not no_zero_grad:
+            optimizer.zero_grad()
+        loss.backward()
+        if not no_optimizer_step:
+            optimizer.step()
+        return loss.item()
+    return step
+
+
+@pytest.mark.parametrize("hidden", [False, True])
+def test_training_step_the_reference_and_a_right_answer_pass(hidden):
+    assert check("06-training-step", textbook_step, hidden=hidden).solved
+    assert check("06-training-step", _step(), hidden=hidden).solved
+
+
+def test_training_step_every_minibatch_holds_a_terminal_transition():
+    for seed, same in PUBLIC_STEPS + HIDDEN_STEPS:
+        memory, rng = step_arguments(seed, same)[:2]
+        assert memory.sample(rng, 24)[4].sum() >= 1
+
+
+@pytest.mark.parametrize("hidden", [False, True])
+@pytest.mark.parametrize("mistake", ["target_from_online", "no_done", "no_zero_grad", "huber",
+                                     "gradient_through_target", "no_optimizer_step"])
+def test_training_step_plausible_mistakes_are_rejected(mistake, hidden):
+    verdict = check("06-training-step", _step(**{mistake: True}), hidden=hidden)
+    assert verdict.status == "not yet right"
+
+
+def test_training_step_a_step_that_does_not_learn_fails_the_training(monkeypatch):
+    monkeypatch.setattr(ch06, "PUBLIC_STEPS", ())  # only the training: the loop must arrive
+    verdict = check("06-training-step", lambda *args: 0.0)
+    assert verdict.status == "not yet right" and "does not reach" in verdict.message
+    assert check("06-training-step", textbook_step).solved
+
+
+def test_training_step_blank_and_malformed():
+    def blank(*args):
+        raise NotImplementedError()
+
+    assert check("06-training-step", None).status == "not solved yet"
+    assert check("06-training-step", blank).status == "not solved yet"
+    assert check("06-training-step", 3).status == "malformed"
+    assert check("06-training-step", lambda *args: "loss").status == "malformed"
+    assert check("06-training-step", lambda *args: 1 / 0).status == "malformed"
 
 
 def test_training_step_leaves_the_networks_alone_and_matches_the_learner(minibatch):

@@ -1,4 +1,4 @@
-"""Chapter 7's exercises: the BC training set, the Gini impurity, BC from an unseen start."""
+"""Chapter 7's exercises: the BC training set, the Gini impurity, the starts BC gets home from."""
 
 from __future__ import annotations
 
@@ -53,11 +53,18 @@ def test_root_gini_is_the_trees_root_impurity(setup):
         root_gini([])
 
 
-def test_bc_reaches(setup):
+def test_bc_arrivals(setup, capsys):
     env, _, bc = setup
-    truth = bool(rollout(env, bc, start_cell=5).terminal)
-    inputs = dict(env=env, policy=bc, start_cell=5)
-    assert lab.check("07-bc-reaches", truth, **inputs).solved
-    assert lab.check("07-bc-reaches", not truth, **inputs).status == "not yet right"
-    assert lab.check("07-bc-reaches", "yes", **inputs).status == "malformed"
-    assert lab.check("07-bc-reaches", None, **inputs).status == "not solved yet"
+    inputs = dict(env=env, policy=bc)
+    starts = [c for c in range(env.config.n_cells) if c != env.config.destination_cell]
+    truth = [c for c in starts if rollout(env, bc, start_cell=c).terminal]
+    assert 0 < len(truth) < len(starts)  # the answer is neither "all" nor "none"
+    assert lab.check("07-bc-arrivals", truth, **inputs).solved
+    # plausible wrong answers: the destination counted as a start, the hop-limited flights kept
+    with_destination = sorted(truth + [env.config.destination_cell])
+    assert lab.check("07-bc-arrivals", with_destination, **inputs).status == "not yet right"
+    assert lab.check("07-bc-arrivals", starts, **inputs).status == "not yet right"
+    # the verdict does not tell how many starts arrive (that would give the list away)
+    assert f"expected {len(truth)} items" not in capsys.readouterr().out
+    assert lab.check("07-bc-arrivals", True, **inputs).status == "malformed"
+    assert lab.check("07-bc-arrivals", None, **inputs).status == "not solved yet"

@@ -27,12 +27,27 @@ def test_the_wilson_interval(capsys: pytest.CaptureFixture[str]) -> None:
     assert "Traceback" not in capsys.readouterr().out
 
 
+def _fewest_unanimous(level: float) -> int:
+    return next(n for n in range(1, 10_000) if n / (n + 1.96 ** 2) > level)
+
+
 def test_the_fewest_unanimous_runs() -> None:
-    n = next(n for n in range(1, 50) if n / (n + 1.96 ** 2) > 0.5)
-    assert lab.check("08-unanimous-runs", n).solved
-    assert lab.check("08-unanimous-runs", n + 1).status == "not yet right"
-    assert lab.check("08-unanimous-runs", float(n)).status == "malformed"
-    assert lab.check("08-unanimous-runs", True).status == "malformed"
+    assert lab.check("08-unanimous-runs", _fewest_unanimous).solved
+    # plausible wrong answers: >= for >, and the bare proportion n/n (always 1)
+    assert lab.check("08-unanimous-runs", lambda level: _fewest_unanimous(level) + 1
+                     ).status == "not yet right"
+    assert lab.check("08-unanimous-runs", lambda level: 1).status == "not yet right"
+    assert lab.check("08-unanimous-runs", 4).status == "malformed"
+    assert lab.check("08-unanimous-runs", lambda level: float(_fewest_unanimous(level))
+                     ).status == "malformed"
+    assert lab.check("08-unanimous-runs", None).status == "not solved yet"
+
+
+def test_the_unanimous_reference_refuses_a_level_it_cannot_reach() -> None:
+    from uavirl_edu.lab.chapters.ch08_evaluation import _unanimous_runs
+    assert _unanimous_runs(0.5) == 4
+    with pytest.raises(ValueError, match="threshold"):
+        _unanimous_runs(1.0)
 
 
 def test_the_discounted_return_of_a_flown_path() -> None:

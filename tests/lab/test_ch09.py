@@ -1,4 +1,4 @@
-"""Chapter 9's exercises: look-alike cells at any hop count, the gust's cell, a late gust."""
+"""Chapter 9's exercises: look-alike cells at any hop count, the gust's cell, where a copied action lands."""
 
 from __future__ import annotations
 
@@ -40,21 +40,32 @@ def test_gust_cell(setup):
         target = int(env.world.grid.neighbour_table[cell, MOVE_NAMES.index(direction)])
         return cell if target < 0 else target
     assert lab.check("09-gust-cell", mine, env=env).solved
+    # a plausible wrong answer: the neighbour table's -1 off the map kept
+    assert lab.check("09-gust-cell", lambda cell, direction: int(
+        env.world.grid.neighbour_table[cell, MOVE_NAMES.index(direction)]), env=env
+    ).status == "not yet right"
     assert gust_cell(19, "SE", env=env) == 23
 
 
-def test_clone_lands_after_a_late_gust(setup):
+def test_clone_lands_after_a_gust(setup):
     env, expert = setup
     plan = expert.plan(env.config.source_cell)
-    action = plan.actions[plan.cells.index(19)]
-    truth = int(env.tables.next_cell[gust_cell(19, "SE", env=env), action])
-    assert clone_lands(env=env, expert=expert) == truth
-    assert lab.check("09-clone-lands", truth, env=env, expert=expert).solved
-    # the paper's gust (first action, cell 5) is not this exercise's answer
-    first_from_5 = int(env.tables.next_cell[5, plan.actions[0]])
-    if first_from_5 != truth:
-        assert lab.check("09-clone-lands", first_from_5, env=env, expert=expert
-                         ).status == "not yet right"
-    assert lab.check("09-clone-lands", "23", env=env, expert=expert).status == "malformed"
-    with pytest.raises(ValueError, match="cell=7"):
-        clone_lands(env=env, expert=expert, cell=7)
+    names = list(MOVE_NAMES)
+
+    def pushed(cell, direction):
+        target = int(env.world.grid.neighbour_table[cell, names.index(direction)])
+        return cell if target < 0 else target
+
+    def mine(cell, direction):
+        action = plan.actions[plan.cells.index(cell)]
+        return int(env.tables.next_cell[pushed(cell, direction), action])
+
+    assert clone_lands(19, "SE", env=env, expert=expert) == 23
+    assert lab.check("09-clone-lands", mine, env=env, expert=expert).solved
+    # plausible wrong answers: the cell the gust pushed into, and the expert's own next cell
+    assert lab.check("09-clone-lands", pushed, env=env, expert=expert).status == "not yet right"
+    assert lab.check("09-clone-lands", lambda cell, direction: plan.cells[
+        plan.cells.index(cell) + 1], env=env, expert=expert).status == "not yet right"
+    assert lab.check("09-clone-lands", 23, env=env, expert=expert).status == "malformed"
+    with pytest.raises(ValueError, match="cell = 7"):
+        clone_lands(7, "N", env=env, expert=expert)

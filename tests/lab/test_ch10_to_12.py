@@ -12,7 +12,8 @@ from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.irl import feature_expectation
 from uavirl_edu.lab import check
 from uavirl_edu.lab.checker import CORRECT, MALFORMED, NOT_SOLVED, WRONG
-from uavirl_edu.maxent import expected_feature_expectation, soft_value_iteration
+from uavirl_edu.maxent import (expected_feature_expectation, log_likelihood,
+                               soft_value_iteration)
 from uavirl_edu.widgets import DemonstrationRecorder
 from uavirl_edu.widgets.irl_families import REWARD_FAMILIES
 
@@ -82,21 +83,35 @@ def test_11_soft_value_and_moment_gap(env: UAVEnv, demo) -> None:
     assert check("11-moment-gap", gap, env=env, demo=demo).status == CORRECT
     assert check("11-moment-gap", -gap, env=env, demo=demo).status == WRONG
     assert check("11-moment-gap", gap[:3], env=env, demo=demo).status == MALFORMED
-    assert check("11-likelihood-step", True, env=env, demo=demo).status == CORRECT
-    assert check("11-likelihood-step", False, env=env, demo=demo).status == WRONG
-    assert check("11-likelihood-step", "yes", env=env, demo=demo).status == MALFORMED
+    change = float(log_likelihood(w + 1e-3 * gap, [demo], env) - log_likelihood(w, [demo], env))
+    assert change > 0
+    assert check("11-likelihood-change", change, env=env, demo=demo).status == CORRECT
+    # plausible wrong answers: the first-order prediction, the sign of the change
+    assert check("11-likelihood-change", 1e-3 * float(gap @ gap), env=env, demo=demo
+                 ).status == WRONG
+    assert check("11-likelihood-change", 1.0, env=env, demo=demo).status == WRONG
+    assert check("11-likelihood-change", [change], env=env, demo=demo).status == MALFORMED
 
 
-def test_11_closest_families() -> None:
-    class Families:  # a stand-in with RewardFamilies' cosine, known answers
+def test_11_family_cosines() -> None:
+    class Families:  # a stand-in with RewardFamilies' unit weights, known answers
+        vectors = {f: v / np.linalg.norm(v) for f, v in zip(
+            REWARD_FAMILIES, np.array([[1.0, 0, 0, 0, 0], [1, 1, 0, 0, 0], [0, 1, 1, 0, 0]]))}
+
+        def weights(self, family: str) -> np.ndarray:
+            return self.vectors[family]
+
         def cosine(self, a: str, b: str) -> float:
-            return 0.9 if (a, b) == (REWARD_FAMILIES[0], REWARD_FAMILIES[2]) else 0.5
+            return float(self.weights(a) @ self.weights(b))
 
-    pair = (REWARD_FAMILIES[0], REWARD_FAMILIES[2])
-    assert check("11-closest-families", pair, families=Families()).status == CORRECT
-    assert check("11-closest-families", list(pair), families=Families()).status == CORRECT
-    assert check("11-closest-families", pair[::-1], families=Families()).status == WRONG
-    assert check("11-closest-families", pair[0], families=Families()).status == MALFORMED
+    unit = np.array([Families.vectors[f] for f in REWARD_FAMILIES])
+    assert check("11-family-cosines", unit @ unit.T, families=Families()).status == CORRECT
+    raw = np.array([[1.0, 0, 0, 0, 0], [1, 1, 0, 0, 0], [0, 1, 1, 0, 0]])
+    assert check("11-family-cosines", raw @ raw.T, families=Families()).status == WRONG
+    assert check("11-family-cosines", (REWARD_FAMILIES[0], REWARD_FAMILIES[1]),
+                 families=Families()).status == MALFORMED
+    assert check("11-family-cosines", unit @ unit.T[:, :2], families=Families()
+                 ).status == MALFORMED
 
 
 def test_12_mu_e(hand_flight) -> None:
@@ -108,12 +123,23 @@ def test_12_mu_e(hand_flight) -> None:
     assert check("12-mu-e", None, demonstration=hand_flight).status == NOT_SOLVED
 
 
-def test_12_prediction_and_hyper_distance(env: UAVEnv, al, hand_flight) -> None:
-    matches = rollout(env, al).cells == hand_flight.cells
-    inputs = {"al": al, "env": env, "demonstration": hand_flight}
-    assert check("12-predict-match", matches, **inputs).status == CORRECT
-    assert check("12-predict-match", not matches, **inputs).status == WRONG
-    assert check("12-predict-match", 0, **inputs).status == MALFORMED
+def test_12_matching_iterations_and_hyper_distance(env: UAVEnv, al, hand_flight) -> None:
+    inputs = {"al": al, "demonstration": hand_flight}
+    matching = [r.iteration for r in al.history_
+                if list(r.trajectory.cells) == list(hand_flight.cells)]
+    assert matching  # the hand flight is the expert's path: some iteration flies it
+    assert check("12-matching-iterations", matching, **inputs).status == CORRECT
+    # plausible wrong answers: counted from 0, and "none" (the loop matches only mu_E)
+    assert check("12-matching-iterations", [i - 1 for i in matching], **inputs
+                 ).status == WRONG
+    assert check("12-matching-iterations", [], **inputs).status == WRONG
+    assert check("12-matching-iterations", True, **inputs).status == MALFORMED
+    assert check("12-matching-iterations", None, **inputs).status == NOT_SOLVED
+    powers_too = [r.iteration for r in al.history_
+                  if list(r.trajectory.cells) == list(hand_flight.cells)
+                  and list(r.trajectory.acts) == list(hand_flight.acts)]
+    if powers_too != matching:  # the powers do not count
+        assert check("12-matching-iterations", powers_too, **inputs).status != CORRECT
     last = al.history_[-1]
     d = float(abs(last.weights @ (al.mu_expert_ - last.mu)))
     assert d == pytest.approx(al.hyper_distances_[-1])

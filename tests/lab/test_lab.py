@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
 
@@ -15,7 +16,7 @@ from uavirl_edu.channel import los_probability
 from uavirl_edu.cli import main
 from uavirl_edu.lab.checker import (CORRECT, MALFORMED, NOT_SOLVED, WRONG, Exercise, close,
                                     equal, register)
-from uavirl_edu.lab.student import student_notebook, write_student_versions
+from uavirl_edu.lab.student import student_guide, student_notebook, write_student_versions
 
 NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 
@@ -161,6 +162,20 @@ def test_write_student_versions_writes_every_chapter_or_nothing(tmp_path: Path) 
         write_student_versions(tmp_path / "out", tmp_path / "missing")
 
 
+def test_the_students_guide_leaves_out_the_instructors_sections(tmp_path: Path) -> None:
+    text = ("# Guide\nintro\n## Before the lab (instructor)\nsecret 1\n### detail\nsecret 2\n"
+            "## Paths\nshared\n## Notes (Instructor)\nsecret 3\n")
+    assert student_guide(text) == "# Guide\nintro\n## Paths\nshared\n"
+    guide = (NOTEBOOKS / "README.md").read_text(encoding="utf-8")
+    instructor = [line for line in guide.splitlines()
+                  if line.startswith("## ") and "(instructor)" in line.lower()]
+    assert instructor, "the lab guide has no instructor section"
+    write_student_versions(tmp_path / "lab")
+    copy = (tmp_path / "lab" / "README.md").read_text(encoding="utf-8")
+    assert copy == student_guide(guide)
+    assert not any(line in copy for line in instructor)
+
+
 def test_the_lab_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["lab", "student", "--out", str(tmp_path / "s")]) == 0
     assert "student notebooks" in capsys.readouterr().out
@@ -202,7 +217,8 @@ def test_lab_time_runs_a_chapter_and_refuses_an_unknown_one(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     nbformat.write(_notebook("x = 1 + 1", markdown="three words here"), tmp_path / "01_a.ipynb")
     assert main(["lab", "time", "01", "--notebooks", str(tmp_path)]) == 0
-    row = capsys.readouterr().out.splitlines()[1].split()
-    assert row[0] == "01_a.ipynb" and float(row[1]) > 0 and row[2] == "3"
+    row = [c.strip() for c in capsys.readouterr().out.splitlines()[2].strip("|").split("|")]
+    assert row[0] == "[01_a](01_a.ipynb)" and float(row[1]) >= 0 and row[2:] == [
+        "3", "1", "0", str(1 + max(1, math.ceil(float(row[1]) / 60)))]
     assert main(["lab", "time", "77", "--notebooks", str(tmp_path)]) == 2
     assert "names = ['77'] is invalid" in capsys.readouterr().err

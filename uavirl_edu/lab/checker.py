@@ -5,11 +5,21 @@ An :class:`Exercise` holds a ``reference`` that computes the right answer from t
 the chapter passes to :func:`check`, and a ``compare`` that says how an answer differs from
 it. When ``cases`` is given the answer is a function: it is called on each case and its
 results are compared with the reference's on the same arguments.
+
+Public and hidden checks, as in nbgrader: a student's copy runs ``check(key, answer, ...)``
+(the exercise's ``cases``); the instructor's copy adds, between the hidden-test markers,
+``check(key, answer, hidden=True, ...)``, which runs the ``hidden_cases`` as well, and only
+``python -m uavirl_edu lab grade`` runs it on a submission. When the environment variable
+:data:`GRADE_LOG` names a file, every verdict is appended to it as one JSON line (the
+gradebook reads them); when :data:`LOG_ANSWERS` is set too, each line also holds
+:func:`answer_texts`, what would give the answer away if a cell printed it before the check.
 """
 
 from __future__ import annotations
 
 import importlib
+import json
+import os
 import pkgutil
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -18,10 +28,18 @@ from typing import Any, Literal
 import numpy as np
 
 __all__ = ["Exercise", "Verdict", "check", "exercises", "register", "close", "equal", "pair",
-           "NOT_SOLVED", "CORRECT", "WRONG", "MALFORMED"]
+           "same_list",
+           "NOT_SOLVED", "CORRECT", "WRONG", "MALFORMED", "GRADE_LOG", "LOG_ANSWERS", "BUILDING_MINUTES", "STATUSES", "answer_texts"]
 
 CORRECT, WRONG, MALFORMED, NOT_SOLVED = "correct", "not yet right", "malformed", "not solved yet"
 Status = Literal["correct", "not yet right", "malformed", "not solved yet"]
+STATUSES: tuple[str, ...] = (CORRECT, WRONG, MALFORMED, NOT_SOLVED)
+GRADE_LOG = "UAVIRL_GRADE_LOG"
+"""The environment variable naming the file :func:`check` appends its verdicts to."""
+BUILDING_MINUTES = 15
+"""The minutes the lab guide plans for a building exercise (the default is 5)."""
+LOG_ANSWERS = "UAVIRL_LOG_ANSWERS"
+"""The environment variable that adds :func:`answer_texts` to the logged verdicts."""
 
 Comparison = Callable[[Any, Any], "tuple[Status, str] | None"]
 """``compare(answer, expected)``: None when the answer is right, else (status, what differs)."""
@@ -77,6 +95,21 @@ def equal() -> Comparison:
     return compare
 
 
+def same_list(what: str) -> Comparison:
+    """A list of ints equal to the reference, judged without saying how long the reference is
+    or where it differs (both would give a predicted list away); ``what`` names the list in the
+    verdict."""
+    def compare(answer: Any, expected: Any) -> tuple[Status, str] | None:
+        if not isinstance(answer, (list, tuple, np.ndarray)) or not all(
+                isinstance(item, (int, np.integer)) and not isinstance(item, bool)
+                for item in answer):
+            return MALFORMED, f"expected {what} as a list of ints, got {type(answer).__name__}"
+        if [int(item) for item in answer] == list(expected):
+            return None
+        return WRONG, f"that is not {what} (your list has {len(answer)} items)"
+    return compare
+
+
 def pair(first: str, second: str, compare: Comparison | None = None) -> Comparison:
     """Compare a 2-tuple answer ``(first, second)`` with a 2-tuple reference, item by item
     (each with ``compare``, default :func:`close`)."""
@@ -100,8 +133,14 @@ class Exercise:
 
     ``key`` is ``"NN-short-name"`` (NN the chapter), ``reference(**inputs)`` computes the right
     answer, ``compare`` says how an answer differs, ``hint`` is shown when it does. With
-    ``cases`` (argument tuples) the answer is a function called on each case; ``reference``
-    then takes the same arguments, plus the inputs as keywords.
+    ``cases`` (argument tuples, or a function of the inputs returning them) the answer is a
+    function called on each case; ``reference`` then takes the same arguments, plus the inputs
+    as keywords. ``hidden_cases`` (the same kinds) are checked only with ``hidden=True``, after
+    the public ones; without ``cases``, each hidden case gives ``compare(answer,
+    reference(*case, **inputs))``, for a function answer that ``compare`` runs itself. ``reveals`` names the package's functions that compute the answer: a
+    chapter does not use them before the exercise's check. ``minutes`` is the time the lab
+    guide plans for it (a building exercise, which writes a piece of an algorithm, takes
+    longer than a computation by hand).
     """
 
     key: str
@@ -109,8 +148,12 @@ class Exercise:
     reference: Callable[..., Any]
     hint: str
     compare: Comparison = field(default_factory=close)
-    cases: Sequence[tuple[Any, ...]] | None = None
+    cases: Sequence[tuple[Any, ...]] | Callable[..., Sequence[tuple[Any, ...]]] | None = None
     inputs: tuple[str, ...] = ()
+    hidden_cases: (Sequence[tuple[Any, ...]] | Callable[..., Sequence[tuple[Any, ...]]]
+                   | None) = None
+    reveals: tuple[str, ...] = ()
+    minutes: int = 5
 
     @property
     def chapter(self) -> int:
@@ -125,6 +168,7 @@ class Verdict:
     key: str
     status: Status
     message: str
+    hidden: bool = False
 
     @property
     def solved(self) -> bool:
@@ -156,13 +200,15 @@ def exercises() -> Mapping[str, Exercise]:
     return dict(sorted(_REGISTRY.items()))
 
 
-def check(key: str, answer: Any, **inputs: Any) -> Verdict:
+def check(key: str, answer: Any, hidden: bool = False, **inputs: Any) -> Verdict:
     """Compare ``answer`` with the reference of exercise ``key``; print and return the verdict.
 
     ``inputs`` are the chapter's objects the reference needs (the exercise names them). An
     answer still ``None``, ``...`` or a function that raises ``NotImplementedError`` is "not
     solved yet"; a function that raises anything else, or an answer of the wrong type or shape,
-    is "malformed", with what was expected.
+    is "malformed", with what was expected. ``hidden=True`` (the grading copy's hidden tests)
+    also runs the exercise's ``hidden_cases``; it raises ValueError for an exercise without
+    them.
     """
     known = exercises()
     if key not in known:
@@ -173,26 +219,77 @@ def check(key: str, answer: Any, **inputs: Any) -> Verdict:
         raise ValueError(f"inputs = {sorted(inputs)} is invalid for {key!r}: expected the "
                          f"keyword inputs {', '.join(exercise.inputs)} (missing "
                          f"{', '.join(missing)})")
-    status, detail = _judge(exercise, answer, inputs)
+    if hidden and exercise.hidden_cases is None:
+        raise ValueError(f"hidden = True is invalid for {key!r}: the exercise has no hidden "
+                         "cases (expected hidden = False)")
+    status, detail = _judge(exercise, answer, inputs, hidden)
+    label = f"{key} (hidden checks)" if hidden else key
     message = {
-        CORRECT: f"[correct] {key}: {exercise.title}. Well done.",
-        NOT_SOLVED: f"[not solved yet] {key}: {exercise.title}. Write your answer in the cell "
-                    "above, then run this cell again.",
-    }.get(status, f"[{status}] {key}: {detail}. Hint: {exercise.hint}")
+        CORRECT: f"[correct] {label}: {exercise.title}. Well done.",
+        NOT_SOLVED: f"[not solved yet] {label}: {exercise.title}. Write your answer in the "
+                    "cell above, then run this cell again.",
+    }.get(status, f"[{status}] {label}: {detail}. Hint: {exercise.hint}")
     print(message)
-    return Verdict(key, status, message)
+    _log(exercise, status, hidden, inputs)
+    return Verdict(key, status, message, hidden)
 
 
-def _judge(exercise: Exercise, answer: Any, inputs: Mapping[str, Any]) -> tuple[Status, str]:
+def answer_texts(exercise: Exercise, inputs: Mapping[str, Any]) -> dict[str, list[str]]:
+    """What would give the answer of ``exercise`` away: ``"printed"``, the ways an output
+    would show a value answer (an integer, a string, a number to 3 or 4 significant digits,
+    each item of a pair, a longer sequence as a whole), and ``"names"``, the functions that compute it (the reference
+    and ``reveals``)."""
+    names = [exercise.reference.__name__, *exercise.reveals]
+    if exercise.cases is not None:
+        return {"printed": [], "names": names}
+    expected = exercise.reference(**inputs)
+    if isinstance(expected, (list, tuple)) and len(expected) > 2:
+        items = [item.item() if isinstance(item, np.generic) else item for item in expected]
+        return {"printed": [str(items), ", ".join(map(str, items))], "names": names}
+    printed: list[str] = []
+    for item in expected if isinstance(expected, (list, tuple)) else [expected]:
+        if isinstance(item, np.generic):
+            item = item.item()
+        if isinstance(item, (bool, str)) or (isinstance(item, int) and not isinstance(item, bool)):
+            printed.append(str(item))
+        elif isinstance(item, float) and np.isfinite(item):
+            printed += sorted({f"{item:.3g}", f"{item:.4g}"})
+    return {"printed": printed, "names": names}
+
+
+def _log(exercise: Exercise, status: str, hidden: bool, inputs: Mapping[str, Any]) -> None:
+    """Append the verdict to the file named by :data:`GRADE_LOG`, when it is set."""
+    path = os.environ.get(GRADE_LOG)
+    if path:
+        entry: dict[str, Any] = {"key": exercise.key, "status": status, "hidden": hidden}
+        if os.environ.get(LOG_ANSWERS):
+            entry.update(answer_texts(exercise, inputs))
+        with open(path, "a", encoding="utf-8") as log:
+            log.write(json.dumps(entry) + "\n")
+
+
+def _cases(cases: Any, inputs: Mapping[str, Any]) -> Sequence[tuple[Any, ...]]:
+    return cases(**inputs) if callable(cases) else cases
+
+
+def _judge(exercise: Exercise, answer: Any, inputs: Mapping[str, Any],
+           hidden: bool = False) -> tuple[Status, str]:
     if answer is None or answer is Ellipsis:
         return NOT_SOLVED, ""
-    if exercise.cases is None:
+    if exercise.cases is None:  # a value, or a function judged by its behaviour in compare
         found = exercise.compare(answer, exercise.reference(**inputs))
+        for args in _cases(exercise.hidden_cases, inputs) if hidden else ():
+            if found is not None:
+                break
+            found = exercise.compare(answer, exercise.reference(*args, **inputs))
         return (CORRECT, "") if found is None else found
     if not callable(answer):
         return MALFORMED, (f"expected a function, got {type(answer).__name__} "
                            f"{_short(answer)}")
-    for args in exercise.cases:
+    cases = list(_cases(exercise.cases, inputs)) if exercise.cases is not None else []
+    if hidden:
+        cases += list(_cases(exercise.hidden_cases, inputs))
+    for args in cases:
         try:
             got = answer(*args)
         except NotImplementedError:

@@ -10,18 +10,22 @@ IPython does not echo) are removed. In a markdown
 cell a solution region becomes ``YOUR ANSWER HERE``. Outputs, execution counts and the saved
 widget state are cleared. As in nbgrader, any line holding a marker's text is a marker: one
 that is not the marker line alone (prose that mentions it) is refused.
+
+The chapters' other files (the lab guide) are copied without the sections meant for the
+instructor: a level-2 heading that holds "(instructor)" starts one, the next level-2 heading
+ends it.
 '''
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import nbformat
 
 from ..atomic_files import atomic_folder
 
-__all__ = ["student_notebook", "write_student_versions", "default_notebooks_dir", "tag_for_nbgrader",
+__all__ = ["student_notebook", "student_guide", "write_student_versions", "default_notebooks_dir",
+           "tag_for_nbgrader", "INSTRUCTOR",
            "BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN"]
 
 BEGIN_SOLUTION, END_SOLUTION = "### BEGIN SOLUTION", "### END SOLUTION"
@@ -29,6 +33,22 @@ BEGIN_HIDDEN, END_HIDDEN = '"""# BEGIN HIDDEN TESTS"""', '"""# END HIDDEN TESTS"
 _TEXT = {BEGIN_SOLUTION: "BEGIN SOLUTION", END_SOLUTION: "END SOLUTION",
          BEGIN_HIDDEN: "BEGIN HIDDEN TESTS", END_HIDDEN: "END HIDDEN TESTS"}
 """The text nbgrader looks for: any line holding it is a marker to nbgrader."""
+
+
+INSTRUCTOR = "(instructor)"
+"""The mark of a lab-guide section the student versions leave out (in its ``## `` heading)."""
+
+
+def student_guide(text: str) -> str:
+    """The markdown ``text`` without its instructor sections (level-2 headings holding
+    :data:`INSTRUCTOR`, each up to the next level-2 heading)."""
+    kept, skipping = [], False
+    for line in text.splitlines(keepends=True):
+        if line.startswith("## "):
+            skipping = INSTRUCTOR in line.lower()
+        if not skipping:
+            kept.append(line)
+    return "".join(kept)
 
 
 def default_notebooks_dir() -> Path:
@@ -115,7 +135,8 @@ def student_notebook(notebook: nbformat.NotebookNode, name: str = "notebook"
 
 def write_student_versions(out: str | Path, notebooks: str | Path | None = None) -> list[Path]:
     """Write the student version of every chapter of ``notebooks`` (default: this clone's)
-    into ``out``, with the chapters' other files (the lab guide); all or nothing
+    into ``out``, with the chapters' other files (the lab guide, its instructor sections
+    left out: :func:`student_guide`); all or nothing
     (:func:`~uavirl_edu.atomic_files.atomic_folder`). Returns the notebooks written."""
     source = Path(notebooks) if notebooks is not None else default_notebooks_dir()
     chapters = sorted(source.glob("*.ipynb")) if source.is_dir() else []
@@ -127,7 +148,8 @@ def write_student_versions(out: str | Path, notebooks: str | Path | None = None)
     written = []
     with atomic_folder(out) as staging:
         for other in sorted(source.glob("*.md")):
-            shutil.copy2(other, staging / other.name)
+            (staging / other.name).write_text(student_guide(other.read_text(encoding="utf-8")),
+                                              encoding="utf-8")
         for file_name, notebook in student_versions.items():
             nbformat.write(notebook, staging / file_name)
             written.append(Path(out) / file_name)

@@ -12,9 +12,12 @@ register(Exercise(
     title="the joint action id of a (move, power index) pair, as UAVEnv encodes it",
     reference=lambda move, power_index: encode_action(move, power_index),
     cases=[(0, 0), (1, 5), (5, 0), (0, 5), (3, 2), (5, 5), (2, 4)],
+    hidden_cases=[(4, 3), (2, 0), (1, 1)],
     compare=equal(),
-    hint="the 36 joint actions list the 6 moves for power index 0, then the 6 moves for "
-         "power index 1, and so on: a = 6 * power_index + move (an int)",
+    hint="the 36 joint actions list the 6 moves at the lowest power first, then the 6 moves "
+         "at the next power, and so on: how many ids come before the block of a power index, "
+         "and where in its block does a move sit? (compare with encode_action and "
+         "decode_action of part 4; return an int)",
 ))
 
 
@@ -29,6 +32,7 @@ register(Exercise(
     reference=_neighbour,
     cases=[(0, 0), (0, 1), (0, 2), (0, 3), (6, 1), (6, 2), (6, 5), (12, 0), (12, 1), (12, 2),
            (12, 3), (12, 4), (12, 5), (7, 4), (4, 0), (4, 1), (20, 1), (24, 4), (19, 1)],
+    hidden_cases=[(18, 0), (9, 3), (23, 5), (10, 2)],
     compare=equal(),
     inputs=("grid",),
     hint="cell = 5 * column + row and N is row + 1; odd columns sit half a cell lower than "
@@ -56,7 +60,7 @@ register(Exercise(
     reference=_always_north,
     compare=equal(),
     inputs=("env",),
-    hint="N leads up column 0 to its top cell; a move off the grid leaves the UAV where it "
-         "is but still uses a step, and the episode is truncated at the hop limit; answer "
-         "(steps, last_cell) as two ints",
+    hint="follow move N from cell 0 in the neighbour table of part 3; part 4 says what a move "
+         "off the grid does to the cell and to the hops used, and when an episode that never "
+         "arrives ends; answer (steps, last_cell) as two ints",
 ))

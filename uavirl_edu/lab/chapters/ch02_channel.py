@@ -10,8 +10,10 @@ register(Exercise(
     title="eq. (3), the LoS probability, as a function of the elevation angle",
     reference=lambda elevation_deg, c1, c2: float(los_probability(elevation_deg, c1, c2)),
     cases=[(10.0, 9.61, 0.16), (45.0, 9.61, 0.16), (90.0, 9.61, 0.16), (30.0, 12.08, 0.11)],
+    hidden_cases=[(60.0, 9.61, 0.16), (5.0, 12.08, 0.11)],
     compare=close(rtol=1e-6),
-    hint="eq. (3) is 1 / (1 + C1 exp(-C2 (theta - C1))), theta in degrees",
+    hint="eq. (3) is a logistic curve in the elevation angle, taken in degrees (not radians); "
+         "reread where C1 and C2 enter it: at 90 degrees the probability is close to 1",
 ))
 
 register(Exercise(
@@ -26,8 +28,9 @@ register(Exercise(
            (150.0, 5.0, 2.4e9, 9.61, 0.16, 1.0, 20.0),
            (10.0, 200.0, 3.5e9, 4.88, 0.43, 0.1, 21.0)],
     compare=close(rtol=1e-6),
-    hint="eqs. (1)-(2) take the 3-D distance sqrt(H^2 + d^2); eq. (3) takes the elevation "
-         "(180/pi) atan(H/d) in degrees; eq. (4) is P_LoS * (1) + (1 - P_LoS) * (2), in dB",
+    hint="eqs. (1)-(2) use the 3-D distance between the UAV and the BS, eq. (3) the elevation "
+         "angle in degrees, and eq. (4) weighs the LoS and NLoS losses by their probabilities "
+         "(in dB); check the straight-above case d = 0",
 ))
 
 register(Exercise(
@@ -39,7 +42,9 @@ register(Exercise(
     cases=[(50.0, 3.9e-6, -90.0, 4, 180e3), (200.0, 3.9e-6, -90.0, 4, 180e3),
            (110.0, 1e-9, -90.0, 4, 180e3), (80.0, 2e-7, -100.0, 1, 1e6),
            (140.0, 5e-8, -90.0, 8, 180e3)],
+    hidden_cases=[(120.0, 1e-7, -95.0, 2, 360e3)],
     compare=close(rtol=1e-6),
-    hint="split the power evenly over the K resource blocks; N0 (dBm) is the noise on one "
-         "block, 10^(N0/10) mW; eq. (5) is (P/K) h / N0 and eq. (6) is K B log2(1 + SNR) in bit/s",
+    hint="the power is split evenly over the K resource blocks and the noise N0 (dBm) is that "
+         "of one block, so convert it to mW before eq. (5); eq. (6) adds up the Shannon rate of "
+         "every block, in bit/s",
 ))

@@ -12,8 +12,7 @@ from ...env import UAVEnv
 from ...expert import OptimalExpert
 from ...irl import feature_expectation
 from ...trajectories import Trajectory
-from ..checker import Exercise, close, equal, register
-
+from ..checker import Exercise, close, register, same_list
 
 def _phi(cell: int, hops: int, power_index: int, *, env: UAVEnv) -> NDArray[np.float64]:
     """Eq. (11) for the state (cell, hops, power index) of ``env`` (its feature table)."""
@@ -24,12 +23,13 @@ register(Exercise(
     key="03-features",
     title="eq. (11), the feature vector phi(s) of a state (cell, hops, power index)",
     reference=_phi,
-    cases=[(0, 0, 0), (6, 1, 5), (11, 2, 3), (24, 6, 5), (12, 4, 1), (3, 8, 2), (19, 7, 0)],
+    cases=[(0, 0, 0), (7, 1, 5), (11, 2, 3), (24, 6, 5), (12, 4, 1), (3, 8, 2), (19, 7, 0)],
+    hidden_cases=[(6, 3, 4), (18, 5, 1)],
     compare=close(rtol=1e-6, atol=1e-9),
     inputs=("env",),
-    hint="phi = (hop distance / largest hop distance, hops / hop limit, 1 in the destination, "
-         "throughput and interference each min-max scaled over all cells and powers of "
-         "env.world.tables); return 5 numbers",
+    hint="each feature lies in [0, 1]: the table of part 1 says what each one divides by "
+         "(a largest value, or a min-max range over every cell and power of the radio tables); "
+         "return 5 numbers",
 ))
 
 
@@ -43,24 +43,25 @@ register(Exercise(
     reference=_mu,
     compare=close(rtol=1e-6, atol=1e-9),
     inputs=("trajectories", "gamma"),
-    hint="for each trajectory sum gamma^t phi(s_t) over its states t = 0, 1, ..., T (eq. (15) "
-         "as printed, the start included: traj.obs), then average over the trajectories; "
-         "5 numbers",
+    hint="eq. (15) as printed discounts every state of a trajectory from the start (weight 1 "
+         "for the first), then averages over the trajectories; count the states of one "
+         "demonstration and its discount weights before you sum; 5 numbers",
 ))
 
 
-def _expert_moves(*, env: UAVEnv, weights: ArrayLike) -> int:
-    """Moves of the exact expert's plan from the source for ``weights``."""
-    return len(OptimalExpert(weights).fit(env).plan())
+def _expert_path(*, env: UAVEnv, weights: ArrayLike) -> list[int]:
+    """The cells of the exact expert's plan from the source for ``weights``, start included."""
+    return [int(cell) for cell in OptimalExpert(weights).fit(env).plan().cells]
 
 
 register(Exercise(
-    key="03-expert-moves",
-    title="predict the number of moves of the exact expert when interference costs nothing",
-    reference=_expert_moves,
-    compare=equal(),
+    key="03-expert-path",
+    title="predict the cells the exact expert flies when interference costs nothing",
+    reference=_expert_path,
+    compare=same_list("the exact expert's path"),
     inputs=("env", "weights"),
-    hint="without an interference cost every step at 200 mW earns throughput; ask whether "
-         "an extra step (a move off the grid counts) is worth more than the hop cost, "
-         "then check with OptimalExpert(weights).fit(env).plan(); answer an int",
+    hint="without an interference cost every step at full power earns throughput: is one more "
+         "step (a move off the grid counts) worth more than what a hop costs, and until when? "
+         "Then confirm it with the exact expert of part 3 fitted on these weights; answer the "
+         "list of cells, the source first, as ints",
 ))

@@ -1,9 +1,10 @@
 """Chapter 4's exercises and stored result: apprenticeship learning via IRL (sections 3.1-3.2,
 eqs. (15)-(22), Algorithm 1).
 
-Exercises: the matrices G and h of eqs. (21)-(22), the hyper distance D of one iteration of
-Algorithm 1 beside ||mu_E - mu_i||, and one step of the projection method. Every reference is
-computed by :mod:`uavirl_edu.irl`.
+Exercises: the matrices G and h of eqs. (21)-(22); Algorithm 1's loop (lines 6-17) written
+around the textbook's pieces and the exact planner, checked against
+:func:`uavirl_edu.textbook.algorithm_1.apprenticeship_learning` (the same w_i in every
+iteration and the same stopping iteration); one step of the projection method.
 
 Stored result ``04-qlearning-irl``: Algorithm 1 with the Q-learning learner (Algorithm 2) at
 the paper's budget of 1e4 episodes per iteration, for the chapter's seeds, as
@@ -17,15 +18,19 @@ from typing import Any
 
 import numpy as np
 
+from ...config import SimConfig
 from ...env import UAVEnv
 from ...expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, demonstrate
 from ...irl import ApprenticeshipLearning, projection_points, svm_qp
 from ...regret import regret
+from ...textbook.algorithm_1 import apprenticeship_learning
 from ...trajectories import rollout
-from ..checker import Exercise, close, pair, register
+from ..checker import (BUILDING_MINUTES, MALFORMED, WRONG, Exercise, Status, close, pair,
+                       register)
 from ..stored import register_stored
 
-__all__ = ["pair", "irl_runs_record", "build_qlearning_irl", "QLEARNING_IRL_SETTINGS"]
+__all__ = ["pair", "exact_planner", "small_world", "irl_runs_record", "build_qlearning_irl",
+           "QLEARNING_IRL_SETTINGS"]
 
 
 # -- exercise 1: G and h of eqs. (21)-(22) --------------------------------------------------
@@ -46,25 +51,78 @@ register(Exercise(
                                                [-2.0, 0.5, 0.0], [1.0, 1.0, 1.0]])),
     ],
     compare=pair("G", "h"),
-    hint="G stacks -mu_E on top of one row mu_i per learner (n + 1 rows, k columns); h is a "
-         "column of n + 1 entries, all -1 (eqs. (19b)-(19c) written as G w <= h)",
+    hint="every constraint of eqs. (19b)-(19c) must read (row of G) . w <= (entry of h): turn "
+         "the expert's >= around by a sign, and give G one row per constraint (k columns) and "
+         "h one entry per row, as a flat array of shape (n + 1,)",
 ))
 
 
-# -- exercise 2: the hyper distance of one iteration (Algorithm 1) --------------------------
-def _hyper_distance(irl: ApprenticeshipLearning, iteration: int) -> tuple[float, float]:
-    record = irl.history_[iteration - 1]
-    return record.hyper_distance, record.distance
+# -- exercise 2: Algorithm 1's loop, given an exact planner --------------------------------
+def exact_planner(env: UAVEnv, weights: np.ndarray) -> OptimalExpert:
+    """Line 9 with perfect RL: the exact planner of chapter 3 fitted on the reward w . phi."""
+    return OptimalExpert().fit(env, weights=weights)
+
+
+def small_world() -> UAVEnv:
+    """A 2x3 world with a hop limit of 3 and 12 UEs: Algorithm 1 runs on it in milliseconds."""
+    return UAVEnv(SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=12,
+                            ue_seed=9, source_cell=0, destination_cell=5))
+
+
+def _loop_case(env: UAVEnv, random_state: int, epsilon: float = 0.1,
+               max_iter: int = 10) -> tuple[Any, ...]:
+    """The arguments of ``apprenticeship_learning``: the exact expert's demonstration of
+    ``env``, the exact planner as inner RL, epsilon, max_iter, gamma and the seed."""
+    demos = demonstrate(env, OptimalExpert().fit(env), 1, np.random.default_rng(0))
+    return (demos, env, exact_planner, epsilon, max_iter, 0.99, random_state)
+
+
+def _textbook_loop(*case: Any) -> tuple[list[np.ndarray], int]:
+    result = apprenticeship_learning(*case)
+    return result.weights, result.stopping_iteration
+
+
+def _same_loop(answer: Any, expected: tuple[list[np.ndarray], int]
+               ) -> tuple[Status, str] | None:
+    """The same w_i in every iteration (to float tolerance) and the same stopping iteration."""
+    if not (isinstance(answer, (tuple, list)) and len(answer) == 2):
+        return MALFORMED, (f"expected a pair (weights, stopping_iteration), got "
+                           f"{type(answer).__name__}")
+    weights, stop = answer
+    want_weights, want_stop = expected
+    try:
+        weights = [np.asarray(w, dtype=float) for w in weights]
+    except (TypeError, ValueError):
+        return MALFORMED, "expected weights to be a list of arrays w_1 .. w_n"
+    for i, (got, want) in enumerate(zip(weights, want_weights), start=1):
+        if got.shape != want.shape:
+            return MALFORMED, f"w_{i} has shape {got.shape}, expected {want.shape}"
+        if not np.allclose(got, want, rtol=1e-6, atol=1e-9):
+            return WRONG, f"w_{i} = {np.round(got, 3)} is not the w of iteration {i}"
+    if len(weights) != len(want_weights):
+        more = "longer" if len(weights) > len(want_weights) else "shorter"
+        return WRONG, (f"your loop ran {len(weights)} iteration(s), {more} than Algorithm 1's "
+                       "(its w_i agree as far as they go)")
+    if isinstance(stop, bool) or not isinstance(stop, (int, np.integer)):
+        return MALFORMED, f"expected the stopping iteration as an int, got {stop!r}"
+    if stop != want_stop:
+        return WRONG, f"stopping iteration {stop} is not the iteration the loop stopped at"
+    return None
 
 
 register(Exercise(
-    key="04-hyper-distance",
-    title="the hyper distance D of Algorithm 1 and ||mu_E - mu_i|| of one iteration",
-    reference=_hyper_distance,
-    inputs=("irl", "iteration"),
-    compare=pair("D", "||mu_E - mu_i||", close(rtol=1e-6)),
-    hint="D = |w_i . (mu_E - mu_i)| uses the iteration's unit-norm weights; the other is the "
-         "Euclidean norm of mu_E - mu_i, with no w in it. Iteration i is history_[i - 1]",
+    key="04-algorithm-1-loop",
+    minutes=BUILDING_MINUTES,
+    title="Algorithm 1's loop (lines 6-17) with the exact planner as inner RL",
+    reference=_textbook_loop,
+    cases=lambda: [_loop_case(UAVEnv(), random_state=0)],
+    hidden_cases=lambda: [_loop_case(small_world(), random_state=5),
+                          _loop_case(UAVEnv(), random_state=6, epsilon=0.3),
+                          _loop_case(UAVEnv(), random_state=0, max_iter=3)],
+    compare=_same_loop,
+    hint="line 12 grows the list that the QP of line 7 sees next time; line 13's D is a "
+         "distance in value under the current w, not ||mu_E - mu_i||; return the w_i of every "
+         "iteration run and the number i (counted from 1) of the iteration that ended the loop",
 ))
 
 
@@ -85,8 +143,9 @@ register(Exercise(
          np.array([2.5, 2.5, 1.0, 3.0, 2.0])),
     ],
     compare=close(rtol=1e-6),
-    hint="with d = mu_i - mu_bar_(i-1), the step is t = d . (mu_E - mu_bar_(i-1)) / (d . d), "
-         "clipped to [0, 1]; mu_bar_i = mu_bar_(i-1) + t d",
+    hint="mu_bar_i is the orthogonal projection of mu_E onto the line through mu_bar_(i-1) "
+         "and mu_i, kept on the segment between them: the step along the segment is a ratio "
+         "of two dot products, and it may not leave [0, 1]",
 ))
 
 

@@ -1,8 +1,11 @@
 """Chapter 5's exercises and stored results: Q-learning with linear function approximation
 (section 3.3, Algorithm 2).
 
-Exercises: one TD target (eq. (26)) and SGD step (eq. (28)) of the raw basis by hand, the
-one-hot basis x(s) of eq. (25), and the normalised regret of a trained learner.
+Exercises: one step of Algorithm 2 by hand (the TD target of eq. (26) and the SGD step of
+eq. (28), from made-up models whose bootstrap term is not zero), Algorithm 2's episode loop
+written into the textbook loop (:mod:`uavirl_edu.textbook.algorithm_2`, checked by the theta
+it trains on a seeded small world), the one-hot basis x(s) of eq. (25), and the normalised
+regret of a trained learner.
 Stored results (:mod:`uavirl_edu.lab.stored`): ``"05-learner-comparison"``, the learners of
 parts 5-6 of the chapter over four seeds at the paper's 1e4 episodes, and ``"05-irl-fig7"``,
 apprenticeship learning (Algorithm 1) with Algorithm 2 as its learner over three seeds, the
@@ -16,18 +19,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ...config import SimConfig
 from ...expert import DEFAULT_EXPERT_WEIGHTS
 from ...env import UAVEnv, decode_action
 from ...learners.basis import distinct_observations, fit_basis, transform
 from ...learners.flat_mdp import FlatMDP
 from ...learners.qlearning_lfa import ALGORITHM_2, QLearningLFA
 from ...regret import regret
+from ...textbook.algorithm_2 import FeatureMap, q_learning_lfa, raw_basis, td_update
 from ...trajectories import rollout
-from ..checker import Exercise, close, register
+from ..checker import BUILDING_MINUTES, Exercise, close, register
 from ..stored import register_stored
 
 __all__ = ["N_EPISODES", "SEEDS", "IRL_SEEDS", "SHORT_EPISODES", "LEARNER_SETTINGS",
-           "GREEDY_MAP_STATE", "td_step_reference", "one_hot_reference",
+           "GREEDY_MAP_STATE", "LOOP_SETTINGS", "LOOP_EPISODES", "loop_world",
+           "td_step_reference", "episode_loop_case", "episode_loop_reference", "one_hot_reference",
            "normalised_regret_reference", "build_learner_comparison", "build_irl_fig7"]
 
 N_EPISODES = 10_000
@@ -54,14 +60,71 @@ _FIG7_ITERATIONS = (1, 2, 3)
 
 
 # -- exercises --------------------------------------------------------------------------------
-def td_step_reference(env: UAVEnv, weights: Any, alpha: float, gamma: float,
-                      seed: int) -> NDArray[np.float64]:
-    """theta after the two steps of one raw-basis episode cut at two steps (bootstrapping,
-    eq. (26)), with the SGD step of eq. (28) of size ``alpha``, from ``QLearningLFA`` itself."""
-    return QLearningLFA(n_episodes=1, basis="raw", learning_rate=alpha, gamma=gamma,
-                        max_episode_steps=2, truncation="bootstrap", eval_every=None,
-                        random_state=seed).fit(env, weights).theta_
+def td_step_reference(theta: NDArray[np.float64], x_s: NDArray[np.float64], action: int,
+                      reward: float, x_next: NDArray[np.float64], terminated: bool,
+                      gamma: float, alpha: float) -> NDArray[np.float64]:
+    """theta after one step of Algorithm 2 (lines 17-23: the TD target of eq. (26), the SGD
+    step of eq. (28)) from a copy of ``theta``, by the textbook's ``td_update``."""
+    after = np.array(theta, dtype=float)
+    td_update(after, np.asarray(x_s, dtype=float), int(action), float(reward),
+              np.asarray(x_next, dtype=float), bool(terminated), gamma, alpha)
+    return after
 
+
+register(Exercise(
+    key="05-td-step",
+    title="one step of Algorithm 2 by hand: the TD target (eq. (26)) and the SGD step (eq. (28))",
+    reference=td_step_reference,
+    inputs=("theta", "x_s", "action", "reward", "x_next", "terminated", "gamma", "alpha"),
+    compare=close(rtol=1e-9, atol=1e-12),
+    hint="the target is what the step earned plus the discounted value of the best action "
+         "from where it landed (unless it landed on the destination); the error is that "
+         "target minus what the taken action's model predicted at x(s); only that model "
+         "moves, by alpha times the error along x(s)",
+))
+
+LOOP_SETTINGS: dict[str, float] = {"gamma": 0.99, "alpha": 0.05, "epsilon_min": 0.1}
+"""gamma, alpha and the epsilon floor of the episode-loop exercise (the notebook's
+``GAMMA``, ``ALPHA``, ``EPSILON_MIN``)."""
+LOOP_EPISODES = 200
+"""Episodes of every training run the episode-loop exercise checks."""
+
+
+def loop_world() -> UAVEnv:
+    """The hidden check's other small world: 3x3 cells, hop limit 5, the expert's weights."""
+    return UAVEnv(SimConfig(n_rows=3, n_cols=3, hop_limit=5, ue_layout="random", n_ues=18,
+                            ue_seed=3, source_cell=0, destination_cell=8),
+                  weights=DEFAULT_EXPERT_WEIGHTS)
+
+
+def episode_loop_case(world: UAVEnv, seed: int) -> tuple[UAVEnv, FeatureMap, int, int]:
+    """One checked run: ``(world, its one-hot basis, seed, LOOP_EPISODES)``."""
+    return world, raw_basis, seed, LOOP_EPISODES
+
+
+def episode_loop_reference(world: UAVEnv, feature_map: FeatureMap, seed: int,
+                           n_episodes: int, **inputs: Any) -> NDArray[np.float64]:
+    """theta after the textbook's Algorithm 2 (:func:`~uavirl_edu.textbook.algorithm_2.
+    q_learning_lfa`) with :data:`LOOP_SETTINGS` on ``world``."""
+    return q_learning_lfa(world, seed, n_episodes, feature_map=feature_map,
+                          **LOOP_SETTINGS).theta
+
+
+register(Exercise(
+    key="05-episode-loop",
+    minutes=BUILDING_MINUTES,
+    title="Algorithm 2's episode loop (lines 5-24): theta after training on a seeded world",
+    reference=episode_loop_reference,
+    inputs=("env",),
+    cases=lambda env: [episode_loop_case(env, 0)],
+    hidden_cases=lambda env: [episode_loop_case(env, 11), episode_loop_case(loop_world(), 4)],
+    compare=close(rtol=1e-9, atol=1e-12),
+    hint="an episode starts from env.reset() and runs until the environment says it is over; "
+         "every step takes the next (u, random action) pair, explores when u < epsilon and "
+         "otherwise takes the action of largest Q(s, .) (eq. (24), ties to the lowest index), "
+         "steps the environment and makes one TD update from x(s) to x(s'); only reaching the "
+         "destination stops the bootstrap, the hop limit does not",
+))
 
 def one_hot_reference(mdp: FlatMDP, state: int) -> NDArray[np.float64]:
     """x(s) of eq. (25) for the one-hot basis: the package's fitted basis on the distinct
@@ -78,24 +141,14 @@ def normalised_regret_reference(model: Any, env: UAVEnv, weights: Any) -> list[f
 
 
 register(Exercise(
-    key="05-td-step",
-    title="eq. (26), the TD target, and eq. (28), the SGD step, of the raw basis by hand",
-    reference=td_step_reference,
-    inputs=("env", "weights", "alpha", "gamma", "seed"),
-    compare=close(rtol=1e-9, atol=1e-12),
-    hint="start from theta after step 1; eq. (26): Q+ = R(s2) + gamma * max over a' of "
-         "theta[a'] @ x(s2) (the cut step bootstraps); eq. (28): theta[a1] += alpha * (Q+ - "
-         "theta[a1] @ x(s1)) * x(s1) with x(s) = [1, phi(s)]; only row a1 changes",
-))
-
-register(Exercise(
     key="05-one-hot-x",
     title="x(s) of eq. (25) for the one-hot basis",
     reference=one_hot_reference,
     inputs=("mdp", "state"),
     compare=close(),
-    hint="one entry per row of distinct_observations(mdp.phi); the row equal to phi(s) "
-         "(compared at float32 precision) gets 1, every other entry 0",
+    hint="one entry per distinct observation, in the order of distinct_observations; the "
+         "entry of the observation this state shows (compared at the observations' float32 "
+         "precision) is 1, the others 0",
 ))
 
 register(Exercise(
@@ -104,9 +157,9 @@ register(Exercise(
     reference=normalised_regret_reference,
     inputs=("model", "env", "weights"),
     compare=close(rtol=1e-9, atol=1e-12),
-    hint="(V*[0] - V_pi[0]) / (V*[0] - V_rand[0]) from the source (index 0); over all starts "
-         "divide the means, mean(V* - V_pi) / mean(V* - V_rand); answer a pair "
-         "(from_source, over_starts)",
+    hint="the policy's regret as a fraction of the random policy's, from the source (the "
+         "first start cell); over all starts, compare the mean regrets, not the mean of the "
+         "fractions; answer a pair (from_source, over_starts)",
 ))
 
 

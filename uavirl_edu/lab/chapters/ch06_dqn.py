@@ -1,10 +1,9 @@
 """Chapter 6's exercises and stored results: the deep Q-network of section 3.4 (Algorithm 3).
 
-Exercises: the TD target of eq. (26) with a target network for a minibatch, the minibatch loss
-(eq. (29), the MSE loss, and the Huber loss of the defaults) and the Double DQN target (the
-online network picks the next action, the target network values it). Their references run
-the package's own training step of Algorithm 3,
-:meth:`uavirl_edu.learners.dqn.DQN.minibatch_losses`.
+Exercises: the training step of Algorithm 3 (lines 7-15), written by the student into the
+textbook loop of :mod:`uavirl_edu.textbook.algorithm_3` and checked by behaviour; the
+minibatch loss (eq. (29), and Huber's) and the Double DQN target for R runs, whose references
+run the engine's step, :meth:`uavirl_edu.learners.dqn.DQN.minibatch_losses`.
 
 Stored results: ``06-comparison`` (Algorithm 3 with Table 2's values against the defaults, on
 the expert's reward, several seeds) and ``06-irl`` (the DQN inside apprenticeship learning,
@@ -14,14 +13,19 @@ reference or a builder runs, so checking another chapter's answers does not load
 
 from __future__ import annotations
 
+import copy
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..checker import Exercise, close, register
+from ..checker import (BUILDING_MINUTES, MALFORMED, NOT_SOLVED, WRONG, Exercise, close,
+                       register)
 from ..stored import register_stored
 
 __all__ = ["COMPARISON_EPISODES", "COMPARISON_SEEDS", "IRL_EPISODES", "IRL_ITERATIONS",
+           "STEP_WORLD", "STEP_WEIGHTS", "STEP_EPISODES", "STEP_TARGET_UPDATE", "STEP_SECONDS",
+           "PUBLIC_STEPS", "HIDDEN_STEPS", "StepOutcome", "small_world", "step_arguments",
            "training_step", "build_comparison", "build_irl"]
 
 COMPARISON_EPISODES = 10_000
@@ -54,28 +58,171 @@ def training_step(learner: Any, online: Any, target: Any, batch: tuple[Any, ...]
     return targets.numpy().astype(float), losses.numpy().astype(float)
 
 
-def _td_targets(online: Any, target: Any, batch: tuple[Any, ...], phi: Any, gamma: float,
-                double_q: bool) -> np.ndarray:
-    """The targets the DQN's own training step computes for ``batch`` (Double DQN: ``online``
-    picks a', ``target`` values it)."""
-    from ...learners.dqn import DQN
+# -- exercise: lines 7-15 of Algorithm 3, the training step inside the textbook loop ------------
+STEP_WORLD: dict[str, Any] = {"n_rows": 2, "n_cols": 3, "hop_limit": 3, "ue_layout": "random",
+                              "n_ues": 12, "ue_seed": 9, "source_cell": 0, "destination_cell": 5}
+"""The small world the training step is checked on: 2x3 cells, a hop limit of 3."""
+STEP_WEIGHTS = (-0.5, -0.5, 1.0, 0.0, -1.0)
+"""Its reward weights: success pays, interference costs."""
+STEP_EPISODES, STEP_TARGET_UPDATE, STEP_SECONDS = 200, 50, 60.0
+"""The check's training of the textbook loop with the student's step: its episodes, the
+gradient steps between the target network's copies, and the seconds it may take."""
+PUBLIC_STEPS, HIDDEN_STEPS = ((0, False), (0, True)), ((7, False), (9, True))
+"""The (seed, same_network) of the public and the hidden one-step checks
+(:func:`step_arguments`); each seed's minibatch holds a transition that ends at the
+destination."""
+_BATCH, _GAMMA = 24, 0.99
 
-    learner = DQN(gamma=gamma, target_update=1, double_q=double_q, loss="mse")
-    return training_step(learner, online, target, batch, phi)[0]
+
+def small_world() -> Any:
+    """The environment of :data:`STEP_WORLD` with the reward :data:`STEP_WEIGHTS`."""
+    from ... import SimConfig, UAVEnv
+
+    return UAVEnv(SimConfig(**STEP_WORLD), weights=np.array(STEP_WEIGHTS))
 
 
-def _dqn_target(target: Any, batch: tuple[Any, ...], phi: Any, gamma: float) -> np.ndarray:
-    return _td_targets(target, target, batch, phi, gamma, double_q=False)
+def step_arguments(seed: int, same_network: bool = False) -> tuple[Any, ...]:
+    """The arguments ``(memory, rng, q_network, target_network, optimizer, batch_size, gamma)``
+    of a training step mid-training: 300 random transitions of the small world, an online
+    network after 20 Adam steps (the last one's gradients still in ``.grad``), and its copy
+    from before them as target (``same_network``: itself, as in Algorithm 3)."""
+    import torch
+
+    from ...learners.networks import torch_threads
+    from ...textbook.algorithm_3 import ReplayMemory, q_network, training_step
+
+    env, rng = small_world(), np.random.default_rng(seed)
+    memory = ReplayMemory(1000, 5)
+    while memory.n_added < 300:  # random flights
+        (obs, _), done = env.reset(), False
+        while not done:
+            action = int(rng.integers(36))
+            next_obs, reward, terminated, truncated, _ = env.step(action)
+            memory.add(obs, action, reward, next_obs, terminated)
+            obs, done = next_obs, terminated or truncated
+    online = q_network(generator=torch.Generator().manual_seed(seed))
+    target = online if same_network else copy.deepcopy(online)
+    optimizer = torch.optim.Adam(online.parameters(), lr=1e-3)
+    with torch_threads(1):
+        for _ in range(20):
+            training_step(memory, rng, online, target, optimizer, _BATCH, _GAMMA)
+    return (memory, np.random.default_rng(seed + 1), online, target, optimizer, _BATCH, _GAMMA)
+
+
+@dataclass(frozen=True)
+class StepOutcome:
+    """The reference step's loss, how far the student's online network ended from the
+    reference's (the largest difference of a weight), and whether the student's step changed
+    a separate target network."""
+
+    loss: float
+    gap: float
+    target_changed: bool
+
+
+def _outcome(args: tuple[Any, ...], pristine: tuple[Any, ...]) -> StepOutcome:
+    """Run the textbook's step on ``pristine`` (a copy of ``args`` from before the student's
+    step ran on ``args``) and collect both outcomes."""
+    import torch
+
+    from ...textbook.algorithm_3 import training_step
+
+    loss = training_step(*pristine)
+    online, target = args[2], args[3]
+    changed = target is not online and any(
+        not torch.equal(a, b) for a, b in zip(target.parameters(), pristine[3].parameters()))
+    gap = max(float((a - b).abs().max().detach())
+              for a, b in zip(online.parameters(), pristine[2].parameters()))
+    return StepOutcome(loss, gap, changed)
+
+
+def _step_reference(seed: int | None = None,
+                    same_network: bool = False) -> tuple[Any, ...] | None:
+    """A hidden case (seed, same network): the arguments of one training step, on which the
+    comparison runs the student's step and the textbook's. The public check (no case):
+    nothing, the comparison builds its own steps."""
+    return None if seed is None else step_arguments(seed, same_network)
+
+
+def _judge_outcome(loss: Any, outcome: StepOutcome) -> tuple[str, str] | None:
+    if not isinstance(loss, (float, int, np.floating)) or isinstance(loss, bool):
+        return MALFORMED, (f"your step returned {type(loss).__name__} {loss!r:.40}; expected "
+                           "the minibatch loss as a float")
+    if not np.isclose(float(loss), outcome.loss, rtol=1e-5, atol=1e-8):
+        return WRONG, (f"your step's loss is {float(loss):.6g}, the reference's "
+                       f"{outcome.loss:.6g} on the same minibatch")
+    if outcome.target_changed:
+        return WRONG, "your step changed the target network's weights"
+    if outcome.gap > 1e-6:
+        return WRONG, ("after your step the online network's weights differ from the "
+                       f"reference's by up to {outcome.gap:.2g}")
+    return None
+
+
+def _judge_step(step: Any, args: tuple[Any, ...]) -> tuple[str, str] | None:
+    """Run ``step`` on ``args`` and the textbook's step on a copy made before; compare."""
+    pristine = copy.deepcopy(args)
+    try:
+        loss = step(*args)
+    except NotImplementedError:
+        return NOT_SOLVED, ""
+    except Exception as error:  # a student's function: its failure is a verdict
+        return MALFORMED, f"your step raised {type(error).__name__}: {error}"
+    return _judge_outcome(loss, _outcome(args, pristine))
+
+
+def _check_training_step(answer: Any, step: tuple[Any, ...] | None) -> tuple[str, str] | None:
+    """Public check: the student's step on two mid-training steps (a separate target network,
+    then the online network as its own target), then the textbook loop trained with it on the
+    small world for :data:`STEP_EPISODES` episodes: its greedy flight must arrive, within
+    :data:`STEP_SECONDS`; PyTorch on one thread. A hidden case: the student's step on the
+    arguments ``step`` of one training step."""
+    import time
+
+    from ...learners.networks import torch_threads
+    from ...textbook.algorithm_3 import dqn
+    from ...trajectories import rollout
+
+    if not callable(answer):
+        return MALFORMED, f"expected a function, got {type(answer).__name__} {answer!r:.40}"
+    if step is not None:
+        with torch_threads(1):
+            return _judge_step(answer, step)
+    with torch_threads(1):
+        for seed, same_network in PUBLIC_STEPS:
+            found = _judge_step(answer, step_arguments(seed, same_network))
+            if found is not None:
+                own = " (target network = the online network)" if same_network else ""
+                return found[0], f"one training step{own}: {found[1]}" if found[1] else ""
+        env, start = small_world(), time.perf_counter()
+        try:
+            model = dqn(env, n_episodes=STEP_EPISODES, target_update=STEP_TARGET_UPDATE,
+                        random_state=0, step=answer)
+        except Exception as error:  # a student's function: its failure is a verdict
+            return MALFORMED, f"the loop with your step raised {type(error).__name__}: {error}"
+    seconds, flight = time.perf_counter() - start, rollout(env, model)
+    if seconds > STEP_SECONDS:
+        return WRONG, (f"the loop with your step took {seconds:.0f} s for {STEP_EPISODES} "
+                       f"episodes, more than {STEP_SECONDS:.0f} s")
+    if not flight.terminal:
+        return WRONG, (f"trained {STEP_EPISODES} episodes with your step, the greedy flight "
+                       f"{flight.cells} does not reach the destination")
+    return None
 
 
 register(Exercise(
-    key="06-dqn-target",
-    title="eq. (26), the TD target, with a target network, for a minibatch",
-    reference=_dqn_target,
-    inputs=("target", "batch", "phi", "gamma"),
-    compare=close(rtol=1e-5, atol=1e-6),
-    hint="Q+ = R + gamma * max_a' Q_target(s', a') * (1 - done), with the TARGET network's "
-         "values of the next states phi[s'], shape (R, B); Q+ = R where done = 1",
+    key="06-training-step",
+    title="lines 7-15 of Algorithm 3: one training step inside the textbook loop",
+    reference=_step_reference,
+    compare=_check_training_step,
+    hidden_cases=HIDDEN_STEPS,
+    minutes=BUILDING_MINUTES,
+    reveals=("training_step",),
+    hint="the check replays the reference's minibatch, so let the memory draw it with the "
+         "generator you are given; the target of eq. (26) is read off the target network and "
+         "carries no gradient, and nothing is bootstrapped after a transition that ends at the "
+         "destination; eq. (29) is a mean of squares; gradients pile up in .grad until "
+         "something clears them; return the loss as a Python float",
 ))
 
 
@@ -114,14 +261,19 @@ register(Exercise(
     reference=_minibatch_loss,
     cases=_LOSS_CASES,
     compare=close(rtol=1e-5, atol=1e-7),
-    hint="d = Q+ - Q(s, a); 'mse' is mean(d**2) (eq. (29)); 'huber' is the mean of "
-         "0.5 * d**2 where |d| < 1 and |d| - 0.5 elsewhere",
+    hint="work with the differences d between the targets and the estimates; eq. (29) "
+         "averages their squares; Huber's loss is quadratic for small |d| and linear for large "
+         "|d|, the two pieces meeting smoothly at |d| = 1",
 ))
 
 
 def _double_dqn_target(online: Any, target: Any, batch: tuple[Any, ...], phi: Any,
                        gamma: float) -> np.ndarray:
-    return _td_targets(online, target, batch, phi, gamma, double_q=True)
+    """The Double DQN targets the engine's own training step computes for ``batch``."""
+    from ...learners.dqn import DQN
+
+    learner = DQN(gamma=gamma, target_update=1, double_q=True, loss="mse")
+    return training_step(learner, online, target, batch, phi)[0]
 
 
 register(Exercise(
@@ -130,9 +282,10 @@ register(Exercise(
     reference=_double_dqn_target,
     inputs=("online", "target", "batch", "phi", "gamma"),
     compare=close(rtol=1e-5, atol=1e-6),
-    hint="a' = argmax over the ONLINE network's values of phi[s'] (dim 2); then "
-         "Q+ = R + gamma * Q_target(s', a') * (1 - done), reading a' out of the TARGET "
-         "network's values with gather; shape (R, B)",
+    hint="the next action is the one the online network rates highest in s' (along the "
+         "action axis); its value is the one the target network gives that same action; then "
+         "eq. (26) as usual, with nothing bootstrapped where done = 1; one number per run and "
+         "transition",
 ))
 
 

@@ -2,8 +2,8 @@
 eqs. (30)-(31)).
 
 Exercises: the BC training set (features -> action label) of one demonstration, the Gini
-impurity of a node's labels, and a prediction of whether the cloned policy reaches the
-destination from a start the expert never flew from. The references are computed by
+impurity of a node's labels, and the start cells from which the cloned policy reaches the
+destination, most of them starts the expert never flew from. The references are computed by
 :mod:`uavirl_edu.bc`, by scikit-learn's tree (the one ``BehavioralCloning`` fits) and by
 :func:`uavirl_edu.trajectories.rollout`.
 """
@@ -17,9 +17,9 @@ from sklearn.tree import DecisionTreeClassifier
 
 from ...bc import demonstration_dataset
 from ...trajectories import Trajectory, rollout
-from ..checker import Exercise, close, equal, pair, register
+from ..checker import Exercise, close, pair, register, same_list
 
-__all__ = ["root_gini"]
+__all__ = ["bc_arrivals", "root_gini"]
 
 
 # -- exercise 1: the BC training set of one demonstration (eq. (30)) ------------------------
@@ -33,9 +33,8 @@ register(Exercise(
     reference=_dataset,
     inputs=("trajectory",),
     compare=pair("X", "y"),
-    hint="a trajectory of T moves has T + 1 observations obs[0..T] and T actions acts[0..T-1]; "
-         "action a_t is taken in the state of obs[t], so X pairs obs[:-1] with y = acts (the "
-         "last state, where the flight ends, has no action)",
+    hint="a trajectory of T moves has T + 1 observations and T actions: which state was each "
+         "action chosen in, and which state has no action at all? (X has one row per action)",
 ))
 
 
@@ -57,23 +56,30 @@ register(Exercise(
     reference=root_gini,
     cases=[([24, 24, 24, 24],), ([24, 18],), ([24, 18, 13, 20, 31],),
            ([24, 24, 24, 18, 18, 13],), ([7] * 9 + [3],)],
+    hidden_cases=[([13, 13, 20, 20],), ([1, 2, 3, 4, 5],)],
     compare=close(rtol=1e-9, atol=1e-12),
-    hint="Gini = 1 - sum_k p_k^2, p_k the fraction of the labels equal to class k (count each "
-         "distinct label once); a pure node has Gini 0",
+    hint="the fractions p_k come from counting how often each distinct label occurs; a pure "
+         "node has impurity 0 and two equally frequent classes give 1/2",
 ))
 
 
-# -- exercise 3: predict whether BC arrives from an unseen start ----------------------------
-def _reaches(env: Any, policy: Any, start_cell: int) -> bool:
-    return bool(rollout(env, policy, start_cell=start_cell).terminal)
+# -- exercise 3: the starts from which BC arrives -----------------------------------------
+def bc_arrivals(*, env: Any, policy: Any) -> list[int]:
+    """The start cells, in increasing order, from which ``policy`` flown greedily in ``env``
+    (:func:`~uavirl_edu.trajectories.rollout`) reaches the destination; the destination
+    itself is not a start."""
+    return [cell for cell in range(env.config.n_cells)
+            if cell != env.config.destination_cell
+            and rollout(env, policy, start_cell=cell).terminal]
 
 
 register(Exercise(
-    key="07-bc-reaches",
-    title="whether the cloned policy reaches the destination from the given start cell",
-    reference=_reaches,
-    inputs=("env", "policy", "start_cell"),
-    compare=equal(),
-    hint="True or False; fly it: rollout(env, bc, start_cell=...).terminal, and look at which "
-         "cells of that path the expert's demonstrations visited",
+    key="07-bc-arrivals",
+    title="the start cells from which the cloned policy reaches the destination",
+    reference=bc_arrivals,
+    inputs=("env", "policy"),
+    compare=same_list("the list of the starts from which the clone arrives"),
+    hint="fly the cloned policy from every start cell but the destination, with the rollout "
+         "that flew the expert's own path in part 1, and keep the starts whose flight ends by arriving rather than at "
+         "the hop limit; return them as a sorted list of ints",
 ))

@@ -2,7 +2,7 @@
 
 Which cells look alike to a learner at a given hop count (the features of eq. (11)), which
 neighbour a gust pushes the UAV into, and where a policy that copies the expert lands when a
-late gust pushes it into a cell that looks like the expert's.
+gust pushes it off the expert's path (into a cell that may look like the expert's).
 """
 
 from __future__ import annotations
@@ -29,18 +29,16 @@ def gust_cell(cell: int, direction: str, *, env: UAVEnv) -> int:
     return env.world.grid.move(int(cell), MOVES[direction])
 
 
-def clone_lands(*, env: UAVEnv, expert: OptimalExpert, cell: int = 19,
-                direction: str = "SE") -> int:
+def clone_lands(cell: int, direction: str, *, env: UAVEnv, expert: OptimalExpert) -> int:
     """Where the expert's action from ``cell`` (on its path from the source) leads when a gust
-    towards ``direction`` has pushed the UAV into the neighbour on that side first."""
+    towards ``direction`` has pushed the UAV into the neighbour on that side first: what a
+    policy that copies the expert plays in a look-alike cell (the transition table)."""
     plan = expert.plan(env.config.source_cell)
     if cell not in plan.cells[:-1]:
-        raise ValueError(f"cell={cell!r}: the expert's path from the source acts only in "
-                         f"cells {list(plan.cells[:-1])}")
+        raise ValueError(f"cell = {cell!r} is invalid: the expert's path from the source acts "
+                         f"only in cells {list(plan.cells[:-1])}")
     action = int(plan.actions[plan.cells.index(cell)])
-    env.reset(options={"start_cell": gust_cell(cell, direction, env=env)})
-    _, _, _, _, info = env.step(action)
-    return int(info["cell"])
+    return int(env.tables.next_cell[gust_cell(cell, direction, env=env), action])
 
 
 register(Exercise(
@@ -48,11 +46,13 @@ register(Exercise(
     title="the cells that look alike to a learner at a hop count (the features of eq. (11))",
     reference=feature_twins,
     cases=[(19, 6), (2, 2), (3, 5), (1, 1), (24, 7), (5, 4), (12, 3)],
+    hidden_cases=[(7, 2), (16, 4)],
     inputs=("env",),
     compare=equal(),
-    hint="compare env.features.values[c, hops] (every power) with values[cell, hops] using "
-         "np.array_equal, for every cell c, and return the equal ones as a sorted list of ints "
-         "(cell itself among them)",
+    hint="a learner sees a state only through its features, at every power it might use: "
+         "two cells look alike at a hop count when their whole feature rows agree exactly, "
+         "not just nearly; return the look-alikes as a sorted list of ints, the cell itself "
+         "among them",
 ))
 
 register(Exercise(
@@ -60,19 +60,22 @@ register(Exercise(
     title="which neighbour a gust pushes the UAV into",
     reference=gust_cell,
     cases=[(0, "SE"), (0, "N"), (0, "S"), (12, "NW"), (12, "SW"), (24, "N"), (7, "NE")],
+    hidden_cases=[(6, "S"), (18, "NE")],
     inputs=("env",),
     compare=equal(),
-    hint="env.world.grid.neighbour_table[cell, MOVES[direction]] is the neighbour, -1 off "
-         "the grid, where the UAV stays in cell; return an int",
+    hint="a direction name is a move: its index is its place in MOVE_NAMES, and the grid's "
+         "neighbour table gives the neighbour on that side, with a special value off the map, "
+         "where the UAV stays put; return an int",
 ))
 
 register(Exercise(
     key="09-clone-lands",
-    title="where the expert's action from cell 19 leads after a late gust towards SE",
+    title="where the expert's action from a cell of its path leads after a gust pushed the UAV",
     reference=clone_lands,
+    cases=[(19, "SE"), (0, "N"), (3, "N"), (9, "S"), (14, "NW"), (2, "SW"), (1, "NE")],
     inputs=("env", "expert"),
     compare=equal(),
-    hint="the expert's action in cell 19 is nominal.actions[nominal.cells.index(19)]; look up "
-         "env.tables.next_cell[23, that action] (a move off the map leaves the UAV where it "
-         "is); return an int",
+    hint="two steps: first where the gust puts the UAV (your exercise 2), then where the "
+         "action the expert chose in the cell it was blown out of leads from there; the "
+         "transition table answers the second, off the map included; return an int",
 ))

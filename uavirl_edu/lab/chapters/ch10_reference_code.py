@@ -16,9 +16,11 @@ register(Exercise(
     reference=lambda power_mw, distance_m: float(rc.throughput(power_mw,
                                                                rc.channel_gain(distance_m))),
     cases=[(50.0, 50.0), (150.0, 50.0), (200.0, 50.0), (100.0, 70.0), (80.0, 35.0)],
+    hidden_cases=[(120.0, 60.0), (60.0, 40.0)],
     compare=close(rtol=1e-6),
-    hint="the gain is |h|^2 = 2 G^2 / d^4 with G = 100 and d in metres; the throughput is "
-         "log2(1 + P_mW |h|^2), no noise and no bandwidth",
+    hint="the code's gain falls with the fourth power of the distance (in metres), and its "
+         "SNR is the power in mW times that gain, with no noise and no bandwidth: the result "
+         "is in bit/s/Hz, well below 1 at 50 m",
 ))
 
 
@@ -33,9 +35,10 @@ register(Exercise(
     title="the authors' code's five features of a state reached (cell, power)",
     reference=_code_features,
     cases=[(9, 4), (14, 5), (24, 5), (16, 0), (4, 2)],
+    hidden_cases=[(11, 3), (20, 1)],
     inputs=("env",),
     compare=close(rtol=1e-6, atol=1e-9),
-    hint="in the code's order: (hops to 24 / 6)^2; 5 in cell 24 else 0; ((n(c) - 4) / 25)^2; "
-         "(T(P) / T(200 mW))^2; ((I(c, P) - I_min) / (I_max - I_min))^2, each of the last "
-         "four squared after scaling",
+    hint="follow the code's order, which is not the paper's; every feature but the success "
+         "one is scaled first and squared after, and the scaling constants are the world's "
+         "(part 3 printed them); the success feature is 5, not 1",
 ))

@@ -10,7 +10,7 @@ import numpy as np
 from ...expert import DEFAULT_EXPERT_WEIGHTS
 from ...irl import feature_expectation
 from ...maxent import expected_feature_expectation, log_likelihood, soft_value_iteration
-from ..checker import Exercise, close, equal, register
+from ..checker import Exercise, close, register
 
 SOFT_STATE = (0 * 9 + 7) * 6 + 0
 """The flat index of the state (cell 0, hop 7, power index 0) of exercise 11-soft-value."""
@@ -26,17 +26,24 @@ def _moment_gap(*, env: Any, demo: Any) -> np.ndarray:
     return mu_e - expected_feature_expectation(env, soft_value_iteration(env, w).pi)
 
 
-def _step_raises_likelihood(*, env: Any, demo: Any) -> bool:
+STEP_SIZE = 1e-3
+"""The step along the moment gap of exercise 11-likelihood-change."""
+
+
+def _likelihood_change(*, env: Any, demo: Any) -> float:
+    """How much one step of :data:`STEP_SIZE` along the moment gap, from the expert's weights,
+    changes the demonstration's log-likelihood."""
     w = np.asarray(DEFAULT_EXPERT_WEIGHTS, dtype=float)
-    step = w + 1e-3 * _moment_gap(env=env, demo=demo)
-    return bool(log_likelihood(step, [demo], env) > log_likelihood(w, [demo], env))
+    step = w + STEP_SIZE * _moment_gap(env=env, demo=demo)
+    return float(log_likelihood(step, [demo], env) - log_likelihood(w, [demo], env))
 
 
-def _closest_pair(*, families: Any) -> tuple[str, str]:
+def _family_cosines(*, families: Any) -> np.ndarray:
+    """The cosines between the reward families' recovered rewards, in the order of
+    ``REWARD_FAMILIES`` (row and column)."""
     from ...widgets.irl_families import REWARD_FAMILIES
 
-    pairs = [(a, b) for i, a in enumerate(REWARD_FAMILIES) for b in REWARD_FAMILIES[i + 1:]]
-    return max(pairs, key=lambda pair: families.cosine(*pair))
+    return np.array([[families.cosine(a, b) for b in REWARD_FAMILIES] for a in REWARD_FAMILIES])
 
 
 register(Exercise(
@@ -45,9 +52,10 @@ register(Exercise(
     reference=_soft_value,
     inputs=("env",),
     compare=close(rtol=1e-9, atol=1e-9),
-    hint="the successors of (0, 7, 0) are at hop 8, the hop limit, where V = 0, so "
-         "Q(s, a) = w . phi(next_cell[0, a], 8, power_of_action[a]); then log-sum-exp over "
-         "the 36 actions",
+    hint="every successor of (0, 7, 0) sits at the hop limit, where nothing follows, so each "
+         "action's Q is the reward of the state it reaches (its cell, its power, the hop "
+         "count after the step); the soft value is a log-sum-exp over all 36 actions, not "
+         "their max",
 ))
 register(Exercise(
     key="11-moment-gap",
@@ -55,26 +63,28 @@ register(Exercise(
     reference=_moment_gap,
     inputs=("env", "demo"),
     compare=close(rtol=1e-9, atol=1e-9),
-    hint="mu_E is feature_expectation([demo], 0.99, form='reached') (the states reached, as "
-         "mu_pi counts them); mu_pi is "
-         "expected_feature_expectation(env, soft_value_iteration(env, w).pi) at the expert's "
-         "weights w",
+    hint="the gradient is the demonstration's discounted feature counts minus the soft "
+         "policy's expected ones, at the expert's weights; both sides must count the same "
+         "states (the soft policy's counts the states reached), so check which form of eq. "
+         "(15) your mu_E uses",
 ))
 register(Exercise(
-    key="11-likelihood-step",
-    title="predict whether a small step along the moment gap raises the log-likelihood",
-    reference=_step_raises_likelihood,
+    key="11-likelihood-change",
+    title="the change of the log-likelihood after a small step along the moment gap",
+    reference=_likelihood_change,
     inputs=("env", "demo"),
-    compare=equal(),
-    hint="the moment gap is the gradient of the (discounted) log-likelihood; a small enough "
-         "step along a gradient goes uphill",
+    compare=close(rtol=1e-6, atol=1e-12),
+    hint="measure it: the demonstration's log-likelihood after the step minus before, both at "
+         "full precision; if the moment gap is the gradient, the change is close to (not "
+         "equal to) the step size times the gap's squared length, a check of your sign",
 ))
 register(Exercise(
-    key="11-closest-families",
-    title="the two reward families whose recovered rewards point in the closest directions",
-    reference=_closest_pair,
+    key="11-family-cosines",
+    title="the cosines between the three reward families' recovered rewards",
+    reference=_family_cosines,
     inputs=("families",),
-    compare=equal(),
-    hint="compare families.cosine(a, b) over the three pairs of REWARD_FAMILIES, each pair in "
-         "the order of REWARD_FAMILIES",
+    compare=close(rtol=1e-9, atol=1e-12),
+    hint="each family's weights are a unit vector, so the cosine of two of them needs no "
+         "division; the matrix follows the order of REWARD_FAMILIES in rows and columns, is "
+         "symmetric and has ones on its diagonal",
 ))

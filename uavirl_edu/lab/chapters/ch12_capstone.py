@@ -5,10 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
-
 from ...irl import feature_expectation
-from ...trajectories import rollout
-from ..checker import Exercise, close, equal, register
+from ..checker import Exercise, close, register, same_list
 
 register(Exercise(
     key="12-mu-e",
@@ -16,26 +14,29 @@ register(Exercise(
     reference=lambda *, demonstration: feature_expectation([demonstration], 0.99),
     inputs=("demonstration",),
     compare=close(rtol=1e-6, atol=1e-9),
-    hint="mu_E = sum_{t=0}^{T} gamma^t phi(s_t), eq. (15) as printed: the features of every "
-         "state from the start, demonstration.obs, the first one undiscounted",
+    hint="eq. (15) as printed counts every state of your flight from the start, the first one "
+         "undiscounted; one row of demonstration.obs per state, so T moves give T + 1 rows",
 ))
 
 
-def _apprentice_matches(*, al: Any, env: Any, demonstration: Any) -> bool:
-    """True when the apprentice's greedy flight from the source flies the demonstration's
-    cells."""
-    return list(rollout(env, al).cells) == list(demonstration.cells)
+def _matching_iterations(*, al: Any, demonstration: Any) -> list[int]:
+    """The iterations (numbered from 1) of Algorithm 1 whose policy, flown from the source,
+    visits exactly the cells of ``demonstration``."""
+    cells = [int(c) for c in demonstration.cells]
+    return [int(record.iteration) for record in al.history_
+            if [int(c) for c in record.trajectory.cells] == cells]
 
 
 register(Exercise(
-    key="12-predict-match",
-    title="predict whether the apprentice flies exactly the cells of your demonstration",
-    reference=_apprentice_matches,
-    inputs=("al", "env", "demonstration"),
-    compare=equal(),
-    hint="Algorithm 1 sees your flight only through mu_E and stops once D < epsilon_IRL; the "
-         "exact planner then flies the optimum of the recovered reward: are your cells optimal "
-         "for it? (matching feature expectations neither forces nor forbids matching cells)",
+    key="12-matching-iterations",
+    title="the iterations of Algorithm 1 whose policy flies exactly the cells of your flight",
+    reference=_matching_iterations,
+    inputs=("al", "demonstration"),
+    compare=same_list("the list of the iterations that fly your cells"),
+    hint="Algorithm 1 keeps one record per iteration, with the flight its policy flew from the "
+         "source; compare each flight's cells with yours, cell by cell and in order (the "
+         "powers do not count), and collect the iteration numbers, counted from 1 as the "
+         "records count them; an empty list is a possible answer",
 ))
 register(Exercise(
     key="12-hyper-distance",
@@ -43,6 +44,7 @@ register(Exercise(
     reference=lambda *, al: float(al.hyper_distances_[-1]),
     inputs=("al",),
     compare=close(rtol=1e-6, atol=1e-9),
-    hint="take w and mu of al.history_[-1] and mu_E from al.mu_expert_; D is the absolute "
-         "value of the dot product of w with mu_E - mu",
+    hint="D measures the gap between the two feature expectations only along the last "
+         "iteration's weights: project mu_E - mu_i on w and drop the sign (not the length of "
+         "mu_E - mu_i)",
 ))
