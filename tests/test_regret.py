@@ -637,3 +637,27 @@ def test_bad_flights_raise(tiny):
         regret(Uncopyable(0), tiny, weights=DEFAULT_EXPERT_WEIGHTS)
     with pytest.raises(ValueError, match="gamma"):
         flown_returns(FixedAction(0), tiny, DEFAULT_EXPERT_WEIGHTS, gamma=0)
+
+
+@pytest.mark.parametrize("learner", ["qlearning", "dqn"])
+def test_the_regret_of_a_learner_that_reads_the_cell_is_that_of_its_actions(learner: str
+                                                                             ) -> None:
+    """q_values of a Markov learner are read on the Markov observation of every state: the
+    regret is that of the same learner asked for one action at a time through act."""
+    from uavirl_edu.learners.dqn import DQN
+    from uavirl_edu.learners.qlearning_lfa import QLearningLFA
+
+    env, w = UAVEnv(), np.array(DEFAULT_EXPERT_WEIGHTS, dtype=float)
+    model = (QLearningLFA(n_episodes=300, observation="markov", random_state=0)
+             if learner == "qlearning" else
+             DQN(n_episodes=40, observation="markov", random_state=0)).fit(env, w)
+
+    class OneActionAtATime:
+        markov = True
+
+        def act(self, obs, info):
+            return model.act(obs, info)
+
+    read, asked = regret(model, env, w), regret(OneActionAtATime(), env, w)
+    for field in dataclasses.fields(read):
+        np.testing.assert_array_equal(getattr(read, field.name), getattr(asked, field.name))

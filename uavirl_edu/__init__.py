@@ -22,6 +22,7 @@ __all__ = [
     "ExperimentConfig", "ExperimentResult", "run_experiment",
     "BehavioralCloning",
     "Regret",
+    "MarkovObservation", "OBSERVATIONS", "observation_table",
 ]
 __version__ = "0.1.0"
 
@@ -58,6 +59,9 @@ _EXPORTS = {
     "Policy": "policies",
     "ScriptedPolicy": "policies",
     "Regret": "regret",
+    "MarkovObservation": "observations",
+    "OBSERVATIONS": "observations",
+    "observation_table": "observations",
     "Trajectory": "trajectories",
     "load_trajectories": "trajectories",
     "rollout": "trajectories",

@@ -100,7 +100,7 @@ def app_command(args: argparse.Namespace) -> int:
 
 def _grade(args: argparse.Namespace) -> int:
     """``lab grade DIR``: grade every submitted chapter in DIR and write the gradebook."""
-    from .lab.grading import grade_submissions, write_gradebook
+    from .lab.grading import BY_HAND, NOT_A_CHAPTER, grade_submissions, write_gradebook
     out = args.out if args.out is not None else args.submissions / "gradebook.csv"
     problem = check_out_dir(out.parent)
     if problem is not None:
@@ -111,10 +111,13 @@ def _grade(args: argparse.Namespace) -> int:
         raise CommandError(str(error)) from None
     totals: dict[str, list[int]] = {}
     for row in rows:
+        if row.verdict == NOT_A_CHAPTER:
+            print(f"{row.student_file}: skipped, not a chapter")
+            continue
         earned = totals.setdefault(row.student_file, [0, 0, 0])
         earned[0] += row.points or 0
         earned[1] += row.max_points if row.points is not None else 0
-        earned[2] += row.points is None
+        earned[2] += row.verdict == BY_HAND
     for name, (points, possible, by_hand) in totals.items():
         extra = f", {by_hand} written answer(s) to grade by hand" if by_hand else ""
         print(f"{name}: {points}/{possible} points{extra}")
@@ -159,7 +162,11 @@ def lab_command(args: argparse.Namespace) -> int:
     if problem is not None:
         raise CommandError(problem)
     from .lab.student import write_student_versions
-    written = write_student_versions(args.out, args.notebooks)
+    try:
+        written = write_student_versions(args.out, args.notebooks, force=args.force)
+    except ValueError as error:
+        raise CommandError(str(error).replace("out = ", "--out = ", 1)
+                           .replace("force = True / --force", "--force")) from None
     print(f"wrote {len(written)} student notebooks (solutions and hidden tests removed) into "
           f"{args.out}/")
     return 0
@@ -348,6 +355,9 @@ def _parser() -> argparse.ArgumentParser:
     p_student = lab_sub.add_parser("student", parents=[common], help="write the chapters "
                                    "without their solutions (nbgrader's markers)")
     p_student.add_argument("--out", type=Path, required=True, help="output folder")
+    p_student.add_argument("--force", action="store_true",
+                           help="replace student notebooks already in --out (a student's "
+                           "edits are lost)")
     p_student.add_argument("--notebooks", type=Path, default=None,
                            help="the chapters' folder (default: this clone's notebooks/)")
     lab_sub.add_parser("list", parents=[common], help="every exercise's key and title")

@@ -88,7 +88,9 @@ class UAVEnv(gym.Env):
     ## Observation Space
     ``Box(0, 1, (5,), float32)``: the features of eq. (11), (distance, hops, success,
     throughput, interference); see :mod:`uavirl_edu.features`. The bounds are the feature
-    table's (``config.feature_model = "reference-code"``: success reaches 5).
+    table's (``config.feature_model = "reference-code"``: success reaches 5). Two cells can
+    share every feature; :class:`~uavirl_edu.observations.MarkovObservation` wraps the
+    environment to add a one-hot of the cell and the hop fraction (a Markov observation).
 
     ## Starting State
     The source cell (``options={"start_cell": k}`` picks another), zero hops, and the lowest

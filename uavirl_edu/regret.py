@@ -87,6 +87,7 @@ from .env import UAVEnv
 from .expert import OptimalExpert
 from .features import N_FEATURES, check_weights
 from .learners.flat_mdp import FlatMDP
+from .observations import observation_table
 from .trajectories import rollout
 
 
@@ -351,7 +352,9 @@ def policy_actions(policy: Any, env: UAVEnv) -> NDArray[np.int64]:
     actions = np.full(n_states, -1, dtype=np.int64)
     name = type(policy).__name__
     if hasattr(policy, "q_values"):
-        q = np.asarray(_call(policy, "q_values", mdp.phi.astype(np.float32)))
+        observation = getattr(policy, "observation", "features")  # what the learner reads
+        q = np.asarray(_call(policy, "q_values",
+                             observation_table(env, observation).astype(np.float32)))
         if q.shape != (n_states, n_actions):
             raise ValueError(f"{name}.q_values returned shape {q.shape}: expected "
                              f"({n_states}, {n_actions}), one row per state and one column "

@@ -172,3 +172,17 @@ def test_stored_results_are_registered_and_shipped():
     first = irl["runs"][0]["history"]
     assert [r["iteration"] for r in first] == list(range(1, len(first) + 1))
     assert all(len(r["episode_returns"]) == 10_000 for r in first if "episode_returns" in r)
+
+
+def test_the_td_step_graded_on_inputs_the_student_cannot_change() -> None:
+    """At grading the hidden check rebuilds the step's inputs: an answer computed after the
+    student set gamma = 0 in the notebook passes the public check on those inputs, and fails
+    the hidden one."""
+    from uavirl_edu.lab.chapters.ch05_qlearning_lfa import td_step_inputs, td_step_reference
+
+    inputs = td_step_inputs()
+    assert lab.check("05-td-step", td_step_reference(**inputs), hidden=True, **inputs).solved
+    tampered = {**inputs, "gamma": 0.0}
+    no_bootstrap = td_step_reference(**tampered)
+    assert lab.check("05-td-step", no_bootstrap, **tampered).solved
+    assert not lab.check("05-td-step", no_bootstrap, hidden=True, **inputs).solved

@@ -12,8 +12,8 @@ from uavirl_edu.cli import main
 from uavirl_edu.lab import check
 from uavirl_edu.lab import checker
 from uavirl_edu.lab.checker import CORRECT, NOT_SOLVED, WRONG, Exercise, equal, exercises
-from uavirl_edu.lab.grading import BY_HAND, NOT_RUN, TIMED_OUT, grade_submissions, write_gradebook
-from uavirl_edu.lab.student import student_notebook
+from uavirl_edu.lab.grading import BY_HAND, NOT_A_CHAPTER, NOT_RUN, TIMED_OUT, grade_submissions, write_gradebook
+from uavirl_edu.lab.student import student_notebook, tag_for_nbgrader
 
 NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 CHAPTER = "01_simulator.ipynb"
@@ -103,7 +103,8 @@ def test_a_notebook_past_its_time_limit_is_graded_as_far_as_it_ran(tmp_path: Pat
 
 
 def test_hidden_checks_run_only_when_asked(monkeypatch, capsys) -> None:
-    toy = Exercise(key="99-double", title="twice x", reference=lambda x, offset: 2 * x, hint="x + x",
+    toy = Exercise(key="99-double", title="twice x", reference=lambda x, offset: 2 * x,
+                   hint="x + x",
                    cases=[(1,), (2,)], hidden_cases=lambda offset: [(offset + 7,)],
                    inputs=("offset",), compare=equal())
     monkeypatch.setitem(checker._REGISTRY, toy.key, toy)
@@ -132,12 +133,32 @@ def test_bad_submissions_are_refused_before_anything_runs(tmp_path: Path) -> Non
     with pytest.raises(ValueError, match="holds no notebook"):
         grade_submissions(tmp_path)
     (tmp_path / "essay.ipynb").write_text("{}")
-    with pytest.raises(ValueError, match="essay.ipynb is not a chapter"):
+    with pytest.raises(ValueError, match="none of its notebooks is a chapter"):
         grade_submissions(tmp_path)
     with pytest.raises(ValueError, match="timeout_s = 0 is invalid"):
         grade_submissions(tmp_path, timeout_s=0)
     with pytest.raises(ValueError, match="is invalid: expected a folder holding the submitted"):
         grade_submissions(tmp_path / "missing")
+
+
+def test_a_stray_notebook_is_skipped_and_a_chapter_edited_since_is_graded_by_its_own_tests(
+        tmp_path: Path) -> None:
+    instructor = tmp_path / "notebooks"
+    instructor.mkdir()
+    chapter = nbformat.read(NOTEBOOKS / CHAPTER, as_version=4)
+    chapter.cells.insert(1, nbformat.v4.new_markdown_cell("A note added after the hand-out."))
+    tag_for_nbgrader(chapter, CHAPTER[:-6])  # every grade_id after the new cell moves by one
+    nbformat.write(chapter, instructor / CHAPTER)
+    submitted = tmp_path / "submitted"
+    submitted.mkdir()
+    nbformat.write(_solved(_student_copy()), submitted / CHAPTER)
+    nbformat.write(nbformat.v4.new_notebook(), submitted / "Untitled.ipynb")
+    rows = grade_submissions(submitted, instructor, timeout_s=120)
+    assert [(r.student_file, r.verdict) for r in rows if r.student_file == "Untitled.ipynb"] == [
+        ("Untitled.ipynb", NOT_A_CHAPTER)]
+    graded = [r for r in rows if r.student_file == CHAPTER]
+    assert graded and {r.verdict for r in graded} == {CORRECT}
+    assert {r.exercise for r in graded} == set(_keys(1))
 
 
 def test_a_written_answer_is_left_to_the_instructor(tmp_path: Path) -> None:

@@ -40,7 +40,8 @@ def _chapter(name: str) -> nbformat.NotebookNode:
     return nbformat.read(path, as_version=4)
 
 
-RUN_S = {row[0].split("]")[0].strip("["): float(row[1]) for row in _table("## Minutes per chapter")}
+RUN_S = {row[0].split("]")[0].strip("["): float(row[1])
+         for row in _table("## Minutes per chapter")}
 
 
 def test_the_chapter_table_holds_every_chapter_and_its_own_numbers() -> None:
@@ -77,3 +78,6 @@ def test_each_path_plans_its_chapters_within_its_hours(heading: str) -> None:
         assert stop - start >= minutes, f"chapter {chapter} needs {minutes} minutes"
         planned_in_all += minutes
     assert end == length and planned_in_all <= most
+    stated = re.search(r"The chapters plan (\d+) minutes", GUIDE.split(heading, 1)[1]
+                       .split("\n## ", 1)[0])
+    assert stated is None or int(stated.group(1)) == planned_in_all

@@ -33,7 +33,7 @@ def test_a_right_function_is_correct(capsys: pytest.CaptureFixture[str]) -> None
 
 @pytest.mark.parametrize("answer, status, says", [
     (lambda t, c1, c2: 1.0 / (1.0 + c1 * np.exp(-c2 * t)), WRONG, "not the reference value"),
-    (lambda t, c1, c2: "high", MALFORMED, "expected a number, got str"),
+    (lambda t, c1, c2: "high", MALFORMED, "expected a real number, got str"),
     (lambda t, c1, c2: [0.1, 0.2], MALFORMED, "got shape (2,)"),
     (lambda t: t, MALFORMED, "raised TypeError"),
     (lambda t, c1, c2: t / 0.0 if False else 1 / 0, MALFORMED, "raised ZeroDivisionError"),
@@ -55,6 +55,39 @@ def test_a_stub_that_raises_not_implemented_is_not_solved_yet() -> None:
     def stub(theta: float, c1: float, c2: float) -> float:
         raise NotImplementedError()
     assert lab.check("02-los-probability", stub).status == NOT_SOLVED
+
+
+class _Hostile:
+    """An answer whose conversions and repr all raise."""
+
+    def __array__(self, *args, **kwargs):
+        raise RuntimeError("no array")
+
+    def __float__(self):
+        raise RuntimeError("no float")
+
+    def __repr__(self):
+        raise RuntimeError("no repr")
+
+
+@pytest.mark.parametrize("answer", [np.array([[8, 4], [8, 4]]), np.array(5), _Hostile()],
+                         ids=["2-d array", "0-d array", "hostile object"])
+def test_an_answer_that_cannot_be_compared_is_malformed_not_a_traceback(answer) -> None:
+    from uavirl_edu.env import UAVEnv
+    assert lab.check("01-always-north", answer, env=UAVEnv()).status == MALFORMED
+    if isinstance(answer, _Hostile):
+        assert lab.check("02-los-probability", lambda *args: answer).status == MALFORMED
+
+
+@pytest.mark.parametrize("kind", ["complex", "numeric string", "masked", "bool"])
+def test_close_is_not_fooled_by_type(kind: str) -> None:
+    def answer(angle: float, c1: float, c2: float):
+        right = float(los_probability(angle, c1, c2))
+        return {"complex": complex(right, 0.0), "numeric string": str(right),
+                "masked": np.ma.masked_all(()), "bool": right > 0.5}[kind]
+    assert lab.check("02-los-probability", answer).status == MALFORMED
+    assert lab.check("02-los-probability", lambda a, c1, c2: float(los_probability(a, c1, c2))
+                     ).status == CORRECT
 
 
 def test_value_answers_compare_shape_and_entries() -> None:
@@ -176,6 +209,25 @@ def test_the_students_guide_leaves_out_the_instructors_sections(tmp_path: Path) 
     assert not any(line in copy for line in instructor)
 
 
+def test_a_second_write_never_replaces_a_students_notebook(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "lab"
+    write_student_versions(out)
+    edited = out / "03_features_and_expert.ipynb"
+    edited.write_text(edited.read_text() + " ")  # the student's work
+    before = edited.read_bytes()
+    with pytest.raises(ValueError, match=r"out = .* already holds 00_overview.ipynb, .*"
+                                         r"03_features_and_expert.ipynb.*force"):
+        write_student_versions(out)
+    assert edited.read_bytes() == before
+    assert main(["lab", "student", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--out = " in err and "--force" in err and len(err.strip().splitlines()) == 1
+    assert edited.read_bytes() == before
+    assert main(["lab", "student", "--out", str(out), "--force"]) == 0
+    assert edited.read_bytes() != before
+
+
 def test_the_lab_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["lab", "student", "--out", str(tmp_path / "s")]) == 0
     assert "student notebooks" in capsys.readouterr().out
@@ -197,6 +249,9 @@ def test_stored_results_are_json_and_name_their_rebuild_command(tmp_path: Path) 
         json.loads(path.read_text(encoding="utf-8"))
     with pytest.raises(ValueError, match=r"lab data --only 99-none"):
         load_stored("99-none")
+    for name in ("../../../etc/evil", "05-x/../../y", "05-X", None, 123, "05-a.json"):
+        with pytest.raises(ValueError, match=rf"name = {re.escape(repr(name))} is invalid"):
+            load_stored(name)
     with pytest.raises(ValueError, match=r"only = '99-none' is invalid"):
         build_stored("99-none", tmp_path)
 

@@ -539,7 +539,7 @@ def test_save_returns_the_path_and_stores_a_checksum(saved, tmp_path):
     path = model.save(tmp_path / "sub" / "q.npz")
     assert path == tmp_path / "sub" / "q.npz" and path.is_file()
     assert str(fields["sha256"]) == digest(fields) and len(str(fields["sha256"])) == 64
-    assert int(fields["version"]) == _VERSION == 4
+    assert int(fields["version"]) == _VERSION == 5
 
 
 def test_an_edited_file_fails_its_checksum(saved, tmp_path):
@@ -554,10 +554,10 @@ def test_an_edited_file_fails_its_checksum(saved, tmp_path):
 
 def test_a_file_of_the_previous_format_version_is_not_supported(saved, tmp_path):
     _, fields = saved
-    path = tmp_path / "v3.npz"
-    np.savez(path, **{**fields, "version": np.array(3)})  # 3 had no sha256 and no checks
-    with pytest.raises(ValueError, match=r"v3\.npz'.*QLearningLFA file.*'version'.*"
-                       r"version 3.*not supported"):
+    path = tmp_path / "v4.npz"
+    np.savez(path, **{**fields, "version": np.array(4)})  # 4 had no observation encoding
+    with pytest.raises(ValueError, match=r"v4\.npz'.*QLearningLFA file.*'version'.*"
+                       r"version 4.*not supported"):
         QLearningLFA.load(path)
 
 

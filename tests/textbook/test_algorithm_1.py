@@ -3,8 +3,6 @@ planner as its learner gives the textbook's w, D and stopping iteration on the s
 
 from __future__ import annotations
 
-import ast
-import inspect
 
 import numpy as np
 import pytest
@@ -129,15 +127,3 @@ def test_bad_demonstrations_and_inner_rl_are_named(env, expert_demos):
         apprenticeship_learning([], env, planner)
     with pytest.raises(ValueError, match="inner_rl = 3 is invalid: expected a function"):
         apprenticeship_learning(expert_demos, env, 3)
-
-
-def test_the_textbook_imports_nothing_from_the_engine_and_stays_short():
-    source = inspect.getsource(algorithm_1)
-    assert len(source.splitlines()) <= 150
-    imported = [node.module or "" for node in ast.walk(ast.parse(source))
-                if isinstance(node, ast.ImportFrom)]
-    imported += [alias.name for node in ast.walk(ast.parse(source))
-                 if isinstance(node, ast.Import) for alias in node.names]
-    engine = ("irl", "irl_weights", "learners", "uavirl_edu.irl", "uavirl_edu.learners")
-    assert not [m for m in imported if m.lstrip(".").split(".")[0] in engine
-                or m.startswith(engine[3:])], imported

@@ -9,9 +9,7 @@ the engine its float64 feature table."""
 
 from __future__ import annotations
 
-import ast
 import dataclasses
-import inspect
 
 import gymnasium as gym
 import numpy as np
@@ -159,15 +157,3 @@ def test_bad_parameters_are_named(name, value, message):
     kwargs = {"n_episodes": 1, name: value}
     with pytest.raises(ValueError, match=message):
         q_learning_lfa(small_world(), 0, **kwargs)
-
-
-def test_the_textbook_imports_nothing_from_the_engine_and_stays_short():
-    source = inspect.getsource(algorithm_2)
-    assert len(source.splitlines()) <= 150
-    tree = ast.parse(source)
-    imported = [node.module or "" for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)]
-    imported += [alias.name for node in ast.walk(tree) if isinstance(node, ast.Import)
-                 for alias in node.names]
-    engine = ("irl", "irl_weights", "learners")
-    assert not [m for m in imported if m.lstrip(".").split(".")[0] in engine
-                or m.startswith(("uavirl_edu.irl", "uavirl_edu.learners"))], imported

@@ -23,6 +23,8 @@ same weights one minibatch's TD targets (eq. (26)) and loss (eq. (29)) are equal
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import torch
@@ -188,9 +190,13 @@ def test_a_greedy_dqn_flies_and_is_scored(small_env):
 
 @pytest.mark.parametrize("name, value", [("n_episodes", 0), ("batch_size", 1.5),
                                          ("buffer_size", True), ("target_update", -1),
-                                         ("train_frequency", 0)])
-def test_bad_counts_are_rejected(small_env, name, value):
-    with pytest.raises(ValueError, match=f"{name} = "):
+                                         ("train_frequency", 0), ("learning_starts", "10"),
+                                         ("hidden_sizes", (30, 0)), ("hidden_sizes", 30),
+                                         ("gamma", 2.0), ("gamma", True),
+                                         ("epsilon_min", -0.1), ("learning_rate", 0.0),
+                                         ("learning_rate", "fast")])
+def test_bad_arguments_are_rejected_before_training(small_env, name, value):
+    with pytest.raises(ValueError, match=f"{name} = {re.escape(repr(value))} is invalid"):
         dqn(small_env, **{name: value})
 
 

@@ -17,6 +17,7 @@ gradebook reads them); when :data:`LOG_ANSWERS` is set too, each line also holds
 
 from __future__ import annotations
 
+import copy
 import importlib
 import json
 import os
@@ -28,8 +29,8 @@ from typing import Any, Literal
 import numpy as np
 
 __all__ = ["Exercise", "Verdict", "check", "exercises", "register", "close", "equal", "pair",
-           "same_list",
-           "NOT_SOLVED", "CORRECT", "WRONG", "MALFORMED", "GRADE_LOG", "LOG_ANSWERS", "BUILDING_MINUTES", "STATUSES", "answer_texts"]
+           "same_list", "answer_texts", "NOT_SOLVED", "CORRECT", "WRONG", "MALFORMED", "STATUSES",
+           "GRADE_LOG", "LOG_ANSWERS", "BUILDING_MINUTES"]
 
 CORRECT, WRONG, MALFORMED, NOT_SOLVED = "correct", "not yet right", "malformed", "not solved yet"
 Status = Literal["correct", "not yet right", "malformed", "not solved yet"]
@@ -47,14 +48,19 @@ Comparison = Callable[[Any, Any], "tuple[Status, str] | None"]
 
 def close(rtol: float = 1e-6, atol: float = 1e-9) -> Comparison:
     """Numbers or arrays equal to the reference within ``rtol`` and ``atol`` (NumPy's
-    ``allclose``), of the reference's shape."""
+    ``allclose``), of the reference's shape: real numbers, not text, complex numbers or
+    masked entries."""
     def compare(answer: Any, expected: Any) -> tuple[Status, str] | None:
         want = np.asarray(expected, dtype=float)
         try:
-            got = np.asarray(answer, dtype=float)
+            raw = np.asarray(answer)
+            if raw.dtype.kind not in "iuf" or np.ma.is_masked(answer):
+                raise TypeError(f"{raw.dtype} entries")
+            got = raw.astype(float)
         except (TypeError, ValueError):
-            return MALFORMED, (f"expected {_describe(want)}, got {type(answer).__name__} "
-                               f"{_short(answer)}")
+            what = ("a real number" if want.ndim == 0
+                    else f"an array of real numbers of shape {want.shape}")
+            return MALFORMED, f"expected {what}, got {type(answer).__name__} {_short(answer)}"
         if got.shape != want.shape:
             return MALFORMED, f"expected {_describe(want)}, got shape {got.shape}"
         if not np.all(np.isfinite(got)) and np.all(np.isfinite(want)):
@@ -137,10 +143,11 @@ class Exercise:
     function called on each case; ``reference`` then takes the same arguments, plus the inputs
     as keywords. ``hidden_cases`` (the same kinds) are checked only with ``hidden=True``, after
     the public ones; without ``cases``, each hidden case gives ``compare(answer,
-    reference(*case, **inputs))``, for a function answer that ``compare`` runs itself. ``reveals`` names the package's functions that compute the answer: a
-    chapter does not use them before the exercise's check. ``minutes`` is the time the lab
-    guide plans for it (a building exercise, which writes a piece of an algorithm, takes
-    longer than a computation by hand).
+    reference(*case, **inputs))``, for a function answer that ``compare`` runs itself.
+    ``reveals`` names the package's functions that compute the answer: a chapter does not use
+    them before the exercise's check. ``minutes`` is the time the lab guide plans for it (a
+    building exercise, which writes a piece of an algorithm, takes longer than a computation
+    by hand).
     """
 
     key: str
@@ -222,7 +229,11 @@ def check(key: str, answer: Any, hidden: bool = False, **inputs: Any) -> Verdict
     if hidden and exercise.hidden_cases is None:
         raise ValueError(f"hidden = True is invalid for {key!r}: the exercise has no hidden "
                          "cases (expected hidden = False)")
-    status, detail = _judge(exercise, answer, inputs, hidden)
+    try:
+        status, detail = _judge(exercise, answer, inputs, hidden)
+    except Exception as error:  # an answer that cannot even be compared is a verdict too
+        status, detail = MALFORMED, (f"your answer could not be compared with the reference "
+                                     f"({type(error).__name__}: {_safe(error)})")
     label = f"{key} (hidden checks)" if hidden else key
     message = {
         CORRECT: f"[correct] {label}: {exercise.title}. Well done.",
@@ -237,8 +248,8 @@ def check(key: str, answer: Any, hidden: bool = False, **inputs: Any) -> Verdict
 def answer_texts(exercise: Exercise, inputs: Mapping[str, Any]) -> dict[str, list[str]]:
     """What would give the answer of ``exercise`` away: ``"printed"``, the ways an output
     would show a value answer (an integer, a string, a number to 3 or 4 significant digits,
-    each item of a pair, a longer sequence as a whole), and ``"names"``, the functions that compute it (the reference
-    and ``reveals``)."""
+    each item of a pair, a longer sequence as a whole; an array answer gives none), and
+    ``"names"``, the functions that compute it (the reference and ``reveals``)."""
     names = [exercise.reference.__name__, *exercise.reveals]
     if exercise.cases is not None:
         return {"printed": [], "names": names}
@@ -291,7 +302,7 @@ def _judge(exercise: Exercise, answer: Any, inputs: Mapping[str, Any],
         cases += list(_cases(exercise.hidden_cases, inputs))
     for args in cases:
         try:
-            got = answer(*args)
+            got = answer(*copy.deepcopy(args))  # an answer that edits its inputs edits a copy
         except NotImplementedError:
             return NOT_SOLVED, ""
         except Exception as error:  # a student's function: its failure is a verdict
@@ -307,6 +318,16 @@ def _describe(want: np.ndarray) -> str:
     return "a number" if want.ndim == 0 else f"an array of shape {want.shape}"
 
 
+def _safe(value: Any) -> str:
+    try:
+        return str(value)
+    except Exception:  # a student's object whose __str__ raises
+        return f"a {type(value).__name__}"
+
+
 def _short(value: Any, limit: int = 60) -> str:
-    text = repr(value)
+    try:
+        text = repr(value)
+    except Exception:  # a student's object whose __repr__ raises
+        text = f"<a {type(value).__name__}>"
     return text if len(text) <= limit else text[:limit - 3] + "..."

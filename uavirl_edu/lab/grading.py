@@ -32,11 +32,12 @@ from .checker import CORRECT, GRADE_LOG
 from .student import default_notebooks_dir
 
 __all__ = ["GradeRow", "grade_submissions", "write_gradebook", "NOT_RUN", "TIMED_OUT",
-           "BY_HAND", "DEFAULT_TIMEOUT_S"]
+           "KERNEL_DIED", "BY_HAND", "NOT_A_CHAPTER", "DEFAULT_TIMEOUT_S"]
 
-NOT_RUN, TIMED_OUT, BY_HAND = "not run", "timed out", "to grade by hand"
+NOT_RUN, TIMED_OUT, KERNEL_DIED = "not run", "timed out", "kernel died"
+BY_HAND, NOT_A_CHAPTER = "to grade by hand", "not a chapter: skipped"
 DEFAULT_TIMEOUT_S = 300
-"""Seconds a submitted notebook may run (every chapter runs in under a minute)."""
+"""Seconds a submitted notebook may run, by default."""
 _CHECK = re.compile(r"lab\.check\(\s*\"([^\"]+)\"")
 _HIDDEN = re.compile(r"\bhidden\s*=\s*True\b")
 
@@ -82,24 +83,38 @@ def _checks(chapter: nbformat.NotebookNode) -> list[_Check]:
     return found
 
 
+def _keys(cell: nbformat.NotebookNode) -> frozenset[str]:
+    return frozenset(_CHECK.findall(cell.source)) if cell.cell_type == "code" else frozenset()
+
+
 def _grading_copy(submission: nbformat.NotebookNode, chapter: nbformat.NotebookNode
                   ) -> nbformat.NotebookNode:
-    """``submission`` with each of its test cells replaced by the chapter's cell of the same
-    ``grade_id`` (the hidden tests back in, a student's edits to a check undone)."""
-    tests = {cell.metadata["nbgrader"]["grade_id"]: cell for cell in chapter.cells
-             if cell.metadata.get("nbgrader", {}).get("locked")}
+    """``submission`` with each of its test cells replaced by the chapter's test cell that
+    checks the same exercises (the hidden tests back in): the cell of the same ``grade_id``
+    when it checks what the submitted cell checks (or the student deleted the check), else
+    the chapter's test cell of the same exercises, so a chapter edited since the student
+    versions were written still grades each exercise by its own test."""
+    tests = [cell for cell in chapter.cells if cell.metadata.get("nbgrader", {}).get("locked")]
+    by_id = {cell.metadata["nbgrader"]["grade_id"]: cell for cell in tests}
+    by_keys = {_keys(cell): cell for cell in tests if _keys(cell)}
     copy = nbformat.from_dict(submission)
     for cell in copy.cells:
-        grade_id = cell.metadata.get("nbgrader", {}).get("grade_id")
-        if grade_id in tests:
-            cell.source = tests[grade_id].source
-            cell.cell_type = tests[grade_id].cell_type
+        meta = cell.metadata.get("nbgrader", {})
+        if not meta.get("locked"):
+            continue
+        keys, same_id = _keys(cell), by_id.get(meta.get("grade_id"))
+        test = same_id if same_id is not None and keys in (frozenset(), _keys(same_id)) \
+            else by_keys.get(keys)
+        if test is not None:
+            cell.source, cell.cell_type = test.source, test.cell_type
     return copy
 
 
-def _run(notebook: nbformat.NotebookNode, folder: Path, timeout_s: float, log: Path) -> bool:
-    """Run ``notebook`` in a fresh kernel in ``folder``, verdicts logged to ``log``; False
-    when it did not finish within ``timeout_s`` seconds (or its kernel died)."""
+def _run(notebook: nbformat.NotebookNode, folder: Path, timeout_s: float,
+         log: Path) -> str | None:
+    """Run ``notebook`` in a fresh kernel in ``folder``, verdicts logged to ``log``; None when
+    it finished, else why not (:data:`TIMED_OUT` past ``timeout_s`` seconds,
+    :data:`KERNEL_DIED`)."""
     from nbclient import NotebookClient
     from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
@@ -116,9 +131,11 @@ def _run(notebook: nbformat.NotebookNode, folder: Path, timeout_s: float, log: P
         NotebookClient(notebook, timeout_func=remaining, allow_errors=True,
                        kernel_name="python3",
                        resources={"metadata": {"path": str(folder)}}).execute()
-        return True
-    except (CellTimeoutError, DeadKernelError):
-        return False
+        return None
+    except CellTimeoutError:
+        return TIMED_OUT
+    except DeadKernelError:
+        return KERNEL_DIED
     finally:
         if saved is None:
             os.environ.pop(GRADE_LOG, None)
@@ -136,7 +153,7 @@ def _verdicts(log: Path) -> dict[_Check, str]:
     return verdicts
 
 
-def _submissions(folder: Path, chapters: dict[str, Path]) -> list[Path]:
+def _submissions(folder: Path) -> list[Path]:
     if not folder.is_dir():
         raise ValueError(f"submissions = '{folder}' is invalid: expected a folder holding the "
                          "submitted chapters (*.ipynb)")
@@ -144,11 +161,6 @@ def _submissions(folder: Path, chapters: dict[str, Path]) -> list[Path]:
     if not found:
         raise ValueError(f"submissions = '{folder}' is invalid: it holds no notebook "
                          "(expected submitted chapters, e.g. 03_features_and_expert.ipynb)")
-    unknown = [str(p.relative_to(folder)) for p in found if p.name not in chapters]
-    if unknown:
-        raise ValueError(f"submissions = '{folder}' is invalid: {', '.join(unknown)} "
-                         f"{'is not a chapter' if len(unknown) == 1 else 'are not chapters'} "
-                         f"(expected file names of the chapters: {', '.join(sorted(chapters))})")
     return found
 
 
@@ -158,8 +170,9 @@ def grade_submissions(submissions: str | os.PathLike, notebooks: str | os.PathLi
     in ``notebooks`` (default: this clone's), each run in a fresh kernel for at most
     ``timeout_s`` seconds. Returns the gradebook's rows, submission by submission.
 
-    Raises ValueError, before anything runs, for a folder without notebooks, a notebook
-    whose name is not a chapter's, or a time limit that is not a positive number.
+    A notebook whose name is not a chapter's gets one row, :data:`NOT_A_CHAPTER`. Raises
+    ValueError, before anything runs, for a folder without notebooks, one none of whose
+    notebooks is a chapter, or a time limit that is not a positive number.
     """
     if isinstance(timeout_s, bool) or not isinstance(timeout_s, (int, float)) or not (
             0 < timeout_s < float("inf")):
@@ -171,10 +184,18 @@ def grade_submissions(submissions: str | os.PathLike, notebooks: str | os.PathLi
         raise ValueError(f"notebooks = '{source}' is invalid: expected a folder holding the "
                          "chapters (*.ipynb)")
     folder = Path(submissions)
+    found = _submissions(folder)
+    if not any(path.name in chapters for path in found):
+        raise ValueError(f"submissions = '{folder}' is invalid: none of its notebooks is a "
+                         f"chapter (expected file names of the chapters: "
+                         f"{', '.join(sorted(chapters))})")
     rows: list[GradeRow] = []
-    for path in _submissions(folder, chapters):
-        chapter = nbformat.read(chapters[path.name], as_version=4)
+    for path in found:
         name = str(path.relative_to(folder))
+        if path.name not in chapters:
+            rows.append(GradeRow(name, "-", "none", NOT_A_CHAPTER, None, 0))
+            continue
+        chapter = nbformat.read(chapters[path.name], as_version=4)
         try:
             submission = nbformat.read(path, as_version=4)
         except Exception as error:  # an unreadable submission is a verdict, not a crash
@@ -183,9 +204,9 @@ def grade_submissions(submissions: str | os.PathLike, notebooks: str | os.PathLi
             continue
         with tempfile.TemporaryDirectory(prefix="uavirl-grade-") as scratch:
             log = Path(scratch) / "verdicts.jsonl"
-            finished = _run(_grading_copy(submission, chapter), path.parent, timeout_s, log)
+            stopped = _run(_grading_copy(submission, chapter), path.parent, timeout_s, log)
             verdicts = _verdicts(log)
-        missing = NOT_RUN if finished else TIMED_OUT
+        missing = stopped or NOT_RUN
         for item in _checks(chapter):
             if item.check == "written":
                 rows.append(GradeRow(name, item.exercise, item.check, BY_HAND, None, 1))

@@ -9,6 +9,7 @@ rebuilds them all. Files are plain JSON, written atomically.
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -19,13 +20,20 @@ __all__ = ["register_stored", "stored_builders", "load_stored", "build_stored", 
 
 STORED_DIR = Path(__file__).resolve().parents[1] / "data" / "chapters"
 _BUILDERS: dict[str, Callable[[], dict[str, Any]]] = {}
+_NAME = re.compile(r"\d\d-[a-z0-9][a-z0-9-]*")
+"""A stored result's name: ``NN-what``, lower-case letters, digits and dashes (no path)."""
+
+
+def _check_name(name: Any) -> None:
+    if not (isinstance(name, str) and _NAME.fullmatch(name)):
+        raise ValueError(f"name = {name!r} is invalid: expected 'NN-what' (NN the chapter, "
+                         "then lower-case letters, digits and dashes)")
 
 
 def register_stored(name: str, builder: Callable[[], dict[str, Any]]) -> None:
     """Register ``builder()``, which returns the JSON-serialisable result stored as
     ``name`` (``"NN-what"``, NN the chapter)."""
-    if not (name[:2].isdigit() and name[2:3] == "-"):
-        raise ValueError(f"name = {name!r} is invalid: expected 'NN-what', NN the chapter")
+    _check_name(name)
     _BUILDERS[name] = builder
 
 
@@ -37,12 +45,17 @@ def stored_builders() -> Mapping[str, Callable[[], dict[str, Any]]]:
 
 
 def load_stored(name: str) -> dict[str, Any]:
-    """The stored result ``name``; a missing or unreadable file names the command that
+    """The stored result ``name`` (``"NN-what"``: a name, never a path); a missing or
+    unreadable file, or one that does not hold a JSON object, names the command that
     rebuilds it."""
+    _check_name(name)
     path = STORED_DIR / f"{name}.json"
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as error:
+        result = json.loads(path.read_text(encoding="utf-8"))
+        if not isinstance(result, dict):
+            raise ValueError(f"it holds a JSON {type(result).__name__}, not an object")
+        return result
+    except (OSError, ValueError, RecursionError) as error:
         raise ValueError(f"name = {name!r}: the stored result '{path}' cannot be read "
                          f"({error}); rebuild it with `python -m uavirl_edu lab data --only "
                          f"{name}`") from None

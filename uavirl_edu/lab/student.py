@@ -133,26 +133,37 @@ def student_notebook(notebook: nbformat.NotebookNode, name: str = "notebook"
     return student
 
 
-def write_student_versions(out: str | Path, notebooks: str | Path | None = None) -> list[Path]:
+def write_student_versions(out: str | Path, notebooks: str | Path | None = None, *,
+                           force: bool = False) -> list[Path]:
     """Write the student version of every chapter of ``notebooks`` (default: this clone's)
     into ``out``, with the chapters' other files (the lab guide, its instructor sections
     left out: :func:`student_guide`); all or nothing
-    (:func:`~uavirl_edu.atomic_files.atomic_folder`). Returns the notebooks written."""
+    (:func:`~uavirl_edu.atomic_files.atomic_folder`). Returns the notebooks written.
+
+    A student's work is never replaced by accident: when ``out`` already holds a file this
+    would write, it raises ValueError naming the files, before anything is written, unless
+    ``force`` is True. Other files in ``out`` are kept.
+    """
     source = Path(notebooks) if notebooks is not None else default_notebooks_dir()
     chapters = sorted(source.glob("*.ipynb")) if source.is_dir() else []
     if not chapters:
         raise ValueError(f"notebooks = '{source}' is invalid: expected a folder holding the "
                          "chapters (*.ipynb)")
+    guides = sorted(source.glob("*.md"))
+    present = sorted(path.name for path in (*chapters, *guides)
+                     if (Path(out) / path.name).exists())
+    if present and not force:
+        raise ValueError(f"out = '{out}' is invalid: it already holds {', '.join(present)}, "
+                         "which a student may have edited (expected a new folder, or "
+                         "force = True / --force to replace them)")
     student_versions = {path.name: student_notebook(nbformat.read(path, as_version=4),
                                                    path.name) for path in chapters}
     written = []
     with atomic_folder(out) as staging:
-        for other in sorted(source.glob("*.md")):
+        for other in guides:
             (staging / other.name).write_text(student_guide(other.read_text(encoding="utf-8")),
                                               encoding="utf-8")
         for file_name, notebook in student_versions.items():
             nbformat.write(notebook, staging / file_name)
             written.append(Path(out) / file_name)
     return written
-
-

@@ -2,7 +2,8 @@
 
 Algorithm 2 stays linear in its parameters, ``Q(s, a) = theta_a . x(s)`` (eq. (25)), with
 ``x(s) = [1, b(phi(s))]``: a bias and a basis ``b`` of the five features (``"onehot"``: just
-``b``, see :func:`has_bias`). A basis is a
+``b``, see :func:`has_bias`), or of the Markov observation when the learner reads that
+(:mod:`~uavirl_edu.observations`; then ``phi`` below stands for it). A basis is a
 scikit-learn transformer fitted on the environment's *distinct observations* (the rows of
 its feature table, as float32 observations), never on training data, so it is deterministic:
 
@@ -70,8 +71,9 @@ def check_basis(basis: object) -> None:
 
 
 def distinct_observations(phi: ArrayLike) -> NDArray[np.float64]:
-    """The distinct rows of a feature table (n, 5), at the observations' float32 precision."""
-    rows = np.asarray(phi, dtype=float).reshape(-1, N_FEATURES)
+    """The distinct rows of an observation table (n, size), (n, 5) for the features, at the
+    observations' float32 precision."""
+    rows = _rows(phi)
     return np.unique(rows.astype(np.float32), axis=0).astype(float)
 
 
@@ -92,8 +94,9 @@ def fit_basis(basis: object, observations: NDArray[np.float64]) -> Any:
 
 def transform(transformer: Any, phi: ArrayLike, basis: object = "basis"
               ) -> NDArray[np.float64] | sp.csr_matrix:
-    """``b(phi)`` for rows ``phi`` (n, 5): dense float or CSR, checked finite, n rows."""
-    rows = np.asarray(phi, dtype=float).reshape(-1, N_FEATURES)
+    """``b(phi)`` for rows ``phi`` (n, size), (n, 5) for the features: dense float or CSR,
+    checked finite, n rows."""
+    rows = _rows(phi)
     out = transformer.transform(rows)
     out = sp.csr_matrix(out, dtype=float) if sp.issparse(out) else np.asarray(out, dtype=float)
     values = out.data if sp.issparse(out) else out
@@ -124,7 +127,7 @@ def has_bias(basis: object) -> bool:
 
 
 def basis_table(transformer: Any, phi: ArrayLike, basis: object = "basis") -> BasisTable:
-    """The :class:`BasisTable` of the states ``phi`` (n_states, 5)."""
+    """The :class:`BasisTable` of the states' observations ``phi`` (n_states, size)."""
     out = transform(transformer, phi, basis)
     n = out.shape[0]
     bias = has_bias(basis)
@@ -144,3 +147,9 @@ def basis_table(transformer: Any, phi: ArrayLike, basis: object = "basis") -> Ba
     rows = np.repeat(np.arange(n), counts)
     columns[rows, slot], values[rows, slot] = full.indices, full.data
     return BasisTable(columns, values, n_columns)
+
+
+def _rows(phi: ArrayLike) -> NDArray[np.float64]:
+    """``phi`` as float rows: one observation (size,) as one row, a table (n, size) as it is."""
+    rows = np.asarray(phi, dtype=float)
+    return rows.reshape(-1, rows.shape[-1] if rows.ndim else N_FEATURES)

@@ -1,7 +1,8 @@
 """Deep Q-network learner of section 3.4 (Algorithm 3), in PyTorch on the CPU, for many runs.
 
 The network of Fig. 4 maps the five features phi(s) of eq. (11) to the 36 joint action values
-Q(s, .): 5 -> 30 -> 30 -> 36, ReLU hidden layers, a linear output. It is trained on minibatches
+Q(s, .): 5 -> 30 -> 30 -> 36, ReLU hidden layers, a linear output (``observation="markov"``:
+31 -> 30 -> 30 -> 36, :mod:`~uavirl_edu.observations`). It is trained on minibatches
 drawn from a replay memory against the TD target of eq. (26),
 ``Q+(s, a) = R + gamma * max_a' Q(s', a')`` (``Q+ = R`` when the episode ends), with the loss
 of eq. (29) (or the Huber loss) and Adam.
@@ -44,6 +45,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..callbacks import TrainingCallback, callback_points
 from ..env import UAVEnv
+from ..observations import ObservationEncoding, check_observation
 from . import dqn_file
 from .dqn_file import load_dqn, save_dqn
 from .exploration import draw_block, exploration_rates
@@ -114,11 +116,15 @@ class DQN(FitRunsMixin, BaseEstimator):
         greedy policy from the source after every k-th episode and after the last, and
         returns the network whose flight earned the most discounted reward w . phi
         (default 20; Stable-Baselines3's ``EvalCallback`` keeping the best model).
+    observation : what the network reads (:mod:`~uavirl_edu.observations`): ``"features"``
+        (default, the paper: phi(s) of eq. (11)) or ``"markov"`` (phi(s), a one-hot of the
+        cell and hops / hop_limit); the reward stays w . phi(s') of eq. (12).
     random_state : seed (int), ``numpy.random.Generator`` or None.
 
     Attributes
     ----------
     q_network_ : the trained network of Fig. 4 (``torch.nn.Sequential``).
+    observation_encoding_ : the :class:`~uavirl_edu.observations.ObservationEncoding` read.
     weights_ : the weights w of the reward w . phi(s') it was trained for.
     episode_returns_ : accumulated reward of each training episode (Fig. 8).
     episode_losses_ : mean minibatch loss of each episode (NaN while no step trained).
@@ -135,7 +141,7 @@ class DQN(FitRunsMixin, BaseEstimator):
                  exploration_fraction: float | None = 0.5, learning_starts: int | None = 1000,
                  train_frequency: int = 4, target_update: int | None = 250,
                  double_q: bool = True, loss: str = "huber", truncation: str = "terminal",
-                 eval_every: int | None = 20,
+                 eval_every: int | None = 20, observation: str = "features",
                  random_state: int | np.random.Generator | None = None) -> None:
         self.n_episodes = n_episodes
         self.gamma = gamma
@@ -152,6 +158,7 @@ class DQN(FitRunsMixin, BaseEstimator):
         self.loss = loss
         self.truncation = truncation
         self.eval_every = eval_every
+        self.observation = observation
         self.random_state = random_state
 
     @classmethod
@@ -179,6 +186,7 @@ class DQN(FitRunsMixin, BaseEstimator):
         check_eval_every(self.eval_every)
         check_choice("loss", self.loss, LOSSES)
         check_choice("truncation", self.truncation, TRUNCATIONS)
+        check_observation(self.observation)
 
     # -- Algorithm 3 -------------------------------------------------------------------------
     def fit_runs(self, env: UAVEnv, weights: ArrayLike,
@@ -206,13 +214,14 @@ class DQN(FitRunsMixin, BaseEstimator):
         """Algorithm 3 for every run at once, one global step at a time."""
         n_runs, n_episodes, hop_limit = w.shape[0], self.n_episodes, env.tables.hop_limit
         mdp = FlatMDP.from_env(env, w[0])
-        phi = torch.from_numpy(mdp.phi.astype(np.float32))  # phi(s) of every state s
+        encoding = ObservationEncoding.of(env, self.observation)
+        obs = torch.from_numpy(encoding.table(env).astype(np.float32))  # what s shows the net
         reward = (mdp.phi @ w.T).T.astype(np.float32)  # [run, s]: w_r . phi(s)
         # where Q+ = R: the end of every episode, or (bootstrap) the destination only
         no_bootstrap = mdp.done if self.truncation == "terminal" else mdp.at_destination
         n_actions, runs = mdp.n_actions, np.arange(n_runs)
 
-        q_network = StackedQNetwork(phi.shape[1], self.hidden_sizes, n_actions, generators)
+        q_network = StackedQNetwork(obs.shape[1], self.hidden_sizes, n_actions, generators)
         use_target = bool(self.target_update)
         target_network = copy.deepcopy(q_network)  # frozen between copies (if use_target)
         optimizer = torch.optim.Adam(q_network.parameters(), lr=self.learning_rate, fused=True)
@@ -247,7 +256,7 @@ class DQN(FitRunsMixin, BaseEstimator):
             live = runs[active]
             # epsilon-greedy action of every live run
             with torch.no_grad():
-                greedy = q_network(phi[s][:, None, :])[:, 0].argmax(dim=1).numpy()
+                greedy = q_network(obs[s][:, None, :])[:, 0].argmax(dim=1).numpy()
             explore = explore_u[:, k] < epsilon[np.minimum(episode, n_episodes - 1)]
             a = np.where(explore, random_a[:, k], greedy)
             s_next = mdp.next_state[s, a]
@@ -260,7 +269,7 @@ class DQN(FitRunsMixin, BaseEstimator):
 
             if t >= learning_starts and (t + 1) % self.train_frequency == 0:
                 loss_sum[live] += self._gradient_step(q_network, target_network, optimizer,
-                                                      memory, batch_u[:, k], phi)[live]
+                                                      memory, batch_u[:, k], obs)[live]
                 n_updates[live] += 1
                 updates_of_run[live] += 1
                 gradient_steps += 1
@@ -287,7 +296,7 @@ class DQN(FitRunsMixin, BaseEstimator):
             if due.size:  # fly the greedy policies; keep each run's best network so far
                 with torch.no_grad():
                     flown = greedy_returns(mdp, reward, lambda states: q_network(
-                        phi[states][:, None, :])[:, 0].argmax(dim=1).numpy(), self.gamma,
+                        obs[states][:, None, :])[:, 0].argmax(dim=1).numpy(), self.gamma,
                         hop_limit)
                 for run in due:
                     if flown[run] > best_return[run]:
@@ -296,7 +305,7 @@ class DQN(FitRunsMixin, BaseEstimator):
             reports.update(episode, returns)
             if not active.any():
                 break
-        return {"final": final, "returns": returns, "losses": losses,
+        return {"final": final, "returns": returns, "losses": losses, "encoding": encoding,
                 "visited": visited, "gradient_steps": updates_of_run,
                 "best_episode": best_episode}
 
@@ -317,13 +326,13 @@ class DQN(FitRunsMixin, BaseEstimator):
             return rewards + self.gamma * next_q * (1.0 - dones)
 
     def minibatch_losses(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
-                         batch: Sequence[torch.Tensor], phi: torch.Tensor
+                         batch: Sequence[torch.Tensor], observations: torch.Tensor
                          ) -> tuple[torch.Tensor, torch.Tensor]:
         """The TD targets (R, B) of eq. (26) and each run's minibatch loss (R,), eq. (29) or
         Huber's, for ``batch = (s, a, R, s', done)`` (flat states, each (R, B)) and the
-        features ``phi`` of every state. The losses keep their graph (for ``backward``)."""
+        ``observations`` of every state. The losses keep their graph (for ``backward``)."""
         s, a, r, s_next, done = batch
-        obs, next_obs = phi[s], phi[s_next]  # (R, B, n_features)
+        obs, next_obs = observations[s], observations[s_next]  # (R, B, observation size)
         td_target = self.td_targets(q_network, target_network, r, next_obs, done)
         old_val = q_network(obs).gather(2, a[..., None])[..., 0]
         loss_fn = F.mse_loss if self.loss == "mse" else F.smooth_l1_loss
@@ -331,10 +340,10 @@ class DQN(FitRunsMixin, BaseEstimator):
 
     def _gradient_step(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
                        optimizer: torch.optim.Optimizer, memory: ReplayMemory,
-                       uniforms: NDArray[np.float64], phi: torch.Tensor) -> NDArray[np.float64]:
+                       uniforms: NDArray[np.float64], obs: torch.Tensor) -> NDArray[np.float64]:
         """One Adam step on every run's minibatch loss (eq. (29)); returns each run's loss."""
         batch = [torch.from_numpy(x) for x in memory.sample(uniforms)]
-        _, run_losses = self.minibatch_losses(q_network, target_network, batch, phi)
+        _, run_losses = self.minibatch_losses(q_network, target_network, batch, obs)
         optimizer.zero_grad()
         run_losses.sum().backward()  # each run's gradient is its own loss's
         optimizer.step()
@@ -344,6 +353,7 @@ class DQN(FitRunsMixin, BaseEstimator):
                     random_state: Any, state: dict[str, Any]) -> "DQN":
         model = clone(self).set_params(random_state=random_state)
         model.q_network_ = sequential_network(state["final"][run])
+        model.observation_encoding_ = state["encoding"]
         model.weights_ = w
         model.episode_returns_ = state["returns"][run]
         model.episode_losses_ = state["losses"][run]
@@ -354,15 +364,18 @@ class DQN(FitRunsMixin, BaseEstimator):
 
     # -- the learned policy ------------------------------------------------------------------
     def q_values(self, obs: ArrayLike) -> NDArray[np.float32]:
-        """Q(s, .) of one observation (shape (36,)) or of many (shape (n, 36))."""
+        """Q(s, .) of one observation the network reads (shape (36,)) or of many (n, 36)."""
         self._check_fitted()
-        x = check_obs(obs, self.q_network_[0].in_features, np.float32)
+        x = check_obs(obs, self.q_network_[0].in_features, np.float32,
+                      what=self.observation_encoding_.kind)
         with torch.no_grad():
             return self.q_network_(torch.from_numpy(x)).numpy()
 
     def act(self, obs: ArrayLike, info: dict[str, Any] | None = None) -> int:
-        """The greedy action argmax_a Q(phi(s), a) of eq. (24)."""
-        return int(self.q_values(obs).argmax())
+        """The greedy action argmax_a Q(s, a) of eq. (24); a Markov learner also takes the
+        features of a bare ``UAVEnv`` with its ``info`` (``ObservationEncoding.from_step``)."""
+        self._check_fitted()
+        return int(self.q_values(self.observation_encoding_.from_step(obs, info)).argmax())
 
     def _check_fitted(self) -> None:
         check_is_fitted(self, "q_network_", msg="this DQN is not fitted yet: call fit(env) or "

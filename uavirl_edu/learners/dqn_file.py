@@ -18,17 +18,20 @@ from torch import nn
 from ..env import N_MOVES
 from ..features import N_FEATURES
 from ..loading import FileCheck, check_params, plain_params
+from ..observations import ObservationEncoding
 from .persistence import Estimator, ModelFile
 
 __all__ = ["DQN_FILE", "save_dqn", "load_dqn"]
 
 DQN_FILE = ModelFile(
-    format="uavirl_edu.DQN", version=2, what="DQN",
+    format="uavirl_edu.DQN", version=3, what="DQN",
     fields=("format", "version", "params", "state_dict", "reward_weights", "episode_returns",
-            "episode_losses", "n_gradient_steps", "best_episode", "sha256"))
-"""Format version 2: ``format``, ``version``, ``params``, ``state_dict`` (the
-``nn.Sequential``'s float32 tensors), ``reward_weights``, ``episode_returns``,
-``episode_losses``, ``n_gradient_steps``, ``best_episode`` and ``sha256``."""
+            "episode_losses", "n_gradient_steps", "best_episode", "n_cells", "hop_limit",
+            "sha256"))
+"""Format version 3: ``format``, ``version``, ``params`` (``observation`` among them),
+``state_dict`` (the ``nn.Sequential``'s float32 tensors), ``reward_weights``,
+``episode_returns``, ``episode_losses``, ``n_gradient_steps``, ``best_episode``, ``n_cells``
+and ``hop_limit`` (the world of the observation encoding) and ``sha256``."""
 _TENSOR_FIELDS = ("reward_weights", "episode_returns", "episode_losses")
 
 
@@ -44,6 +47,8 @@ def save_dqn(model: Any, path: str | os.PathLike) -> Path:
         "episode_losses": torch.from_numpy(np.array(model.episode_losses_, dtype=float)),
         "n_gradient_steps": int(model.n_gradient_steps_),
         "best_episode": int(model.best_episode_),
+        "n_cells": int(model.observation_encoding_.n_cells),
+        "hop_limit": int(model.observation_encoding_.hop_limit),
     }
     return DQN_FILE.write(path, payload, lambda handle, fields: torch.save(fields, handle),
                           as_read=lambda fields: _as_arrays(DQN_FILE.checker(path), fields))
@@ -70,7 +75,10 @@ def load_dqn(cls: type[Estimator], path: str | os.PathLike) -> Estimator:
     validate = cls._validate_params  # type: ignore[attr-defined]
     model = check_params(check, cls, payload["params"], validate)
     n_episodes = model.n_episodes
-    net = _network(check, fields["state_dict"], model.hidden_sizes)
+    encoding = ObservationEncoding(model.observation,
+                                   check.integer("n_cells", payload["n_cells"], low=1),
+                                   check.integer("hop_limit", payload["hop_limit"], low=1))
+    net = _network(check, fields["state_dict"], model.hidden_sizes, encoding.size)
     model.weights_ = check.array("reward_weights", fields["reward_weights"], float,
                                  (N_FEATURES,))
     model.episode_returns_ = check.array("episode_returns", fields["episode_returns"],
@@ -81,7 +89,7 @@ def load_dqn(cls: type[Estimator], path: str | os.PathLike) -> Estimator:
                                             low=0)
     model.best_episode_ = check.integer("best_episode", payload["best_episode"], low=0,
                                         high=n_episodes - 1)
-    model.q_network_ = net
+    model.q_network_, model.observation_encoding_ = net, encoding
     return model
 
 
@@ -112,9 +120,10 @@ def _tensor_array(check: FileCheck, name: str, value: object) -> NDArray[Any]:
 
 
 def _network(check: FileCheck, state: dict[str, NDArray[Any]],
-             hidden_sizes: tuple[int, ...]) -> nn.Sequential:
-    """The ``nn.Sequential`` of Fig. 4 holding ``state``: Linear layers 5 -> hidden_sizes ->
-    n_actions (a positive multiple of 6) with ReLUs between, float32 finite tensors."""
+             hidden_sizes: tuple[int, ...], n_inputs: int) -> nn.Sequential:
+    """The ``nn.Sequential`` of Fig. 4 holding ``state``: Linear layers n_inputs (the size
+    of the observation: 5 features, or the Markov observation) -> hidden_sizes -> n_actions
+    (a positive multiple of 6) with ReLUs between, float32 finite tensors."""
     n_layers = len(hidden_sizes) + 1
     names = [f"{2 * layer}.{part}" for layer in range(n_layers) for part in ("weight", "bias")]
     check.members(state, names, noun="tensors", field="state_dict")
@@ -124,7 +133,7 @@ def _network(check: FileCheck, state: dict[str, NDArray[Any]],
         raise check.error(f"has shape {out.shape}, expected (n_actions, {hidden_sizes[-1]}) "
                           f"with n_actions a positive multiple of {N_MOVES}",
                           f"state_dict[{names[-2]}]")
-    sizes = (N_FEATURES, *hidden_sizes, n_actions)
+    sizes = (n_inputs, *hidden_sizes, n_actions)
     layers: list[nn.Module] = []
     for layer, (fan_in, fan_out) in enumerate(zip(sizes[:-1], sizes[1:])):
         linear = nn.Linear(fan_in, fan_out)

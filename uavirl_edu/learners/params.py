@@ -84,13 +84,16 @@ def check_run_weights(weights: ArrayLike, random_states: Sequence[Any]
     return np.stack([check_weights(row) for row in w]), seeds
 
 
-def check_obs(obs: ArrayLike, n_features: int, dtype: DTypeLike = float) -> NDArray[Any]:
-    """One observation phi(s) of eq. (11), shape (n_features,), or many, (n, n_features), of
-    finite features, as an array of ``dtype``."""
+def check_obs(obs: ArrayLike, n_features: int, dtype: DTypeLike = float,
+              what: str = "features") -> NDArray[Any]:
+    """One observation, shape (n_features,), or many, (n, n_features), of finite numbers, as
+    an array of ``dtype``: the features phi(s) of eq. (11), or ``what`` the learner reads (one
+    of :data:`~uavirl_edu.observations.OBSERVATIONS`)."""
     x = np.asarray(obs, dtype=dtype)
+    noun = "features" if what == "features" else f"{what!r} observations"
     if x.ndim not in (1, 2) or x.shape[-1] != n_features:
         raise ValueError(f"obs of shape {x.shape} is invalid: expected ({n_features},) or "
-                         f"(n, {n_features}) features")
+                         f"(n, {n_features}) {noun}")
     if not np.isfinite(x).all():
-        raise ValueError("obs is invalid: expected finite features, got NaN or inf")
+        raise ValueError(f"obs is invalid: expected finite {noun}, got NaN or inf")
     return x

@@ -19,17 +19,20 @@ from numpy.typing import NDArray
 from ..env import N_MOVES
 from ..features import N_FEATURES
 from ..loading import check_params, plain_params, short_repr
+from ..observations import ObservationEncoding
 from .basis import BASES, basis_table, distinct_observations, fit_basis
 from .persistence import Estimator, ModelFile
 
 __all__ = ["QLEARNING_FILE", "save_qlearning", "load_qlearning"]
 
 QLEARNING_FILE = ModelFile(
-    format="uavirl_edu.QLearningLFA", version=4, what="QLearningLFA",
+    format="uavirl_edu.QLearningLFA", version=5, what="QLearningLFA",
     fields=("format", "version", "params", "theta", "episode_returns", "weights",
-            "basis_observations", "sha256"))
-"""Format version 4 (with a checksum): ``format``, ``version``, ``params`` (JSON),
-``theta``, ``episode_returns``, ``weights``, ``basis_observations`` and ``sha256``."""
+            "basis_observations", "n_cells", "hop_limit", "sha256"))
+"""Format version 5 (with a checksum): ``format``, ``version``, ``params`` (JSON,
+``observation`` among them), ``theta``, ``episode_returns``, ``weights``,
+``basis_observations``, ``n_cells`` and ``hop_limit`` (the world of the observation
+encoding) and ``sha256``."""
 
 
 def save_qlearning(model: Any, path: str | os.PathLike) -> Path:
@@ -43,7 +46,9 @@ def save_qlearning(model: Any, path: str | os.PathLike) -> Path:
         "theta": np.asarray(model.theta_, dtype=float),
         "episode_returns": np.asarray(model.episode_returns_, dtype=float),
         "weights": np.asarray(model.weights_, dtype=float),
-        "basis_observations": np.asarray(model.basis_observations_, dtype=float)}
+        "basis_observations": np.asarray(model.basis_observations_, dtype=float),
+        "n_cells": np.array(model.observation_encoding_.n_cells),
+        "hop_limit": np.array(model.observation_encoding_.hop_limit)}
     return QLEARNING_FILE.write(path, fields, lambda handle, arrays: np.savez(handle, **arrays),
                                 stored=np.array)
 
@@ -69,8 +74,11 @@ def load_qlearning(cls: type[Estimator], path: str | os.PathLike) -> Estimator:
 
     model = check_params(check, cls, check.json("params", fields["params"]), validate)
     weights = check.array("weights", fields["weights"], float, (N_FEATURES,))
+    encoding = ObservationEncoding(model.observation,
+                                   check.integer("n_cells", fields["n_cells"], low=1),
+                                   check.integer("hop_limit", fields["hop_limit"], low=1))
     observations = check.array("basis_observations", fields["basis_observations"], float,
-                               (None, N_FEATURES))
+                               (None, encoding.size))
     with np.errstate(over="ignore"):  # values past float32 are not observations
         distinct = distinct_observations(observations)
     if not (observations.shape[0] and np.array_equal(distinct, observations)):
@@ -88,4 +96,5 @@ def load_qlearning(cls: type[Estimator], path: str | os.PathLike) -> Estimator:
                           f"n_actions a positive multiple of {N_MOVES}", "theta")
     model.theta_, model.episode_returns_, model.weights_ = theta, returns, weights
     model.basis_, model.basis_observations_ = basis, observations
+    model.observation_encoding_ = encoding
     return model

@@ -13,7 +13,11 @@ where ``shrink`` multiplies the weights past the bias by ``1 - eta * l2``. The f
 (36 x 6 numbers; with ``l2 > 0`` one step is exactly one ``partial_fit`` of scikit-learn's
 ``SGDRegressor(learning_rate="constant", eta0=eta, alpha=l2)``, the model the authors' code
 keeps for every action, checked by the test suite), ``basis="onehot"`` one indicator per
-distinct observation of the world (a table over what the UAV observes).
+distinct observation of the world (a table over what the UAV observes). What ``x`` is built
+from is ``observation`` (:mod:`~uavirl_edu.observations`): the features phi(s) of eq. (11)
+(the paper's), or the Markov observation (phi(s), a one-hot of the cell and hops /
+hop_limit), over which ``"onehot"`` is a table over the states (cell, hops, power) and
+``"raw"`` is ``[1, observation]``; the reward stays w . phi(s') of eq. (12).
 
 :meth:`QLearningLFA.fit_runs` trains R independent runs in lockstep on
 :class:`~uavirl_edu.learners.flat_mdp.FlatMDP` arrays with a leading runs axis (each run
@@ -37,7 +41,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..callbacks import callback_points
 from ..env import UAVEnv
-from ..features import N_FEATURES
+from ..observations import ObservationEncoding, check_observation
 from .basis import BASES, basis_table, check_basis, distinct_observations, fit_basis, has_bias, \
     transform
 from .exploration import draw_block, epsilon_schedule
@@ -102,6 +106,9 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
     eval_every : None returns the model of the last episode (the paper); k > 0 flies the
         greedy policy from the source after every k-th episode and after the last, and
         returns the model whose flight earned the most discounted reward w . phi.
+    observation : what the basis reads (:mod:`~uavirl_edu.observations`): ``"features"``
+        (phi(s) of eq. (11), the paper's) or ``"markov"`` (phi(s), a one-hot of the cell and
+        hops / hop_limit).
     random_state : seed of the exploration (None, an int or a Generator).
 
     Defaults, one line each (:data:`ALGORITHM_2` is the paper's literal Algorithm 2,
@@ -116,6 +123,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
       :data:`ALGORITHM_2` or :data:`AUTHORS_CODE`, or e.g. ``learning_rate=0.01``).
     - eval_every = 20: the best of the greedy flights, as Stable-Baselines3's ``EvalCallback``
       keeps the best model.
+    - observation = "features": the paper's input, eq. (11).
 
     Attributes
     ----------
@@ -129,13 +137,15 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
     weights_ : the reward weights trained on.
     basis_ : the fitted feature map (a scikit-learn transformer); ``basis_observations_``:
         the distinct observations it was fitted on.
+    observation_encoding_ : the :class:`~uavirl_edu.observations.ObservationEncoding` the
+        basis reads (its kind, and the cells and hop limit of the world it was trained on).
     """
 
     def __init__(self, n_episodes: int = 10_000, gamma: float = 0.99,
                  learning_rate: float = 1.0, l2: float = 0.0, epsilon_min: float = 0.1,
                  max_episode_steps: int | str | None = "hop_limit",
                  truncation: str = "terminal", basis: str | Any = "onehot",
-                 eval_every: int | None = 20,
+                 eval_every: int | None = 20, observation: str = "features",
                  random_state: int | np.random.Generator | None = None) -> None:
         self.n_episodes = n_episodes
         self.gamma = gamma
@@ -146,6 +156,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
         self.truncation = truncation
         self.basis = basis
         self.eval_every = eval_every
+        self.observation = observation
         self.random_state = random_state
 
     def _check_params(self) -> None:
@@ -169,6 +180,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
         check_choice("truncation", self.truncation, TRUNCATIONS)
         check_basis(self.basis)
         check_eval_every(self.eval_every)
+        check_observation(self.observation)
 
     @np.errstate(over="ignore", invalid="ignore")  # a diverging theta is reported below
     def fit_runs(self, env: UAVEnv, weights: ArrayLike, random_states: Sequence[Any], *,
@@ -193,9 +205,11 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
         w_runs, seeds = check_run_weights(weights, random_states)
         n_runs = len(seeds)
         mdp = FlatMDP.from_env(env, w_runs[0])
-        observations = distinct_observations(mdp.phi)
+        encoding = ObservationEncoding.of(env, self.observation)
+        seen = encoding.table(env)  # what the basis reads in every state: phi(s), or Markov
+        observations = distinct_observations(seen)
         fitted = fit_basis(self.basis, observations)
-        table = basis_table(fitted, mdp.phi, self.basis)
+        table = basis_table(fitted, seen, self.basis)
         columns, values = table.columns, table.values
         reward = np.stack([mdp.phi @ w for w in w_runs])  # (R, n_states), one run at a time
         next_state, at_destination = mdp.next_state, mdp.at_destination
@@ -297,29 +311,36 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
             record_episodes(run, env, visited[r])
             run.basis_ = fitted  # fitted on the env's table, the same for every run
             run.basis_observations_ = observations
+            run.observation_encoding_ = encoding
             fits.append(run)
         return fits
 
     # -- the greedy policy (eq. (24)) ------------------------------------------------------------
     def q_values(self, obs: ArrayLike) -> NDArray[np.float64]:
-        """Q(s, .) of eq. (25) for one feature vector (n_actions,) or a batch (n, n_actions)."""
+        """Q(s, .) of eq. (25) for one observation the basis reads (phi(s), or the Markov
+        observation with ``observation="markov"``), (n_actions,), or a batch (n, n_actions)."""
         check_is_fitted(self, "theta_")
-        phi = check_obs(obs, N_FEATURES)
-        x = transform(self.basis_, phi.reshape(-1, N_FEATURES), self.basis)
+        encoding = self.observation_encoding_
+        seen = check_obs(obs, encoding.size, what=encoding.kind)
+        x = transform(self.basis_, seen.reshape(-1, encoding.size), self.basis)
         bias = int(has_bias(self.basis))
         q = np.asarray(x @ self.theta_[:, bias:].T) + (self.theta_[:, 0] if bias else 0.0)
-        return q.reshape(phi.shape[:-1] + (self.theta_.shape[0],))
+        return q.reshape(seen.shape[:-1] + (self.theta_.shape[0],))
 
     def act(self, obs: NDArray[np.float32], info: dict[str, Any] | None = None) -> int:
-        """The greedy joint action argmax_a Q(s, a) (eq. (24)); reads only ``obs``."""
-        return int(np.argmax(self.q_values(obs)))
+        """The greedy joint action argmax_a Q(s, a) (eq. (24)). With ``observation="markov"``,
+        ``obs`` is a :class:`~uavirl_edu.observations.MarkovObservation`'s observation, or
+        the features of a bare ``UAVEnv`` completed with ``info``'s cell and hops."""
+        check_is_fitted(self, "theta_")
+        return int(np.argmax(self.q_values(self.observation_encoding_.from_step(obs, info))))
 
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
         """Write the fitted model to ``path`` (.npz, atomically, no pickle); returns the path.
 
-        Layout (format version 4): ``format``, ``version``, ``params`` (JSON), ``theta``,
-        ``episode_returns``, ``weights``, ``basis_observations`` and ``sha256``, the
+        Layout (format version 5): ``format``, ``version``, ``params`` (JSON), ``theta``,
+        ``episode_returns``, ``weights``, ``basis_observations``, ``n_cells``,
+        ``hop_limit`` and ``sha256``, the
         :func:`~uavirl_edu.loading.digest` of all the others."""
         check_is_fitted(self, "theta_")
         return save_qlearning(self, path)

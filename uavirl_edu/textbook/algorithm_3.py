@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
 from ..env import UAVEnv
+from .arguments import check_dqn_arguments
 
 __all__ = ["ReplayMemory", "q_network", "training_step", "GreedyDQN", "dqn"]
 
@@ -46,7 +47,7 @@ class ReplayMemory:
         self.actions, self.rewards = np.zeros(capacity, np.int64), np.zeros(capacity, np.float32)
         self.dones, self.n_added = np.zeros(capacity, np.float32), 0
 
-    def __repr__(self) -> str:
+    def __repr__(self) -> str:  # a notebook shows it without a memory address
         return f"ReplayMemory(capacity={self.actions.size}, n_added={self.n_added})"
 
     def add(self, obs: ArrayLike, action: int, reward: float, next_obs: ArrayLike,
@@ -57,7 +58,8 @@ class ReplayMemory:
         self.n_added += 1
 
     def sample(self, rng: np.random.Generator, batch_size: int) -> tuple[torch.Tensor, ...]:
-        """Line 7: ``batch_size`` rows drawn uniformly with replacement, as tensors."""
+        """Line 7: ``batch_size`` rows drawn uniformly, as tensors (with replacement, where
+        the paper's ``random.sample`` draws without: the rows of a minibatch are independent)."""
         rows = rng.integers(min(self.n_added, self.actions.size), size=batch_size)
         return tuple(torch.from_numpy(column[rows]) for column in
                      (self.obs, self.actions, self.rewards, self.next_obs, self.dones))
@@ -121,11 +123,10 @@ def dqn(env: UAVEnv, *, n_episodes: int = 1000, gamma: float = 0.99,
     """Algorithm 3 on ``env``'s reward, one run seeded by ``random_state``; ``learning_starts``
     in environment steps (None: NUM_EPS/10 episodes at the hop limit); ``step(memory, rng,
     q_network, target_network, optimizer, batch_size, gamma)`` replaces :func:`training_step`."""
-    for name, value, least in (("n_episodes", n_episodes, 1), ("batch_size", batch_size, 1),
-                               ("buffer_size", buffer_size, 1), ("target_update",
-                               target_update, 0), ("train_frequency", train_frequency, 1)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-            raise ValueError(f"{name} = {value!r} is invalid: expected an integer >= {least}")
+    check_dqn_arguments(n_episodes=n_episodes, batch_size=batch_size, buffer_size=buffer_size,
+                        learning_starts=learning_starts, train_frequency=train_frequency,
+                        target_update=target_update, hidden_sizes=hidden_sizes, gamma=gamma,
+                        epsilon_min=epsilon_min, learning_rate=learning_rate)
     if env.weights is None:
         raise ValueError("env.weights = None is invalid: expected weights, env.set_weights(w)")
     step = step or functools.partial(training_step, double_q=double_q)
@@ -136,8 +137,8 @@ def dqn(env: UAVEnv, *, n_episodes: int = 1000, gamma: float = 0.99,
     target_network = copy.deepcopy(network) if target_update else network
     optimizer = torch.optim.Adam(network.parameters(), lr=learning_rate)
     memory = ReplayMemory(buffer_size, n_features)
-    starts = (n_episodes // 10 * env.config.hop_limit if learning_starts is None
-              else learning_starts)
+    starts = n_episodes // 10 * env.config.hop_limit if learning_starts is None else \
+        learning_starts
     epsilon, global_step, gradient_steps, returns = 1.0, 0, 0, np.zeros(n_episodes)
     for episode in range(n_episodes):  # line 1
         (obs, _), done = env.reset(), False  # line 2: Reset UAV()
@@ -151,7 +152,9 @@ def dqn(env: UAVEnv, *, n_episodes: int = 1000, gamma: float = 0.99,
             memory.add(obs, action, reward, next_obs, terminated)  # line 5; line 10: done
             returns[episode] += reward
             obs, done = next_obs, terminated or truncated
-            if global_step >= starts and (global_step + 1) % train_frequency == 0:  # line 6
+            # line 6 counts episodes (NUM_EPS/10 of them); here, the steps of as many flights
+            # to the hop limit, so that learning_starts can be set in steps, as in CleanRL
+            if global_step >= starts and (global_step + 1) % train_frequency == 0:
                 step(memory, rng, network, target_network, optimizer, batch_size, gamma)
                 gradient_steps += 1
                 if target_update and gradient_steps % target_update == 0:

@@ -64,7 +64,7 @@ def exact_planner(env: UAVEnv, weights: np.ndarray) -> OptimalExpert:
 
 
 def small_world() -> UAVEnv:
-    """A 2x3 world with a hop limit of 3 and 12 UEs: Algorithm 1 runs on it in milliseconds."""
+    """A 2x3 world with a hop limit of 3 and 12 UEs, small enough to run Algorithm 1 live."""
     return UAVEnv(SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=12,
                             ue_seed=9, source_cell=0, destination_cell=5))
 

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from ...config import SimConfig
 from ...expert import DEFAULT_EXPERT_WEIGHTS
-from ...env import UAVEnv, decode_action
+from ...env import UAVEnv, decode_action, encode_action
 from ...learners.basis import distinct_observations, fit_basis, transform
 from ...learners.flat_mdp import FlatMDP
 from ...learners.qlearning_lfa import ALGORITHM_2, QLearningLFA
@@ -31,7 +31,7 @@ from ...trajectories import rollout
 from ..checker import BUILDING_MINUTES, Exercise, close, register
 from ..stored import register_stored
 
-__all__ = ["N_EPISODES", "SEEDS", "IRL_SEEDS", "SHORT_EPISODES", "LEARNER_SETTINGS",
+__all__ = ["td_step_inputs", "N_EPISODES", "SEEDS", "IRL_SEEDS", "SHORT_EPISODES", "LEARNER_SETTINGS",
            "GREEDY_MAP_STATE", "LOOP_SETTINGS", "LOOP_EPISODES", "loop_world",
            "td_step_reference", "episode_loop_case", "episode_loop_reference", "one_hot_reference",
            "normalised_regret_reference", "build_learner_comparison", "build_irl_fig7"]
@@ -71,12 +71,30 @@ def td_step_reference(theta: NDArray[np.float64], x_s: NDArray[np.float64], acti
     return after
 
 
+def td_step_inputs() -> dict[str, Any]:
+    """The inputs of the TD-step exercise as part 1 of the chapter builds them, rebuilt here so
+    that the grading copy's hidden check does not read them from the student's notebook: the
+    2x3 world on the expert's weights, made-up models ``theta`` (seed 5), the step SE at power
+    index 4 from the source, alpha = 0.1 and gamma = 0.99."""
+    world = UAVEnv(SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=12,
+                             ue_seed=9, source_cell=0, destination_cell=5),
+                   weights=DEFAULT_EXPERT_WEIGHTS)
+    theta = np.random.default_rng(5).normal(0.0, 0.5, (world.action_space.n, 6))
+    obs, _ = world.reset()
+    action = encode_action(move=2, power_index=4)
+    next_obs, reward, terminated, _, _ = world.step(action)
+    return {"theta": theta, "x_s": raw_basis(obs), "action": action, "reward": reward,
+            "x_next": raw_basis(next_obs), "terminated": terminated, "gamma": 0.99,
+            "alpha": 0.1}
+
+
 register(Exercise(
     key="05-td-step",
     title="one step of Algorithm 2 by hand: the TD target (eq. (26)) and the SGD step (eq. (28))",
     reference=td_step_reference,
     inputs=("theta", "x_s", "action", "reward", "x_next", "terminated", "gamma", "alpha"),
     compare=close(rtol=1e-9, atol=1e-12),
+    hidden_cases=(),  # the hidden check: the same comparison on td_step_inputs()
     hint="the target is what the step earned plus the discounted value of the best action "
          "from where it landed (unless it landed on the destination); the error is that "
          "target minus what the taken action's model predicted at x(s); only that model "
@@ -98,7 +116,7 @@ def loop_world() -> UAVEnv:
 
 
 def episode_loop_case(world: UAVEnv, seed: int) -> tuple[UAVEnv, FeatureMap, int, int]:
-    """One checked run: ``(world, its one-hot basis, seed, LOOP_EPISODES)``."""
+    """One checked run: ``(world, the raw basis [1, phi], seed, LOOP_EPISODES)``."""
     return world, raw_basis, seed, LOOP_EPISODES
 
 
