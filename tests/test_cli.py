@@ -239,3 +239,56 @@ def test_sigterm_stops_a_real_reproduce_cleanly(tmp_path):
     assert "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]
     assert (out / "results.md").read_text() == "the previous run"
+
+
+@pytest.mark.parametrize("argv", [["--debug", "demo"], ["demo", "--debug"]])
+def test_debug_before_or_after_the_command_shows_the_traceback(argv, tmp_path, monkeypatch):
+    from uavirl_edu import cli
+
+    def broken(out_dir, seed=0):
+        raise ValueError("SimConfig.hop_limit = 0 is invalid: expected an integer >= 1")
+    monkeypatch.setattr(cli, "demo", broken)
+    with pytest.raises(ValueError, match="hop_limit"):
+        main([*argv, "--out", str(tmp_path)])
+
+
+@pytest.mark.parametrize("argv, debug", [
+    (["--debug", "lab", "list"], True), (["lab", "--debug", "list"], True),
+    (["lab", "list", "--debug"], True), (["lab", "list"], False), (["methods"], False)])
+def test_debug_is_read_at_every_level(argv, debug):
+    from uavirl_edu.cli import _parser
+    assert _parser().parse_args(argv).debug is debug
+
+
+def test_a_closed_pipe_on_stdout_exits_quietly_with_141():
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # the reader has gone before anything is written (``| head -0``)
+    try:
+        done = subprocess.run([sys.executable, "-m", "uavirl_edu", "methods"], stdout=write_end,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    finally:
+        os.close(write_end)
+    assert (done.returncode, done.stderr) == (141, "")
+
+
+def test_methods_into_a_reader_that_stops_early_is_quiet():
+    process = subprocess.Popen([sys.executable, "-m", "uavirl_edu", "methods"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert process.stdout.readline().split()[0] == "name"
+        process.stdout.close()  # ``| head -1``
+        err = process.stderr.read()
+        process.wait(timeout=120)
+    finally:
+        process.kill()
+    assert process.returncode in (0, 141) and err == ""
+
+
+def test_a_broken_pipe_that_is_not_stdout_is_an_error(capsys, monkeypatch):
+    from uavirl_edu import cli
+
+    def broken():
+        raise BrokenPipeError(32, "Broken pipe")
+    monkeypatch.setattr(cli, "list_methods", broken)
+    assert main(["methods"]) == 2
+    assert _one_line_error(capsys) == "python -m uavirl_edu methods: error: [Errno 32] Broken pipe"

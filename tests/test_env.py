@@ -212,3 +212,48 @@ def test_render_rgb_array():
     assert UAVEnv().render() is None
     with pytest.raises(ValueError, match="render_mode = 'human' is invalid"):
         UAVEnv(render_mode="human")
+
+
+@pytest.mark.parametrize("options, match", [
+    ({"start_cel": 3}, r"options = \{'start_cel': 3\} is invalid: unknown key\(s\) 'start_cel'; "
+                       r"expected only \['start_cell'\]"),
+    ({"start_cell": 3, "seed": 1}, r"unknown key\(s\) 'seed'"),
+    ([1, 2], r"options = \[1, 2\] is invalid: expected None or a dict"),
+    ("start_cell", r"options = 'start_cell' is invalid: expected None or a dict"),
+    (("start_cell", 3), r"options = \('start_cell', 3\) is invalid"),
+])
+def test_reset_refuses_options_it_does_not_read(options, match):
+    env = UAVEnv()
+    env.reset(seed=0, options={"start_cell": 5})
+    with pytest.raises(ValueError, match=match):
+        env.reset(options=options)
+    assert env.state == (5, 0, 0)  # a refused reset changes nothing
+    assert env.reset(options={})[1]["cell"] == 0  # no option: the source
+
+
+@pytest.mark.parametrize("weights", [["1", "0", "0", "0", "0"], [1e308] * 5,
+                                     [True, True, False, False, True]])
+def test_weights_that_are_not_real_numbers_or_overflow_are_refused(weights):
+    with pytest.raises(ValueError, match="weights = .*5 finite numbers"):
+        UAVEnv(weights=weights)
+
+
+def test_weights_whose_reward_table_is_not_finite_are_refused():
+    # the reference code's hops feature reaches 5: 5 * 1e308 overflows though sum |w| does not
+    from uavirl_edu.env import reference_code_env
+    with pytest.raises(ValueError, match=r"weights = .* is invalid: the reward w \. phi\(s\) "
+                                         "overflows"):
+        reference_code_env(weights=[0.0, 1e308, 0.0, 0.0, 0.0])
+    env = UAVEnv(weights=[1.0, 0.0, 0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="weights = "):
+        env.set_weights([np.nan] * 5)
+    np.testing.assert_array_equal(env.weights, [1.0, 0.0, 0.0, 0.0, 0.0])  # kept
+    assert np.all(np.isfinite(UAVEnv(weights=[1e307] * 5)._reward_table))
+
+
+def test_render_of_a_large_grid_draws_a_frame_without_a_label_per_cell():
+    env = UAVEnv(SimConfig(n_rows=100, n_cols=100, destination_cell=9999, ue_layout="random"),
+                 render_mode="rgb_array")
+    run(env, [encode_action(MOVES["NE"], 5)], seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and len(np.unique(frame.reshape(-1, 3), axis=0)) > 10

@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from uavirl_edu import FEATURE_NAMES, SimConfig, UAVEnv, World, feature_table
+from uavirl_edu.features import check_weights
 
 CONFIGS = {
     "paper": SimConfig(),
@@ -84,3 +85,29 @@ def test_a_world_without_ues_has_zero_interference_feature():
     values = feature_table(World(SimConfig(ue_layout="random", n_ues=0))).values
     assert np.all(values[..., 4] == 0.0)
     assert values[..., 3].max() == 1.0
+
+
+@pytest.mark.parametrize("weights", [
+    ["1", "0", "0", "0", "0"],  # numeric strings
+    [1, 2, 3, 4, "5"],
+    "abcde",
+    [1j, 0, 0, 0, 0],  # complex
+    [True, False, True, False, True],  # booleans
+    [1e308] * 5,  # finite, but w . phi overflows
+    [10 ** 400, 0, 0, 0, 0],  # an integer beyond float
+    [[1, 2], [3]],  # ragged
+    {"distance": 1.0},
+    None,
+])
+def test_check_weights_refuses_what_is_not_five_real_numbers(weights):
+    with pytest.raises(ValueError, match=r"weights = .* is invalid: expected 5 finite numbers"):
+        check_weights(weights)
+
+
+def test_check_weights_takes_real_numbers_of_any_numeric_type():
+    from fractions import Fraction
+    for weights in ([1, 2, 3, 4, 5], np.float32([1, 2, 3, 4, 5]), np.arange(5),
+                    [Fraction(1), 2.0, np.int64(3), 4, np.float64(5)], [-1e300] * 5):
+        w = check_weights(weights)
+        assert w.dtype == np.float64 and w.shape == (5,)
+        np.testing.assert_array_equal(w, np.asarray(weights, dtype=float))

@@ -313,3 +313,46 @@ def test_narrower_dtypes_that_cast_safely_load(tmp_path):
     rewrite(path, obs=np.full((3, 5), 0.5, dtype=np.float32), acts=np.array([1, 35], np.uint8),
             n_states=np.array([3], np.int32))
     assert load_trajectories(path) == original
+
+
+# -- hostile input ---------------------------------------------------------------------------
+def test_actions_beyond_any_world_are_refused_naming_the_field(tmp_path):
+    path = save_trajectories(tmp_path / "demos.npz",
+                             [Trajectory(np.zeros((3, 5)), np.array([0, 1]))])
+    rewrite(path, acts=np.array([1, 10**9]))
+    with pytest.raises(ValueError, match=r"demos.npz' is not a valid trajectories file: field "
+                       rf"'acts' holds 1000000000 at \(1,\), expected values <= "
+                       rf"{trajectories_module.MAX_ACTIONS - 1}"):
+        load_trajectories(path)
+
+
+def test_max_actions_is_more_than_any_world_has():
+    from uavirl_edu.config import SimConfig
+
+    n_powers = -(-trajectories_module.MAX_ACTIONS // 6)  # 6 * n_powers >= MAX_ACTIONS
+    with pytest.raises(ValueError, match="expected tables of at most MAX_TABLE_BYTES"):
+        SimConfig(n_rows=1, n_cols=2, hop_limit=1, n_ues=1, ue_layout="random", source_cell=0,
+                  destination_cell=1, powers_mw=tuple(np.geomspace(1e-3, 1e3, n_powers)))
+
+
+def test_n_actions_bounds_the_stored_actions(tmp_path):
+    path = save_trajectories(tmp_path / "demos.npz",
+                             [Trajectory(np.zeros((3, 5)), np.array([0, 35]))])
+    assert load_trajectories(path, n_actions=36)[0].acts.tolist() == [0, 35]
+    with pytest.raises(ValueError, match=r"demos.npz.*field 'acts' holds 35 at \(1,\), "
+                       "expected values <= 29"):
+        load_trajectories(path, n_actions=30)
+
+
+@pytest.mark.parametrize("n_actions", [0, -6, True, 1.5, "36", 10**12])
+def test_a_bad_n_actions_is_a_value_error_naming_it(tmp_path, n_actions):
+    with pytest.raises(ValueError, match=r"n_actions = .* is invalid: expected None or an "
+                       "integer in 1.."):
+        load_trajectories(tmp_path / "nowhere.npz", n_actions=n_actions)
+
+
+@pytest.mark.parametrize("path", [None, 123, 1.5, b"demos.npz", ["demos.npz"]])
+def test_a_path_that_is_not_a_path_is_a_value_error_naming_it(path):
+    with pytest.raises(ValueError, match=r"path = .* is invalid: expected a file path \(a str "
+                       r"or an os.PathLike\)"):
+        load_trajectories(path)

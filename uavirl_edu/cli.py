@@ -1,8 +1,8 @@
 """Command line: ``python -m uavirl_edu {demo,methods,bench,reproduce,app,lab}``.
 
 Expected failures speak in one line on stderr, naming the problem: a bad value or an unusable
-path exits with status 2, Ctrl-C with 130 (``app``: 0, Ctrl-C is how it stops), SIGTERM
-with 143. ``--debug`` shows the traceback instead.
+path exits with status 2, Ctrl-C with 130 (``app``: 0, Ctrl-C is how it stops), SIGTERM with
+143, a closed stdout (``| head``) quietly with 141. ``--debug`` anywhere shows the traceback.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import select
 import signal
 import sys
 from collections.abc import Callable
@@ -245,8 +246,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         with exit_on_sigterm():
-            return _run(args)
+            status = _run(args)
+            sys.stdout.flush()  # a reader that left early (``| head``) shows here, not at exit
+            return status
     except (CommandError, ValueError, OSError) as error:
+        if isinstance(error, BrokenPipeError) and _stdout_reader_gone():
+            return 141  # 128 + SIGPIPE, what a shell reports for a command a closed pipe ends
         if args.debug:
             raise
         print(f"{parser.prog} {args.command}: error: {error}", file=sys.stderr)
@@ -260,6 +265,19 @@ def main(argv: list[str] | None = None) -> int:
         if stop.code == 128 + signal.SIGTERM and not args.debug:
             print(f"{parser.prog} {args.command}: terminated", file=sys.stderr)
         raise
+
+
+def _stdout_reader_gone() -> bool:
+    """Whether stdout is a pipe whose reader has gone (POSIX ``poll``)."""
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        gone = any(event & select.POLLERR for _, event in poller.poll(0))
+        if gone:  # what is still buffered then goes to the null device at exit, silently
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return gone
+    except (AttributeError, OSError, ValueError):  # no poll (Windows), no file descriptor
+        return False
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -307,12 +325,12 @@ def list_methods() -> list[str]:
 
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m uavirl_edu", description=__doc__)
-    common = _Parser(add_help=False)
-    common.add_argument("--debug", action="store_true",
-                        help="show the traceback of an error instead of one line")
+    parser.add_argument("--debug", action="store_true", help=(debug := "show the traceback "
+                        "of an error instead of one line"))
+    common = _Parser(add_help=False)  # --debug after a command too; absent there, kept as is
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=debug)
     sub = parser.add_subparsers(dest="command", required=True)
-    p_demo = sub.add_parser("demo", parents=[common],
-                            help="fly the shortest path and draw the map")
+    p_demo = sub.add_parser("demo", parents=[common], help="fly the shortest path and draw the map")
     p_demo.add_argument("--out", type=Path, default=Path("figures"), help="output folder")
     p_demo.add_argument("--seed", type=_seed, default=0,
                         help="seed of the random powers (an integer >= 0)")
@@ -321,8 +339,8 @@ def _parser() -> argparse.ArgumentParser:
     p_bench = sub.add_parser("bench", parents=[common], help="speed benchmarks")
     p_bench.add_argument("--json", action="store_true", help="print one JSON object")
     p_bench.add_argument("--fast", action="store_true", help="shrink every budget")
-    p_repro = sub.add_parser("reproduce", parents=[common], help="regenerate the figures and numbers of the "
-                             "paper's section 4 (results.json, results.md, PNGs)")
+    p_repro = sub.add_parser("reproduce", parents=[common], help="regenerate the figures and "
+                             "numbers of the paper's section 4 (results.json, results.md, PNGs)")
     p_repro.add_argument("--fast", action="store_true",
                          help="3 runs and tiny training budgets (also when UAVIRL_FAST=1)")
     p_repro.add_argument("--runs", type=_positive, default=None,
@@ -332,8 +350,7 @@ def _parser() -> argparse.ArgumentParser:
     p_repro.add_argument("--qlfa-episodes", type=_positive, default=None,
                          help="Q-learning episodes per IRL iteration (default 1e4)")
     p_repro.add_argument("--dqn-episodes", type=_positive, default=None,
-                         help="DQN episodes per IRL iteration (default 1e4, the paper's "
-                         "budget)")
+                         help="DQN episodes per IRL iteration (default 1e4, the paper's budget)")
     p_repro.add_argument("--paper-dqn", action="store_true",
                          help="also train the paper's Algorithm 3 with Table 2's values "
                          "(slow: a gradient step per move, 4 times the default DQN's steps)")
@@ -347,8 +364,7 @@ def _parser() -> argparse.ArgumentParser:
     p_app.add_argument("--ip", default="127.0.0.1",
                        help="address to listen on (default 127.0.0.1: this machine only; "
                        "0.0.0.0 opens the app, and its kernels, to every network)")
-    p_app.add_argument("--no-browser", action="store_true",
-                       help="do not open the page in a web browser")
+    p_app.add_argument("--no-browser", action="store_true", help="do not open a web browser")
     p_lab = sub.add_parser("lab", parents=[common], help="the lab kit: student versions of the "
                            "chapters, the list of exercises")
     lab_sub = p_lab.add_subparsers(dest="lab_command", required=True)
@@ -366,8 +382,7 @@ def _parser() -> argparse.ArgumentParser:
                                  "gradebook (CSV)")
     p_grade.add_argument("submissions", type=Path, help="folder of submitted chapters "
                          "(searched recursively, e.g. one subfolder per student)")
-    p_grade.add_argument("--out", type=Path, default=None,
-                         help="the gradebook (default: DIR/gradebook.csv)")
+    p_grade.add_argument("--out", type=Path, help="the gradebook (default: DIR/gradebook.csv)")
     p_grade.add_argument("--timeout", type=_positive, default=300,
                          help="seconds each notebook may run (default 300)")
     p_grade.add_argument("--notebooks", type=Path, default=None,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,6 +19,9 @@ from .world import MOVE_NAMES, World
 __all__ = ["N_MOVES", "encode_action", "decode_action", "MDPTables", "UAVEnv", "reference_code_env"]
 
 N_MOVES = len(MOVE_NAMES)
+
+RESET_OPTIONS = ("start_cell",)
+"""The keys :meth:`UAVEnv.reset` reads from ``options``."""
 
 
 def encode_action(move: int, power_index: int, n_powers: int = 6) -> int:
@@ -93,9 +97,10 @@ class UAVEnv(gym.Env):
     environment to add a one-hot of the cell and the hop fraction (a Markov observation).
 
     ## Starting State
-    The source cell (``options={"start_cell": k}`` picks another), zero hops, and the lowest
-    power for the throughput and interference features (no transmission has been chosen yet).
-    Starting in the destination gives an episode that is already over.
+    The source cell (``options={"start_cell": k}`` picks another; ``start_cell`` is the only
+    option, :data:`RESET_OPTIONS`), zero hops, and the lowest power for the throughput and
+    interference features (no transmission has been chosen yet). Starting in the destination
+    gives an episode that is already over.
 
     ## Reward
     ``weights . phi(s')`` of eq. (12) for the state reached; 0 when ``weights`` is None.
@@ -134,25 +139,42 @@ class UAVEnv(gym.Env):
         self._cell, self._hops, self._power = self.config.source_cell, 0, 0
 
     def set_weights(self, weights: ArrayLike | None) -> None:
-        """Set the reward weights w of eq. (12) (None: zero reward)."""
+        """Set the reward weights w of eq. (12) (None: zero reward).
+
+        ValueError, leaving the weights as they were, unless ``weights`` passes
+        :func:`~uavirl_edu.features.check_weights` and gives a finite reward in every state."""
         if weights is None:
             self.weights = None
             self._reward_table = np.zeros(self.features.values.shape[:3])
             return
-        self.weights = check_weights(weights)
-        self._reward_table = self.features.values @ self.weights
+        w = check_weights(weights)
+        with np.errstate(over="ignore", invalid="ignore"):
+            table = self.features.values @ w
+        if not np.all(np.isfinite(table)):
+            raise ValueError(f"weights = {weights!r} is invalid: the reward w . phi(s) "
+                             "overflows to inf in some state; expected weights whose reward "
+                             "is finite in every state (smaller magnitudes)")
+        self.weights, self._reward_table = w, table
 
     # -- Gymnasium API -----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[NDArray[np.float32], dict]:
-        super().reset(seed=seed)
         start = self.config.source_cell
+        if options is not None and not isinstance(options, Mapping):
+            raise ValueError(f"options = {options!r} is invalid: expected None or a dict, "
+                             f"with the keys {list(RESET_OPTIONS)}")
+        unknown = [key for key in options or () if key not in RESET_OPTIONS]
+        if unknown:
+            raise ValueError(f"options = {options!r} is invalid: unknown key(s) "
+                             f"{', '.join(map(repr, unknown))}; expected only "
+                             f"{list(RESET_OPTIONS)}")
         if options and "start_cell" in options:
             start = options["start_cell"]
             if not (is_integer(start) and 0 <= start < self.config.n_cells):
                 raise ValueError(f"options['start_cell'] = {start!r} is invalid: expected a "
                                  f"cell id in 0..{self.config.n_cells - 1}")
             start = int(start)
+        super().reset(seed=seed)
         if self.config.ue_mobility:
             self.world = World(self.config)  # every episode starts from the same UE layout
             self._refresh_tables()

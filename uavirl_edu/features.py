@@ -7,6 +7,8 @@ deterministic between UE moves, the features of every state are precomputed once
 
 from __future__ import annotations
 
+from numbers import Real
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -18,11 +20,26 @@ __all__ = ["FEATURE_NAMES", "N_FEATURES", "FeatureTable", "feature_table", "chec
 
 
 def check_weights(weights: ArrayLike) -> NDArray[np.float64]:
-    """Reward weights w of eq. (12) as a float array; ValueError unless 5 finite numbers."""
-    w = np.asarray(weights, dtype=float)
-    if w.shape != (N_FEATURES,) or not np.all(np.isfinite(w)):
+    """Reward weights w of eq. (12) as a float array; ValueError unless 5 finite real numbers
+    (not strings, booleans or complex numbers) whose absolute values have a finite sum, so
+    that ``w . phi`` is finite for every phi in [0, 1]^5."""
+    w = np.full(N_FEATURES, np.nan)  # refused unless replaced below
+    try:
+        raw = np.asarray(weights)
+    except (TypeError, ValueError):  # e.g. a ragged list
+        raw = np.asarray(None, dtype=object)
+    if raw.shape == (N_FEATURES,) and (raw.dtype.kind in "iuf" or (raw.dtype.kind == "O" and all(
+            isinstance(x, Real) and not isinstance(x, (bool, np.bool_)) for x in raw))):
+        try:
+            w = raw.astype(float)
+        except OverflowError:  # an integer beyond float
+            pass
+    with np.errstate(over="ignore"):
+        total = np.abs(w).sum()
+    if not np.isfinite(total):  # also when an entry is nan or inf
         raise ValueError(f"weights = {weights!r} is invalid: expected {N_FEATURES} finite "
-                         "numbers, one per feature")
+                         "numbers, one per feature (real numbers, not strings or booleans, "
+                         "whose absolute values sum to a finite number)")
     return w
 
 

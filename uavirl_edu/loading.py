@@ -1,7 +1,8 @@
 """Checked reading of the package's files (trajectories and learner models).
 
 :class:`FileCheck` turns every defect of a file into a ``ValueError`` that names the file and
-the field: the path (a missing file stays ``FileNotFoundError``, a directory is an
+the field: the path (a ``str`` or an ``os.PathLike``, else a ``ValueError`` naming
+``path``; a missing file stays ``FileNotFoundError``, a directory is an
 ``IsADirectoryError``), a size bound checked before anything is allocated, pickle-free
 ``.npz`` reading with every array header checked against the bytes that hold it, and the
 dtype, shape, finiteness and range of each field. :func:`digest` is the SHA-256 checksum of a
@@ -28,7 +29,7 @@ import numpy as np
 from numpy.typing import DTypeLike, NDArray
 
 __all__ = ["MAX_FILE_BYTES", "FileError", "FileCheck", "digest", "check_params", "plain_params",
-           "short_repr"]
+           "short_repr", "file_path"]
 
 MAX_FILE_BYTES = 1 << 30
 """Largest file a loader reads, and largest total size of the arrays inside it (1 GiB)."""
@@ -56,7 +57,7 @@ class FileCheck:
     """
 
     def __init__(self, path: str | os.PathLike, what: str) -> None:
-        self.path = Path(path)
+        self.path = file_path(path)
         self.what = what
 
     def error(self, reason: str, field: str | None = None) -> FileError:
@@ -252,14 +253,40 @@ class FileCheck:
     def checksum(self, fields: Mapping[str, Any], name: str = "sha256") -> None:
         """Check the stored SHA-256 ``fields[name]`` against :func:`digest` of ``fields``."""
         stored = self.text(name, fields[name])
-        if stored != digest(fields, exclude=name):
+        try:
+            computed = digest(fields, exclude=name)
+        except RecursionError:
+            deep = next((key for key in sorted(fields, key=str)
+                         if key != name and _too_deep(fields[key])), None)
+            raise self.error("holds values nested too deeply to read",
+                             None if deep is None else str(deep)) from None
+        if stored != computed:
             raise self.error("checksum mismatch: the file was damaged or edited after it was "
                              "written", name)
 
 
+def file_path(path: object, name: str = "path") -> Path:
+    """``path`` (a ``str`` or an ``os.PathLike``) as a ``Path``; ``ValueError`` naming the
+    parameter ``name`` for anything else (None, a number, bytes)."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise ValueError(f"{name} = {short_repr(path)} is invalid: expected a file path (a str "
+                         "or an os.PathLike)")
+    try:
+        return Path(path)
+    except TypeError as error:  # an os.PathLike whose __fspath__ returns bytes
+        raise ValueError(f"{name} = {short_repr(path)} is invalid: expected a file path (a str "
+                         f"or an os.PathLike) ({error})") from None
+
+
 def short_repr(value: object, limit: int = 80) -> str:
-    """``repr(value)``, cut to ``limit`` characters."""
-    text = repr(value)
+    """``repr(value)``, cut to ``limit`` characters; a value whose ``repr`` fails (nested
+    too deeply, or raising) is shown by its type."""
+    try:
+        text = repr(value)
+    except RecursionError:
+        return f"<a {type(value).__name__} nested too deeply to show>"
+    except Exception as error:  # a repr that raises
+        return f"<a {type(value).__name__} whose repr raises {type(error).__name__}>"
     return text if len(text) <= limit else text[:limit] + "..."
 
 
@@ -323,6 +350,15 @@ def check_params(check: FileCheck, estimator: Callable[..., E], params: object,
     except (ValueError, TypeError) as error:
         raise check.error(f"holds an invalid parameter: {error}", name) from error
     return model
+
+
+def _too_deep(value: object) -> bool:
+    """Whether ``repr(value)`` exceeds the recursion limit (a structure nested too deeply)."""
+    try:
+        repr(value)
+    except RecursionError:
+        return True
+    return False
 
 
 def _is_plain(value: object) -> bool:

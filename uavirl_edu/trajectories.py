@@ -3,6 +3,7 @@ safe ``.npz`` files of them."""
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -13,18 +14,24 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import DTypeLike, NDArray
 
-from .env import UAVEnv
+from .config import MAX_TABLE_BYTES
+from .env import N_MOVES, UAVEnv
 from .atomic_files import atomic_write
+from .checks import is_integer
 from .loading import FileCheck
 from .policies import Policy, ScriptedPolicy
 from .models.reference_code import demonstration_actions
 
-__all__ = ["Trajectory", "rollout", "fly_authors_demonstration", "save_trajectories", "load_trajectories",
-           "TRAJECTORY_FORMAT_VERSION"]
+__all__ = ["Trajectory", "rollout", "fly_authors_demonstration", "save_trajectories",
+           "load_trajectories", "TRAJECTORY_FORMAT_VERSION", "MAX_ACTIONS"]
 
 TRAJECTORY_FORMAT_VERSION = 1
 """Version of the file layout written by :func:`save_trajectories`."""
 _FORMAT_KIND = "uavirl_edu.trajectories"
+MAX_ACTIONS = math.isqrt(N_MOVES * MAX_TABLE_BYTES // 8)
+"""A bound on the number of actions of any world: its tables hold, for each of at least
+``n_powers = n_actions / 6`` states, one 8-byte successor per action, within
+:data:`~uavirl_edu.config.MAX_TABLE_BYTES`. A stored action is below it."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -180,19 +187,29 @@ def save_trajectories(path: str | os.PathLike, trajs: Sequence[Trajectory]) -> P
     return atomic_write(path, lambda handle: np.savez_compressed(handle, **arrays))
 
 
-def load_trajectories(path: str | os.PathLike) -> list[Trajectory]:
+def load_trajectories(path: str | os.PathLike, *, n_actions: int | None = None
+                      ) -> list[Trajectory]:
     """Read a file written by :func:`save_trajectories` (no pickle).
+
+    ``n_actions`` (e.g. ``env.action_space.n``) bounds the stored actions to
+    ``0..n_actions - 1``; by default they are bounded by :data:`MAX_ACTIONS`, more than any
+    world has.
 
     A missing file raises ``FileNotFoundError`` and a directory ``IsADirectoryError``. Any
     other defect raises ``ValueError`` naming the file and the field: a truncated or
     corrupted file, another format version, a missing or unexpected array, an array header
     declaring more data than the file holds (checked before anything is allocated), and every
     field's dtype, shape and range: ``obs`` finite floats (sum(n_states), n_features),
-    ``acts`` integers >= 0 (sum(n_states) - len(n_states),), ``n_states`` integers >= 1,
-    ``terminal`` and ``has_infos`` booleans (len(n_states),), ``info_keys`` distinct sorted
-    texts, each ``info:<key>`` finite numbers (sum(n_states),).
+    ``acts`` integers in 0..n_actions - 1 (sum(n_states) - len(n_states),), ``n_states``
+    integers >= 1, ``terminal`` and ``has_infos`` booleans (len(n_states),), ``info_keys``
+    distinct sorted texts, each ``info:<key>`` finite numbers (sum(n_states),). A ``path``
+    that is not a ``str`` or an ``os.PathLike`` is a ``ValueError`` naming it.
     """
     check = FileCheck(path, "trajectories")
+    if n_actions is not None and not (is_integer(n_actions) and 1 <= n_actions <= MAX_ACTIONS):
+        raise ValueError(f"n_actions = {n_actions!r} is invalid: expected None or an integer "
+                         f"in 1..{MAX_ACTIONS}")
+    action_limit = MAX_ACTIONS if n_actions is None else int(n_actions)
     arrays = check.npz()
     check.members(arrays, ("kind", "format_version"), arrays)  # the layout's version first
     kind = arrays["kind"]
@@ -234,7 +251,7 @@ def load_trajectories(path: str | os.PathLike) -> list[Trajectory]:
         return check.array(name, value, dtype, shape, **checks)
 
     obs = sized("obs", np.float64, (total, None))
-    acts = sized("acts", np.int64, (total - n,))
+    acts = sized("acts", np.int64, (total - n,), high=action_limit - 1)
     terminal = sized("terminal", np.bool_, (n,))
     has_infos = sized("has_infos", np.bool_, (n,))
     columns: dict[str, list[Any]] = {}

@@ -71,3 +71,20 @@ def test_draw_gust_is_a_dashed_arrow_between_two_cells(ax, world):
     assert gust.get_zorder() == 5 and gust.get_edgecolor() == to_rgba("tab:purple")
     cyan = draw_gust(ax, world, 5, 6, colour="tab:cyan", linewidth=2.2)
     assert cyan.get_linewidth() == 2.2 and cyan.get_edgecolor() == to_rgba("tab:cyan")
+
+
+def test_draw_world_labels_cells_only_on_grids_small_enough_to_read():
+    from uavirl_edu.plots.world import MAX_LABELLED_CELLS
+    big = World(SimConfig(n_rows=21, n_cols=20, destination_cell=419, ue_layout="random",
+                          n_ues=0))
+    assert big.grid.n_cells > MAX_LABELLED_CELLS
+    artists = draw_world(Figure().add_subplot(), big)
+    hexes = [a for a in artists if isinstance(a, PatchCollection)]
+    assert len(hexes) == 1 and len(hexes[0].get_paths()) == 420  # the cells: one collection
+    assert not [a for a in artists if hasattr(a, "get_text")]
+    ax = Figure().add_subplot()
+    draw_world(ax, big, labels=True)  # asked for: every cell labelled
+    assert len(ax.texts) == 420
+    ax = Figure().add_subplot()
+    draw_world(ax, World(SimConfig()))  # the default grid: labelled
+    assert len(ax.texts) == 25

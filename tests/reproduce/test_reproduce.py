@@ -385,3 +385,20 @@ def test_results_md_states_the_rule_once_and_counts_every_verdict(result):
     assert text.count(VERDICT_RULE) == 1
     assert claims_summary(claims(many)) in text
     assert "| undecided |" in text  # IRL + DQN within 10 iterations: 15/25
+
+
+@pytest.mark.parametrize("kwargs, command", [
+    ({}, "python -m uavirl_edu reproduce"),
+    ({"fast": True, "n_runs": 3, "paper_dqn": True},
+     "python -m uavirl_edu reproduce --fast --runs 3 --paper-dqn"),
+    ({"fast": True, "qlfa_episodes": 50, "dqn_episodes": np.int64(20), "train_per_channel": True},
+     "python -m uavirl_edu reproduce --fast --qlfa-episodes 50 --dqn-episodes 20 "
+     "--train-per-channel"),
+    ({"n_runs": 2, "dqn_episodes": 1000, "train_per_channel": False},
+     "python -m uavirl_edu reproduce --runs 2 --dqn-episodes 1000"),
+    ({"fast": True, "irl_max_iter": np.int64(2)},  # no flag: the Python call
+     "uavirl_edu.reproduce.reproduce(fast=True, irl_max_iter=2)"),
+])
+def test_produced_by_names_every_flag_given(kwargs, command):
+    from uavirl_edu.reproduce.report import reproduce_command_line
+    assert reproduce_command_line(**kwargs) == command

@@ -19,6 +19,7 @@ run (run 0 has the first three iterations' curves in blocks of 1 % of the episod
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -40,17 +41,47 @@ RESULTS_PATH = Path(__file__).resolve().parents[2] / "figures" / "results.json"
 
 def load_results(path: str | Path | None = None) -> dict[str, Any]:
     """The parsed results.json at ``path`` (default :data:`RESULTS_PATH`); a missing or
-    unreadable file names the command that writes it."""
+    unreadable file names the command that writes it, and a file that is not a results.json
+    (not a JSON object of format ``"uavirl_edu.results"`` with its ``config``, ``claims``
+    and ``channels``) is a ``ValueError`` naming it."""
+    if path is not None and not isinstance(path, (str, os.PathLike)):
+        raise ValueError(f"path = {path!r:.80} is invalid: expected None (the default "
+                         "results.json) or a file path (a str or an os.PathLike)")
     where = Path(path) if path is not None else RESULTS_PATH
     try:
         data = json.loads(where.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as error:
+    except (OSError, ValueError, RecursionError) as error:
         raise ValueError(f"path = '{where}' cannot be read ({error}): write it with "
                          "`python -m uavirl_edu reproduce`") from None
-    if data.get("format") != "uavirl_edu.results":
-        raise ValueError(f"path = '{where}' is invalid: expected a results.json written by "
-                         f"`python -m uavirl_edu reproduce`, got format {data.get('format')!r}")
+    _check_results(where, data)
     return data
+
+
+_RESULTS_FIELDS = {"config": dict, "claims": list, "channels": dict}
+"""The top-level fields of a results.json besides ``format``, and their JSON types."""
+_JSON_NAMES = {dict: "object", list: "array", str: "string", int: "number", float: "number",
+               bool: "boolean", type(None): "null"}
+
+
+def _check_results(where: Path, data: object) -> None:
+    """ValueError naming ``where`` unless ``data`` is a results.json document: an object of
+    format ``"uavirl_edu.results"`` holding :data:`_RESULTS_FIELDS`."""
+    expected = "expected a results.json written by `python -m uavirl_edu reproduce`"
+    if not isinstance(data, dict):
+        raise ValueError(f"path = '{where}' is invalid: {expected}, got a JSON "
+                         f"{_JSON_NAMES.get(type(data), type(data).__name__)} instead of an "
+                         "object")
+    fmt = data.get("format")
+    if not (isinstance(fmt, str) and fmt == "uavirl_edu.results"):
+        shown = repr(fmt) if isinstance(fmt, (str, int, float, type(None))) else (
+            f"a JSON {_JSON_NAMES.get(type(fmt), type(fmt).__name__)}")
+        raise ValueError(f"path = '{where}' is invalid: {expected}, got format {shown:.80}")
+    for name, kind in _RESULTS_FIELDS.items():
+        if not isinstance(data.get(name), kind):
+            got = ("it is missing" if name not in data else
+                   f"it is a JSON {_JSON_NAMES.get(type(data[name]), 'value')}")
+            raise ValueError(f"path = '{where}' is invalid: {expected}, whose field {name!r} "
+                             f"is a JSON {_JSON_NAMES[kind]} ({got})")
 
 
 def _config(data: dict[str, Any]) -> ExperimentConfig:

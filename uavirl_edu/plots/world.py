@@ -18,15 +18,20 @@ from ..world import World
 
 __all__ = ["draw_world", "draw_path", "draw_gust", "power_radius_m"]
 
+MAX_LABELLED_CELLS = 400
+"""The most cells :func:`draw_world` labels with their ids unless told to: on a larger grid
+the labels overlap, and drawing one text per cell dominates the time of a frame."""
 
-def draw_world(ax: Axes, world: World, *, shade: bool = True, labels: bool = True,
+
+def draw_world(ax: Axes, world: World, *, shade: bool = True, labels: bool | None = None,
                show_ues: bool = True, values: ArrayLike | None = None,
                cmap: str = "Oranges") -> list:
     """The hex map: cells shaded by neighbour-UE density, BSs, UEs, source and destination.
 
-    ``values`` (one number per cell) shades the cells by something else, e.g. the
-    interference of a UAV above each cell; the first artist returned is the hexagons'
-    collection, ready for ``fig.colorbar``.
+    The cells are one collection. ``labels``: write each cell's id (True), not (False), or
+    (None) only on grids of at most :data:`MAX_LABELLED_CELLS` cells. ``values`` (one number
+    per cell) shades the cells by something else, e.g. the interference of a UAV above each
+    cell; the first artist returned is the hexagons' collection, ready for ``fig.colorbar``.
     """
     grid, cfg = world.grid, world.config
     artists: list = []
@@ -57,6 +62,8 @@ def draw_world(ax: Axes, world: World, *, shade: bool = True, labels: bool = Tru
     if show_ues and len(world.ue_positions_m):
         artists.append(ax.scatter(*world.ue_positions_m.T, s=8, c="tab:blue", zorder=3,
                                   label="UE"))
+    if labels is None:
+        labels = grid.n_cells <= MAX_LABELLED_CELLS
     if labels:
         for c, (x, y) in enumerate(grid.centres_m):
             artists.append(ax.annotate(str(c), (x, y), xytext=(0, -11),

@@ -42,7 +42,7 @@ from .figures import (COLOURS, FIGURES, METRIC_LABELS, make_figures, plot_hyper_
                       plot_step_metric, plot_training_metric)
 from .report import (NO_CLAIM, _clean, beyond_the_paper, beyond_the_paper_section, claim_text,
                      claim_verdict, claims_markdown, expected_to_arrive, gust_claims_table,
-                     results_dict, results_markdown)
+                     reproduce_command_line, results_dict, results_markdown)
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
            "count_text", "arrival_summary", "beyond_the_paper", "beyond_the_paper_section",
@@ -92,9 +92,7 @@ def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: in
     start = time.perf_counter()
     result = run_experiment(config, progress=progress)
     result.seconds["experiment_s"] = time.perf_counter() - start
-    command = "python -m uavirl_edu reproduce" + (" --fast" if fast else "") + (
-        f" --runs {n_runs}" if n_runs is not None else "") + (
-        " --paper-dqn" if paper_dqn else "")
+    command = reproduce_command_line(fast, n_runs, paper_dqn, **budget)
     start = time.perf_counter()
     with atomic_folder(out_dir) as staging:
         write_results(result, staging, command)

@@ -306,6 +306,31 @@ def claims_section(rows: Sequence[Claim]) -> list[str]:
             claims_markdown(rows)]
 
 
+_FLAGS = {"fast": "--fast", "n_runs": "--runs", "paper_dqn": "--paper-dqn",
+          "qlfa_episodes": "--qlfa-episodes", "dqn_episodes": "--dqn-episodes",
+          "train_per_channel": "--train-per-channel"}
+"""The arguments of :func:`~uavirl_edu.reproduce.reproduce` that ``python -m uavirl_edu
+reproduce`` takes as flags (a switch: the bare flag, when True)."""
+
+
+def reproduce_command_line(fast: bool = False, n_runs: int | None = None,
+                           paper_dqn: bool = False, **budget: Any) -> str:
+    """The command that runs :func:`~uavirl_edu.reproduce.reproduce` with these arguments, for
+    results.md's "Produced by": ``python -m uavirl_edu reproduce`` with a flag for each
+    argument given (``--fast``, ``--runs``, ``--paper-dqn``, then the budgets in the order
+    given); a budget that has no flag makes it the Python call instead."""
+    given = {key: value.item() if isinstance(value, np.generic) else value
+             for key, value in {"fast": fast, "n_runs": n_runs, "paper_dqn": paper_dqn,
+                                **budget}.items()
+             if key in budget or (value is not None and value is not False)}
+    if not set(given) <= set(_FLAGS):
+        return "uavirl_edu.reproduce.reproduce(" + ", ".join(
+            f"{key}={value!r}" for key, value in given.items()) + ")"
+    return " ".join(["python -m uavirl_edu reproduce"] + [
+        _FLAGS[key] if isinstance(value, bool) else f"{_FLAGS[key]} {value}"
+        for key, value in given.items() if value is not False])
+
+
 def results_markdown(result: ExperimentResult,
                      command: str = "uavirl_edu.reproduce.write_results") -> str:
     """``results.md``: the claims table, then per channel and scenario one row per method."""
