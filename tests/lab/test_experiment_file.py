@@ -2,6 +2,7 @@
 it."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -56,3 +57,21 @@ def test_a_path_that_is_not_a_path_is_a_value_error_naming_it(path):
     with pytest.raises(ValueError, match=r"path = .* is invalid: expected None \(the default "
                        r"results.json\) or a file path"):
         load_results(path)
+
+
+def test_an_install_that_is_not_a_clone_is_told_how_to_point_at_the_results(
+        tmp_path, monkeypatch) -> None:
+    """``pip install .`` carries no figures/: the default path then names the variable that
+    points the chapters at a results.json, and the variable is read."""
+    from uavirl_edu.lab import experiment_file
+
+    monkeypatch.delenv(experiment_file.RESULTS_ENV, raising=False)
+    monkeypatch.setattr(experiment_file, "RESULTS_PATH", tmp_path / "figures" / "results.json")
+    with pytest.raises(ValueError, match=r"path = None is invalid here: .* UAVIRL_RESULTS"):
+        experiment_file.load_results()
+    copied = tmp_path / "elsewhere.json"
+    clone_results = Path(__file__).resolve().parents[2] / "figures" / "results.json"
+    copied.write_text(clone_results.read_text(encoding="utf-8"), encoding="utf-8")
+    monkeypatch.setenv(experiment_file.RESULTS_ENV, str(copied))
+    assert experiment_file.results_path() == copied
+    assert experiment_file.load_results()["config"]

@@ -33,21 +33,38 @@ from ..evaluation import (SCENARIOS, BCRecord, ChannelSetup, Episode, Experiment
 from ..policies import ScriptedPolicy
 from ..trajectories import Trajectory, rollout
 
-__all__ = ["RESULTS_PATH", "load_results", "experiment_from_results", "replay_path"]
+__all__ = ["RESULTS_PATH", "RESULTS_ENV", "results_path", "load_results",
+           "experiment_from_results", "replay_path"]
 
 RESULTS_PATH = Path(__file__).resolve().parents[2] / "figures" / "results.json"
 """Where ``python -m uavirl_edu reproduce`` writes results.json in a source checkout."""
+RESULTS_ENV = "UAVIRL_RESULTS"
+"""The environment variable naming the results.json the chapters read, for an install that
+is not a clone (``pip install .`` copies the package, not ``figures/``)."""
+
+
+def results_path() -> Path:
+    """The results.json the chapters read: the file :data:`RESULTS_ENV` names, if set, else
+    :data:`RESULTS_PATH`, a clone's ``figures/results.json``."""
+    named = os.environ.get(RESULTS_ENV)
+    return Path(named) if named else RESULTS_PATH
 
 
 def load_results(path: str | Path | None = None) -> dict[str, Any]:
-    """The parsed results.json at ``path`` (default :data:`RESULTS_PATH`); a missing or
+    """The parsed results.json at ``path`` (default :func:`results_path`); a missing or
     unreadable file names the command that writes it, and a file that is not a results.json
     (not a JSON object of format ``"uavirl_edu.results"`` with its ``config``, ``claims``
     and ``channels``) is a ``ValueError`` naming it."""
     if path is not None and not isinstance(path, (str, os.PathLike)):
         raise ValueError(f"path = {path!r:.80} is invalid: expected None (the default "
                          "results.json) or a file path (a str or an os.PathLike)")
-    where = Path(path) if path is not None else RESULTS_PATH
+    where = Path(path) if path is not None else results_path()
+    if path is None and not where.exists():
+        raise ValueError(f"path = None is invalid here: the default results.json '{where}' does "
+                         "not exist (an install that is not a clone carries no figures/): set "
+                         f"the environment variable {RESULTS_ENV} to a results.json, a clone's "
+                         "figures/results.json or one written by `python -m uavirl_edu "
+                         "reproduce --out DIR`, or pass its path")
     try:
         data = json.loads(where.read_text(encoding="utf-8"))
     except (OSError, ValueError, RecursionError) as error:
