@@ -12,14 +12,14 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-from uavirl_edu.lab.checker import GRADE_LOG, LOG_ANSWERS
+from uavirl_edu.lab.checker import CHECK_CALL, GRADE_LOG, LOG_ANSWERS
 from uavirl_edu.lab.student import (BEGIN_HIDDEN, BEGIN_SOLUTION, tag_for_nbgrader,
                                    write_student_versions)
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 CHAPTERS = sorted(NOTEBOOKS.glob("*.ipynb"))
 WIDGET = "application/vnd.jupyter.widget-view+json"
-CHECK = re.compile(r"lab\.check\(\s*\"([^\"]+)\"")
+CHECK = CHECK_CALL
 
 
 def _cells(path: Path) -> list[nbformat.NotebookNode]:

@@ -22,6 +22,7 @@ import importlib
 import json
 import os
 import pkgutil
+import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -30,11 +31,13 @@ import numpy as np
 
 __all__ = ["Exercise", "Verdict", "check", "exercises", "register", "close", "equal", "pair",
            "same_list", "answer_texts", "NOT_SOLVED", "CORRECT", "WRONG", "MALFORMED", "STATUSES",
-           "GRADE_LOG", "LOG_ANSWERS", "BUILDING_MINUTES"]
+           "GRADE_LOG", "LOG_ANSWERS", "BUILDING_MINUTES", "CHECK_CALL"]
 
 CORRECT, WRONG, MALFORMED, NOT_SOLVED = "correct", "not yet right", "malformed", "not solved yet"
 Status = Literal["correct", "not yet right", "malformed", "not solved yet"]
 STATUSES: tuple[str, ...] = (CORRECT, WRONG, MALFORMED, NOT_SOLVED)
+CHECK_CALL = re.compile(r"lab\.check\(\s*\"([^\"]+)\"")
+"""A chapter's call of :func:`check` in a cell's source; group 1 is the exercise's key."""
 GRADE_LOG = "UAVIRL_GRADE_LOG"
 """The environment variable naming the file :func:`check` appends its verdicts to."""
 BUILDING_MINUTES = 15

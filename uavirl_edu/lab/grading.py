@@ -28,7 +28,7 @@ from typing import Any
 import nbformat
 
 from ..atomic_files import atomic_write
-from .checker import CORRECT, GRADE_LOG
+from .checker import CHECK_CALL, CORRECT, GRADE_LOG
 from .student import default_notebooks_dir
 
 __all__ = ["GradeRow", "grade_submissions", "write_gradebook", "NOT_RUN", "TIMED_OUT",
@@ -38,7 +38,6 @@ NOT_RUN, TIMED_OUT, KERNEL_DIED = "not run", "timed out", "kernel died"
 BY_HAND, NOT_A_CHAPTER = "to grade by hand", "not a chapter: skipped"
 DEFAULT_TIMEOUT_S = 300
 """Seconds a submitted notebook may run, by default."""
-_CHECK = re.compile(r"lab\.check\(\s*\"([^\"]+)\"")
 _HIDDEN = re.compile(r"\bhidden\s*=\s*True\b")
 
 
@@ -74,7 +73,7 @@ def _checks(chapter: nbformat.NotebookNode) -> list[_Check]:
             continue
         if cell.cell_type != "code":
             continue
-        calls = list(_CHECK.finditer(cell.source))
+        calls = list(CHECK_CALL.finditer(cell.source))
         for call, following in zip(calls, calls[1:] + [None]):
             arguments = cell.source[call.end():following.start() if following else None]
             key, kind = call.group(1), "hidden" if _HIDDEN.search(arguments) else "public"
@@ -84,7 +83,7 @@ def _checks(chapter: nbformat.NotebookNode) -> list[_Check]:
 
 
 def _keys(cell: nbformat.NotebookNode) -> frozenset[str]:
-    return frozenset(_CHECK.findall(cell.source)) if cell.cell_type == "code" else frozenset()
+    return frozenset(CHECK_CALL.findall(cell.source)) if cell.cell_type == "code" else frozenset()
 
 
 def _grading_copy(submission: nbformat.NotebookNode, chapter: nbformat.NotebookNode

@@ -30,7 +30,6 @@ WORDS_PER_MINUTE = 150
 WRITTEN_MINUTES = 15
 """Minutes planned for a written answer (a markdown cell the instructor grades)."""
 _PART = re.compile(r"^## (\d+)\. ", re.MULTILINE)
-_CHECK = re.compile(r"lab\.check\(\s*\"([^\"]+)\"")
 
 
 def words_in(notebook: nbformat.NotebookNode) -> int:
@@ -59,7 +58,7 @@ def chapter_exercises(notebook: nbformat.NotebookNode) -> list[tuple[str, int]]:
     """The chapter's exercises in the order it poses them, each (key, minutes planned): every
     exercise it checks (its ``minutes``) and every written answer (:data:`WRITTEN_MINUTES`,
     keyed by nbgrader's ``grade_id``)."""
-    from .checker import exercises
+    from .checker import CHECK_CALL, exercises
 
     known = exercises()
     found: list[tuple[str, int]] = []
@@ -68,7 +67,7 @@ def chapter_exercises(notebook: nbformat.NotebookNode) -> list[tuple[str, int]]:
         if cell.cell_type == "markdown" and meta.get("solution") and meta.get("grade"):
             found.append((meta["grade_id"], WRITTEN_MINUTES))
         elif cell.cell_type == "code":
-            for key in _CHECK.findall(cell.source):
+            for key in CHECK_CALL.findall(cell.source):
                 if key not in {k for k, _ in found}:
                     found.append((key, known[key].minutes))
     return found

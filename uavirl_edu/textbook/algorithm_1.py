@@ -23,8 +23,10 @@ import numpy as np
 from cvxopt import matrix, solvers
 from numpy.typing import NDArray
 
+from ..checks import is_number
 from ..env import UAVEnv
 from ..policies import Policy, RandomPolicy
+from .arguments import check_integer, check_number
 
 __all__ = ["Algorithm1Result", "apprenticeship_learning", "expert_feature_expectation",
            "run_simulation", "solve_qp"]
@@ -114,12 +116,9 @@ def apprenticeship_learning(demonstrations: Sequence[Any], env: UAVEnv,
     """Algorithm 1: ``inner_rl(env, w)`` returns a policy (``act(obs, info)``) trained on the
     reward w . phi; ``demonstrations`` hold the expert's ``obs`` (rows phi(s_0) .. phi(s_T));
     ``random_state`` seeds the random first policy and the flights."""
-    if not (isinstance(epsilon, (int, float)) and not isinstance(epsilon, bool) and epsilon > 0):
-        raise ValueError(f"epsilon = {epsilon!r} is invalid: expected a number > 0")
-    if not (isinstance(max_iter, (int, np.integer)) and not isinstance(max_iter, bool)
-            and max_iter >= 1):
-        raise ValueError(f"max_iter = {max_iter!r} is invalid: expected an integer >= 1")
-    if not (isinstance(gamma, (int, float)) and 0 < gamma <= 1):
+    check_number("epsilon", epsilon, 0, low_open=True)
+    check_integer("max_iter", max_iter, 1)
+    if not (is_number(gamma) and 0 < gamma <= 1):
         raise ValueError(f"gamma = {gamma!r} is invalid: expected a discount in (0, 1]")
     if len(demonstrations) == 0:
         raise ValueError("demonstrations = [] is invalid: expected at least one trajectory")

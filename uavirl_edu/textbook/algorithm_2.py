@@ -17,7 +17,6 @@ The feature map ``x`` is a parameter: :func:`raw_basis` is the paper's ``[1, phi
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
@@ -25,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..env import UAVEnv
+from .arguments import check_integer, check_number
 
 __all__ = ["FeatureMap", "Training", "raw_basis", "one_hot_basis", "exploration_draws",
            "q_values", "td_update", "q_learning_lfa"]
@@ -105,17 +105,10 @@ def q_learning_lfa(env: UAVEnv, seed: int, n_episodes: int = 10_000, *,
     epsilon floor 0.1 and the raw basis. The reward is the environment's, ``w . phi(s')``
     (eq. (12)): set it with ``env.set_weights(w)``.
     """
-    def number(value: object, kind: type = numbers.Real) -> bool:
-        return isinstance(value, kind) and not isinstance(value, bool)
-    for name, value, ok, allowed in (
-            ("n_episodes", n_episodes, number(n_episodes, numbers.Integral) and n_episodes >= 1,
-             "an integer >= 1"),
-            ("gamma", gamma, number(gamma) and 0.0 <= gamma <= 1.0, "a number in [0, 1]"),
-            ("alpha", alpha, number(alpha) and alpha > 0.0, "a number > 0"),
-            ("epsilon_min", epsilon_min, number(epsilon_min) and 0.0 <= epsilon_min <= 1.0,
-             "a number in [0, 1]")):
-        if not ok:
-            raise ValueError(f"{name} = {value!r} is invalid: expected {allowed}")
+    check_integer("n_episodes", n_episodes, 1)
+    check_number("gamma", gamma, 0, 1)
+    check_number("alpha", alpha, 0, low_open=True)
+    check_number("epsilon_min", epsilon_min, 0, 1)
     n_actions = env.action_space.n                     # 6 moves x 6 powers = 36
     draws = exploration_draws(np.random.default_rng(seed), n_actions)
     obs, _ = env.reset(seed=seed)                      # line 2: load the environment

@@ -1,30 +1,31 @@
 """The textbook files' argument checks: a ValueError naming the parameter, its value and what
-is allowed, before any training starts."""
+is allowed, before any training starts (the types by :mod:`uavirl_edu.checks`)."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
-import numpy as np
+from ..checks import is_integer, is_number
 
 __all__ = ["check_integer", "check_number", "check_dqn_arguments"]
 
 
 def check_integer(name: str, value: Any, least: int) -> None:
     """``value`` is an integer (not a bool) >= ``least``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+    if not (is_integer(value) and value >= least):
         raise ValueError(f"{name} = {value!r} is invalid: expected an integer >= {least}")
 
 
-def check_number(name: str, value: Any, low: float, high: float, *,
+def check_number(name: str, value: Any, low: float, high: float = math.inf, *,
                  low_open: bool = False) -> None:
     """``value`` is a real number (not a bool) in [low, high], or (low, high] with
-    ``low_open``."""
-    real = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
-        value, (bool, np.bool_))
-    if not (real and (low < value if low_open else low <= value) and value <= high):
-        interval = f"{'(' if low_open else '['}{low}, {high}]"
-        raise ValueError(f"{name} = {value!r} is invalid: expected a number in {interval}")
+    ``low_open``; with no ``high``, > low (or >= low)."""
+    if not (is_number(value) and (low < value if low_open else low <= value)
+            and value <= high):
+        allowed = (f"{'>' if low_open else '>='} {low}" if high == math.inf
+                   else f"in {'(' if low_open else '['}{low}, {high}]")
+        raise ValueError(f"{name} = {value!r} is invalid: expected a number {allowed}")
 
 
 def check_dqn_arguments(*, n_episodes: Any, batch_size: Any, buffer_size: Any,
@@ -39,9 +40,8 @@ def check_dqn_arguments(*, n_episodes: Any, batch_size: Any, buffer_size: Any,
         check_integer(name, value, least)
     if learning_starts is not None:
         check_integer("learning_starts", learning_starts, 0)
-    if not (isinstance(hidden_sizes, (tuple, list)) and hidden_sizes and all(
-            isinstance(size, (int, np.integer)) and not isinstance(size, bool) and size >= 1
-            for size in hidden_sizes)):
+    if not (isinstance(hidden_sizes, (tuple, list)) and hidden_sizes
+            and all(is_integer(size) and size >= 1 for size in hidden_sizes)):
         raise ValueError(f"hidden_sizes = {hidden_sizes!r} is invalid: expected a tuple of "
                          "layer widths, integers >= 1, e.g. (30, 30)")
     check_number("gamma", gamma, 0, 1)
