@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
@@ -239,6 +240,46 @@ def test_sigterm_stops_a_real_reproduce_cleanly(tmp_path):
     assert "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]
     assert (out / "results.md").read_text() == "the previous run"
+
+
+def _worker_pids(parent: int) -> list[int]:
+    """The joblib (loky) worker processes whose parent is ``parent``."""
+    pids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            cmdline = (stat.parent / "cmdline").read_bytes()
+        except OSError:
+            continue
+        if int(fields[1]) == parent and b"popen_loky_posix" in cmdline:
+            pids.append(int(stat.parent.name))
+    return pids
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads the process table in /proc")
+def test_ctrl_c_while_the_workers_train_prints_one_line(tmp_path):
+    # Ctrl-C in a terminal signals the whole process group: the main process and its workers;
+    # pressed again and again from the moment the first worker starts
+    env = {**os.environ, "UAVIRL_FAST": "1"}
+    process = subprocess.Popen([sys.executable, "-m", "uavirl_edu", "reproduce", "--quiet",
+                                "--out", str(tmp_path / "figures")], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, env=env,
+                               start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not _worker_pids(process.pid) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert _worker_pids(process.pid), "the workers never started"
+        while _worker_pids(process.pid) and time.monotonic() < deadline:
+            os.killpg(process.pid, signal.SIGINT)  # while the workers start, then train
+            time.sleep(0.2)
+        _, err = process.communicate(timeout=60)
+    finally:
+        process.kill()
+    assert process.returncode == 130
+    assert err.splitlines() == [f"interrupted: {tmp_path / 'figures'}/ is as it was (the new "
+                                "files are written into a temporary folder that replaces it "
+                                "only when complete)"]
 
 
 @pytest.mark.parametrize("argv", [["--debug", "demo"], ["demo", "--debug"]])

@@ -4,6 +4,9 @@ cloning."""
 
 from __future__ import annotations
 
+import os
+import signal
+import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -178,7 +181,7 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     behavioural cloning: a decision tree per run on ``config.n_bc_demos`` expert
     demonstrations flown with wind probability ``config.bc_wind``.
     """
-    from joblib import Parallel, delayed
+    from joblib import delayed
 
     from ..bc import BehavioralCloning
 
@@ -193,10 +196,11 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
              for chunk in chunks]
     # the methods travel to the worker processes as objects: a worker's registry holds only
     # the package's own methods, not those registered at run time
-    done = Parallel(n_jobs=config.n_jobs)(
-        delayed(train_maxent)(setup, config, chunk, _maxent_methods()) if name == "maxent" else
-        delayed(train_irl)(setup, config, registry.get(name), chunk, progress)
-        for name, chunk in tasks)
+    done = _in_workers(config.n_jobs, [
+        delayed(_interruptible)(train_maxent, setup, config, chunk, _maxent_methods())
+        if name == "maxent" else
+        delayed(_interruptible)(train_irl, setup, config, registry.get(name), chunk, progress)
+        for name, chunk in tasks])
     fitted: dict[str, dict[int, Any]] = {name: {} for name in (*config.learners, "maxent")}
     seconds_of: dict[str, float] = dict.fromkeys((*config.learners, "maxent"), 0.0)
     for (name, chunk), (models, elapsed) in zip(tasks, done):
@@ -236,6 +240,47 @@ def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[
     out = [(w, {name: fitted[run] for name, fitted in per_method.items()})
            for run, w in enumerate(weights)]
     return out, time.perf_counter() - start
+
+
+def _in_workers(n_jobs: int, calls: list[Any]) -> list[Any]:
+    """Run joblib's delayed ``calls`` in ``n_jobs`` worker processes (loky), in order.
+
+    Ctrl-C in a terminal signals the whole process group. The workers start with SIGINT
+    ignored (a disposition a new process inherits), so none is stopped while its interpreter
+    starts, and ignore it afterwards except inside a task (:func:`_interruptible`): the main
+    process stops them. A Ctrl-C in the second or so the workers take to start is ignored.
+    """
+    from joblib import Parallel, delayed, parallel_config
+
+    with parallel_config(backend="loky", initializer=_prepare_worker):
+        parallel = Parallel(n_jobs=n_jobs)
+        in_main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+        try:
+            parallel(delayed(os.getpid)() for _ in range(n_jobs))
+        finally:
+            if in_main:
+                signal.signal(signal.SIGINT, previous)
+        return parallel(calls)
+
+
+def _prepare_worker() -> None:
+    """A worker process's initializer: SIGINT ignored outside :func:`_interruptible`, and
+    tqdm's lock a thread lock (a process lock of a stopped worker would be reported as
+    leaked; the workers share no lock anyway)."""
+    from tqdm import tqdm
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    tqdm.set_lock(threading.RLock())
+
+
+def _interruptible(task: Any, *args: Any) -> Any:
+    """``task(*args)`` in a worker, with SIGINT raising KeyboardInterrupt meanwhile."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return task(*args)
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _maxent_methods() -> list[registry.Method]:
