@@ -1,5 +1,6 @@
 """cli.py: ``python -m uavirl_edu demo``, ``bench`` and ``reproduce``'s arguments."""
 
+import errno
 import json
 import os
 import signal
@@ -114,6 +115,58 @@ def test_check_out_dir_allows_new_and_existing_folders(tmp_path):
     assert check_out_dir(tmp_path) is None
     assert check_out_dir(tmp_path / "new" / "deeper") is None
     assert not (tmp_path / "new").exists()  # checking creates nothing
+
+
+@pytest.mark.parametrize("command", [["reproduce", "--fast", "--quiet"], ["lab", "student"],
+                                     ["demo"]])
+@pytest.mark.parametrize("out, what", [(".", "the current folder"), ("", "the current folder"),
+                                       ("..", "which holds the current folder")])
+def test_out_that_is_or_holds_the_current_folder_fails_before_any_work(
+        command, out, what, tmp_path, capsys, monkeypatch, no_experiment):
+    from uavirl_edu.lab import student
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("the work started")
+    monkeypatch.setattr(student, "write_student_versions", forbidden)
+    monkeypatch.setattr("uavirl_edu.cli.demo", forbidden)
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    assert main([*command, "--out", out]) == 2
+    line = _one_line_error(capsys)
+    assert f"--out = '{out or '.'}' is invalid: it is " in line and what in line  # '' is '.'
+    assert "of its own, such as 'figures'" in line
+    assert list(work.iterdir()) == [] and sorted(p.name for p in tmp_path.iterdir()) == ["work"]
+    assert check_out_dir(Path(out), own_folder=False) is None  # one file (a gradebook) may
+
+
+def test_check_out_dir_names_what_the_file_system_refuses(tmp_path):
+    long_name = tmp_path / ("x" * 300)
+    problem = check_out_dir(long_name)
+    assert problem == (f"--out = '{long_name}' is invalid: file name too long; expected a "
+                       "writable folder, or a new path inside one")
+    assert check_out_dir(tmp_path / ("x" * 250)) is None  # legal: the temp folder fits too
+    dangling = tmp_path / "linkfig"
+    dangling.symlink_to(tmp_path / "gone", target_is_directory=True)
+    assert check_out_dir(dangling) == (f"--out = '{dangling}' is invalid: it is a symlink to a "
+                                       "missing folder; expected a writable folder, or a new "
+                                       "path inside one")
+    (tmp_path / "gone").mkdir()
+    assert check_out_dir(dangling) is None
+
+
+def test_demo_on_a_full_disk_leaves_no_folder_behind(tmp_path, capsys, monkeypatch):
+    from matplotlib.figure import Figure
+
+    def disk_full(self, handle, **kwargs):
+        handle.write(b"\x89PNG")
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(Figure, "savefig", disk_full)
+    out = tmp_path / "new" / "figures"
+    assert main(["demo", "--out", str(out)]) == 2
+    assert capsys.readouterr().err.strip() == ("python -m uavirl_edu demo: error: [Errno 28] "
+                                               "No space left on device")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_ctrl_c_exits_130_with_one_line(tmp_path, capsys, monkeypatch):
@@ -278,8 +331,8 @@ def test_ctrl_c_while_the_workers_train_prints_one_line(tmp_path):
         process.kill()
     assert process.returncode == 130
     assert err.splitlines() == [f"interrupted: {tmp_path / 'figures'}/ is as it was (the new "
-                                "files are written into a temporary folder that replaces it "
-                                "only when complete)"]
+                                "files are written into a temporary folder and moved in only "
+                                "when complete)"]
 
 
 @pytest.mark.parametrize("argv", [["--debug", "demo"], ["demo", "--debug"]])

@@ -1,4 +1,5 @@
-"""Safe files: atomic writes (temp file or folder, then rename) and pickle-free loading."""
+"""Safe files: atomic writes (a temp file or folder, then rename), and SIGTERM turned into a
+clean exit so that no temp file is left behind."""
 
 from __future__ import annotations
 
@@ -42,69 +43,97 @@ def atomic_write(path: str | os.PathLike, write: Callable[[BinaryIO], None]) -> 
     """Call ``write(file)`` on a temp file beside ``path``, then rename it onto ``path``.
 
     Either the whole new file ends up under ``path`` or, if ``write`` raises (or the process
-    gets SIGTERM, see :func:`exit_on_sigterm`), nothing changes there and the temp file is
-    removed.
+    gets SIGTERM, see :func:`exit_on_sigterm`), nothing changes there: the temp file is
+    removed, and so are the folders made for ``path`` (a full disk leaves no empty folder).
     """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
     with exit_on_sigterm():
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
-                                        dir=target.parent)
+        made = _make_folders(target.parent)
         try:
-            os.chmod(tmp_name, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
-            with os.fdopen(fd, "wb") as handle:
-                write(handle)
-                handle.flush()
-                os.fsync(handle.fileno())
-            os.replace(tmp_name, target)
+            fd, tmp_name = tempfile.mkstemp(prefix=_TEMP_PREFIX, suffix=".tmp",
+                                            dir=target.parent)
+            try:
+                os.chmod(tmp_name, 0o666 & ~_umask())  # mkstemp makes 0600: the usual mode
+                with os.fdopen(fd, "wb") as handle:
+                    write(handle)
+                    handle.flush()
+                    os.fsync(handle.fileno())
+                os.replace(tmp_name, target)
+            except BaseException:
+                Path(tmp_name).unlink(missing_ok=True)
+                raise
         except BaseException:
-            Path(tmp_name).unlink(missing_ok=True)
+            _remove_empty(made)
             raise
     return target
 
 
 @contextlib.contextmanager
 def atomic_folder(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield an empty temp folder beside ``path`` to write into; when the block ends without
-    an exception, that folder becomes ``path``.
+    """Yield an empty temp folder inside ``path`` to write into; when the block ends without
+    an exception, each file written there is renamed into ``path``.
 
-    Entries of an existing ``path`` that the new folder does not hold are copied into it
-    first, so files written by others survive. If the block raises (Ctrl-C, SIGTERM, an
-    error), the temp folder is removed and ``path`` is left as it was.
+    Every file arrives whole (a rename), replacing only the file of the same name: the
+    other files of ``path``, and those another writer adds meanwhile, are kept, and a
+    symlink ``path`` is written through. If the block raises (Ctrl-C, SIGTERM, an error),
+    the temp folder is removed and ``path`` is left as it was (a folder made for it is
+    removed too); a rename that fails part-way leaves every file whole, old or new. The temp folder lives inside ``path``, so only ``path`` must be writable,
+    and its short name fits however long ``path``'s own name is.
     """
     target = Path(path)
     if target.exists() and not target.is_dir():
         raise ValueError(f"path = '{target}' is invalid: it is an existing file; expected a "
                          "folder or a new path")
-    target.parent.mkdir(parents=True, exist_ok=True)
     with exit_on_sigterm():
-        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial",
-                                        dir=target.parent))
-        retired: Path | None = None
+        made = _make_folders(target)
+        staging: Path | None = None
         try:
-            os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes 0700; give the usual mode
+            staging = Path(tempfile.mkdtemp(prefix=_TEMP_PREFIX, suffix=".partial",
+                                            dir=target))
+            os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes 0700: the usual mode
             yield staging
-            if target.is_dir():
-                for entry in target.iterdir():
-                    kept = staging / entry.name
-                    if kept.exists():
-                        continue
-                    if entry.is_dir() and not entry.is_symlink():
-                        shutil.copytree(entry, kept, symlinks=True)
-                    else:
-                        shutil.copy2(entry, kept, follow_symlinks=False)
-                retired = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old",
-                                                dir=target.parent))
-                os.replace(target, retired / target.name)
-            os.replace(staging, target)
+            _move_into(staging, target)
         except BaseException:
-            if retired is not None and (retired / target.name).exists() and not target.exists():
-                os.replace(retired / target.name, target)  # put the old folder back
-            shutil.rmtree(staging, ignore_errors=True)
+            if staging is not None:
+                shutil.rmtree(staging, ignore_errors=True)
+            _remove_empty(made)
             raise
-        finally:
-            if retired is not None:
-                shutil.rmtree(retired, ignore_errors=True)
+        staging.rmdir()
+
+
+_TEMP_PREFIX = ".uavirl-"
+"""The name prefix of every temp file and folder written here."""
+
+
+def _make_folders(folder: Path) -> list[Path]:
+    """Make ``folder`` and its missing parents; the folders made, innermost first."""
+    missing = []
+    while not folder.exists() and not folder.is_symlink() and folder.parent != folder:
+        missing.append(folder)
+        folder = folder.parent
+    for made in reversed(missing):
+        made.mkdir()
+    return missing
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """Remove each of ``folders`` (innermost first) that is still empty."""
+    for folder in folders:
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+
+
+def _move_into(source: Path, target: Path) -> None:
+    """Rename every file under ``source`` to the same place under ``target``, making the
+    subfolders ``target`` lacks; a file of ``target`` is replaced only by one of the same
+    name."""
+    for entry in sorted(source.iterdir()):
+        destination = target / entry.name
+        if entry.is_dir() and not entry.is_symlink() and destination.is_dir():
+            _move_into(entry, destination)
+            entry.rmdir()
+        else:
+            os.replace(entry, destination)
 
 
 def _umask() -> int:

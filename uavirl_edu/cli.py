@@ -103,7 +103,7 @@ def _grade(args: argparse.Namespace) -> int:
     """``lab grade DIR``: grade every submitted chapter in DIR and write the gradebook."""
     from .lab.grading import BY_HAND, NOT_A_CHAPTER, grade_submissions, write_gradebook
     out = args.out if args.out is not None else args.submissions / "gradebook.csv"
-    problem = check_out_dir(out.parent)
+    problem = check_out_dir(out.parent, own_folder=False)
     if problem is not None:
         raise CommandError(problem.replace("--out = ", "the gradebook's folder = "))
     try:
@@ -173,24 +173,39 @@ def lab_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def check_out_dir(out: Path) -> str | None:
+def check_out_dir(out: Path, *, own_folder: bool = True) -> str | None:
     """Why ``out`` cannot be the output folder (a one-line message naming ``--out``), or None.
 
-    Allowed: an existing writable folder, or a path whose nearest existing ancestor is a
-    writable folder (the folders are then created when the first file is written). Nothing
-    is created here.
+    Allowed: an existing writable folder (or a symlink to one, written through), or a path
+    whose nearest existing ancestor is a writable folder (the folders are then made when the
+    files are written). Refused: the folder the command runs in or one that holds it (its
+    files would mix with the output; allowed with ``own_folder=False``, for a command that
+    writes one file), a file, a broken symlink, a name longer than the file system allows.
+    Nothing is created here.
     """
     allowed = "expected a writable folder, or a new path inside one"
+    try:
+        broken_link = out.is_symlink() and not out.exists()
+    except OSError as error:  # a name longer than the file system allows, a loop of links
+        return f"--out = '{out}' is invalid: {error.strerror.lower()}; {allowed}"
+    if broken_link:
+        return f"--out = '{out}' is invalid: it is a symlink to a missing folder; {allowed}"
     if out.exists() and not out.is_dir():
         return f"--out = '{out}' is invalid: it is an existing file; {allowed}"
+    resolved, here = out.resolve(), Path.cwd().resolve()
+    if own_folder and (resolved == here or resolved in here.parents):
+        what = ("the current folder" if resolved == here
+                else f"'{resolved}', which holds the current folder")
+        return (f"--out = '{out}' is invalid: it is {what}, whose own files would mix with "
+                f"the output; {allowed} of its own, such as 'figures'")
     ancestor = out
     while not ancestor.exists():
         if ancestor.parent == ancestor:
             break
         ancestor = ancestor.parent
     if not ancestor.is_dir():
-        return (f"--out = '{out}' is invalid: '{ancestor}' is a file, so the folder cannot be "
-                f"created; {allowed}")
+        return (f"--out = '{out}' is invalid: '{ancestor}' is a file, so the folder cannot "
+                f"be created; {allowed}")
     if not os.access(ancestor, os.W_OK | os.X_OK):
         what = "is not writable" if ancestor == out else f"lies in '{ancestor}', not writable"
         return f"--out = '{out}' is invalid: it {what}; {allowed}"
@@ -219,7 +234,7 @@ def reproduce_command(args: argparse.Namespace) -> int:
         rows = claims(result)
     except KeyboardInterrupt:
         print(f"interrupted: {args.out}/ is as it was (the new files are written into a "
-              "temporary folder that replaces it only when complete)", file=sys.stderr)
+              "temporary folder and moved in only when complete)", file=sys.stderr)
         return 130
     print(f"wrote the figures, results.json and results.md into {args.out}/ in "
           f"{sum(result.seconds[k] for k in ('experiment_s', 'writing_s')):.0f} s")

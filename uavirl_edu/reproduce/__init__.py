@@ -84,9 +84,9 @@ def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: in
     """Run the section-4 experiment (:func:`reproduce_config`) and write its files, then
     ``timings.json`` (the seconds of each phase).
 
-    The files are written into a temporary folder beside ``out_dir`` that replaces it only
-    once all are complete (:func:`~uavirl_edu.atomic_files.atomic_folder`; files of ``out_dir`` that
-    this run does not write are kept): interrupted, ``out_dir`` stays as it was and no
+    The files are written into a temporary folder inside ``out_dir`` and moved in only once
+    all are complete (:func:`~uavirl_edu.atomic_files.atomic_folder`; files of ``out_dir``
+    that this run does not write are kept): interrupted, ``out_dir`` stays as it was and no
     temporary folder is left behind."""
     config = reproduce_config(fast, n_runs, paper_dqn=paper_dqn, **budget)
     start = time.perf_counter()
