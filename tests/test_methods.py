@@ -20,11 +20,12 @@ from uavirl_edu.methods import APPRENTICESHIP, Method
 
 # -- the package's entries ----------------------------------------------------------------------
 def test_the_experiment_flies_the_registered_methods_in_registry_order():
-    assert METHODS == ("expert", "irl_qlearning", "irl_dqn", "irl_planner", "maxent_dqn",
-                       "maxent_planner", "bc", "shortest_path", "random")
+    assert METHODS == ("expert", "irl_qlearning", "irl_dqn", "irl_qlearning_markov",
+                       "irl_dqn_markov", "irl_planner", "maxent_dqn", "maxent_planner", "bc",
+                       "shortest_path", "random")
     assert registry.names(optional=True) == ("irl_qlearning_paper", "irl_dqn_paper")
-    assert IRL_LEARNERS == ("irl_qlearning", "irl_dqn", "irl_planner", "irl_qlearning_paper",
-                            "irl_dqn_paper")
+    assert IRL_LEARNERS == ("irl_qlearning", "irl_dqn", "irl_qlearning_markov", "irl_dqn_markov",
+                            "irl_planner", "irl_qlearning_paper", "irl_dqn_paper")
     assert "human" in registry.names(app=True) and "human" not in METHODS
     assert "maxent_dqn" not in registry.names(app=True)
 
@@ -39,6 +40,8 @@ def test_every_method_has_a_label_and_a_distinct_colour():
 @pytest.mark.parametrize("name, key", [("irl_qlearning", "qlearning"), ("irl_dqn", "dqn"),
                                        ("irl_qlearning_paper", "qlearning"),
                                        ("irl_dqn_paper", "dqn"), ("maxent_dqn", "dqn"),
+                                       ("irl_qlearning_markov", "qlearning"),
+                                       ("irl_dqn_markov", "dqn"),
                                        ("irl_planner", None), ("maxent_planner", None)])
 def test_each_learner_trains_with_the_budget_of_its_key(name, key):
     config = ExperimentConfig(qlfa_episodes=7, dqn_episodes=11)
@@ -50,6 +53,15 @@ def test_each_learner_trains_with_the_budget_of_its_key(name, key):
     if key is not None:
         assert learner.n_episodes == expected and learner.random_state == 3
     assert learner.gamma == 0.9
+
+
+@pytest.mark.parametrize("name, reads", [("irl_qlearning", "features"), ("irl_dqn", "features"),
+                                         ("irl_qlearning_markov", "markov"),
+                                         ("irl_dqn_markov", "markov")])
+def test_the_learners_that_read_the_cell_are_built_reading_the_markov_observation(name, reads):
+    learner = registry.get(name).make_learner(TrainingBudget(), random_state=0)
+    assert learner.observation == reads
+    assert ("reads the cell" in registry.get(name).label) == (reads == "markov")
 
 
 def test_the_paper_settings_build_the_paper_s_learners():

@@ -23,12 +23,14 @@ The keys:
 - ``dqn_regret``: the normalised regret from the source (:func:`~uavirl_edu.regret.regret`; 0 =
   optimal, 1 = no better than random) of ``DQN()`` trained alone on the expert's own weights
   :data:`~uavirl_edu.expert.DEFAULT_EXPERT_WEIGHTS` for 1e4 episodes, the median over seeds
-  0-4 trained as one batch: how well the inner RL step solves a reward it is given.
+  0-4 trained as one batch: how well the inner RL step solves a reward it is given;
+  ``dqn_regret_markov``: the same for ``DQN(observation="markov")``, which reads the cell.
 - ``irl_qlfa_s``, ``irl_dqn_s``: wall time of one apprenticeship-learning run (Algorithm 1) at
   the paper's budget (1e4 episodes per iteration, up to 10 iterations, epsilon_IRL = 0.1,
   default expert and world), with ``irl_*_iterations``, ``irl_*_min_hyper_distance`` and
   ``irl_*_regret``, the normalised regret from the source of the returned policy on its own
-  reward (``irl.history_[irl.returned_iteration_].regret.normalised_source``).
+  reward (``irl.history_[irl.returned_iteration_].regret.normalised_source``);
+  ``irl_dqn_markov_*``: the same keys for ``DQN(observation="markov")``.
 - ``expert_fit_reward_ms``, ``expert_fit_paper_ms``, ``expert_windy_demos_per_s``: the exact
   expert.
 - ``reproduce_5_runs_s``: wall time of ``run_experiment(reproduce_config(n_runs=5))``, the
@@ -158,17 +160,21 @@ def bench_dqn_batch(fast: bool = False) -> dict[str, float]:
 
 def bench_dqn_regret(fast: bool = False) -> dict[str, float]:
     """The normalised regret from the source of ``DQN()`` alone on the expert's own weights,
-    1e4 episodes, the median over seeds 0-4 trained as one batch."""
+    1e4 episodes, the median over seeds 0-4 trained as one batch: reading the features
+    (``dqn_regret``) and the Markov observation (``dqn_regret_markov``)."""
     from .expert import DEFAULT_EXPERT_WEIGHTS
     from .learners import DQN
     from .regret import regret
 
     env = UAVEnv()
     seeds = [0, 1] if fast else [0, 1, 2, 3, 4]
-    models = DQN(n_episodes=100 if fast else 10_000).fit_runs(env, _expert_weights(len(seeds)),
-                                                              seeds)
-    values = [regret(m, env, DEFAULT_EXPERT_WEIGHTS).normalised_source for m in models]
-    return {"dqn_regret": float(np.median(values))}
+    results = {}
+    for observation, key in (("features", "dqn_regret"), ("markov", "dqn_regret_markov")):
+        models = DQN(n_episodes=100 if fast else 10_000, observation=observation).fit_runs(
+            env, _expert_weights(len(seeds)), seeds)
+        values = [regret(m, env, DEFAULT_EXPERT_WEIGHTS).normalised_source for m in models]
+        results[key] = float(np.median(values))
+    return results
 
 
 def _irl_run(learner, max_iter: int) -> tuple[object, float]:
@@ -205,14 +211,20 @@ def bench_irl_qlfa(fast: bool = False) -> dict[str, float]:
 def bench_irl_dqn(fast: bool = False) -> dict[str, float]:
     """One apprenticeship-learning run with the DQN at the paper's budget: 1e4 episodes per
     iteration, up to 10 iterations, epsilon_IRL = 0.1, default expert and world; its wall
-    time, the normalised regret of the returned policy, and whether that policy reaches the
-    destination from the source (1.0) or not (0.0)."""
+    time, the normalised regret of the returned policy (the paper's rule: the stopping
+    iteration, or the last), and whether that policy reaches the destination from the source
+    (1.0) or not (0.0). Keys ``irl_dqn_*``: the DQN reading the features; ``irl_dqn_markov_*``:
+    reading the Markov observation."""
     from .learners import DQN
     from .trajectories import rollout
 
-    irl, elapsed = _irl_run(DQN(n_episodes=50 if fast else 10_000), 2 if fast else 10)
-    return {**_irl_keys("irl_dqn", irl, elapsed),
-            "irl_dqn_reaches_destination": float(rollout(UAVEnv(), irl.policy_).terminal)}
+    results = {}
+    for observation, prefix in (("features", "irl_dqn"), ("markov", "irl_dqn_markov")):
+        irl, elapsed = _irl_run(DQN(n_episodes=50 if fast else 10_000, observation=observation),
+                                2 if fast else 10)
+        results.update(_irl_keys(prefix, irl, elapsed))
+        results[f"{prefix}_reaches_destination"] = float(rollout(UAVEnv(), irl.policy_).terminal)
+    return results
 
 
 def bench_expert(fast: bool = False) -> dict[str, float]:

@@ -221,6 +221,20 @@ def _dqn_paper(episodes: int, gamma: float, random_state: int | None) -> Any:
     return DQN.paper(n_episodes=episodes, gamma=gamma, random_state=random_state)
 
 
+def _qlearning_markov(episodes: int, gamma: float, random_state: int | None) -> Any:
+    from .learners import QLearningLFA
+
+    return QLearningLFA(n_episodes=episodes, gamma=gamma, random_state=random_state,
+                        observation="markov")
+
+
+def _dqn_markov(episodes: int, gamma: float, random_state: int | None) -> Any:
+    from .learners import DQN
+
+    return DQN(n_episodes=episodes, gamma=gamma, random_state=random_state,
+               observation="markov")
+
+
 def _planner(episodes: int, gamma: float, random_state: int | None) -> Any:
     from .expert import OptimalExpert
 
@@ -241,6 +255,7 @@ def _random(env: Any, random_state: int | None) -> Any:
 
 _ABBEEL_NG, _MAXENT = "Abbeel-Ng (max-margin)", "maximum causal entropy"
 _READS_FEATURES, _READS_STATE = "DQN, reads the features", "exact planner, reads the state"
+_READS_CELL = "the features, a one-hot of the cell and the hops"
 
 for _method in (
         Method("expert", "expert (exact optimum)", "k", REFERENCE),
@@ -249,6 +264,12 @@ for _method in (
                executor="Q-learning, one-hot features"),
         Method("irl_dqn", "IRL + DQN", "tab:red", APPRENTICESHIP, build=_dqn, budget="dqn",
                reward=_ABBEEL_NG, executor=_READS_FEATURES),
+        Method("irl_qlearning_markov", "IRL + Q-learning, reads the cell", "navy",
+               APPRENTICESHIP, build=_qlearning_markov, budget="qlearning", reward=_ABBEEL_NG,
+               executor=f"Q-learning, one-hot of {_READS_CELL}", in_app=False),
+        Method("irl_dqn_markov", "IRL + DQN, reads the cell", "darkred", APPRENTICESHIP,
+               build=_dqn_markov, budget="dqn", reward=_ABBEEL_NG,
+               executor=f"DQN, reads {_READS_CELL}", in_app=False),
         Method("irl_planner", "IRL + exact planner", "tab:purple", APPRENTICESHIP,
                build=_planner, reward=_ABBEEL_NG, executor=_READS_STATE),
         Method("maxent_dqn", "MaxEnt IRL + DQN", "tab:brown", MAXENT, build=_dqn,

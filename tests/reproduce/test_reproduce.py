@@ -136,7 +136,8 @@ def test_results_json_has_every_learner_with_regrets_and_counts(out_dir):
     assert "n_jobs" not in data["config"]
     for channel in ("probabilistic", "los"):
         irl = data["channels"][channel]["irl"]
-        assert set(irl) == {"irl_qlearning", "irl_dqn", "irl_planner", "irl_qlearning_paper"}
+        assert set(irl) == {"irl_qlearning", "irl_dqn", "irl_qlearning_markov", "irl_dqn_markov",
+                            "irl_planner", "irl_qlearning_paper"}
         assert irl["irl_planner"]["episodes_per_iteration"] == 0
         assert all(r == 0.0 for runs in irl["irl_planner"]["regrets"] for r in runs)
         scenarios = data["channels"][channel]["scenarios"]
@@ -167,8 +168,8 @@ def test_beyond_the_paper_compares_every_pairing_in_json_and_md(out_dir):
     data = json.loads((out_dir / "results.json").read_text())
     beyond = data["channels"]["probabilistic"]["beyond_the_paper"]
     methods = [row["method"] for row in beyond["pairings"]]
-    assert methods == ["irl_qlearning", "irl_dqn", "irl_planner", "maxent_dqn",
-                       "maxent_planner", "bc"]  # the registry's order
+    assert methods == ["irl_qlearning", "irl_dqn", "irl_qlearning_markov", "irl_dqn_markov",
+                       "irl_planner", "maxent_dqn", "maxent_planner", "bc"]  # registry order
     scenarios = data["channels"]["probabilistic"]["scenarios"]
     for row in beyond["pairings"]:
         k = row["arrivals"]["wind"]["k"]
@@ -188,6 +189,30 @@ def test_beyond_the_paper_compares_every_pairing_in_json_and_md(out_dir):
                     and x.count("|") == 6)
         verdict = reproduce_module.claim_verdict(row["arrives_after_gust"], expected)
         assert line.endswith(f"| {reproduce_module.claim_text(expected)} | {verdict} |")
+
+
+def test_results_md_says_what_each_q_function_reads(out_dir):
+    from uavirl_edu.lab.stored import load_stored
+
+    text = (out_dir / "results.md").read_text()
+    section = text.split("## What the Q-function reads, probabilistic channel\n", 1)[1]
+    section = section.split("\n## ", 1)[0]
+    assert "read the five features of eq. (11)" in section
+    study = load_stored("06-observation")
+    for setting in study["settings"].values():  # the stored study, as stored
+        k = sum(r <= 0.01 for r in setting["regrets"])
+        assert (f"| {setting['learner']} | {setting['observation']} | "
+                f"{count_text(k, len(setting['regrets']))} |") in section
+    data = json.loads((out_dir / "results.json").read_text())
+    scenarios = data["channels"]["probabilistic"]["scenarios"]
+    for method, label in (("irl_dqn_markov", "IRL + DQN, reads the cell"),
+                          ("irl_qlearning_markov", "IRL + Q-learning, reads the cell"),
+                          ("irl_dqn", "IRL + DQN")):
+        nominal = scenarios["nominal"][method]["arrivals"]["k"]
+        row = next(line for line in section.splitlines() if line.startswith(f"| {label} | "))
+        assert f"| {count_text(nominal, 2)} |" in row
+    assert "IRL + DQN, reads the cell: " in section and "(cell 5 at hop 0" in section
+    assert "IRL + DQN, reads the cell (package defaults, reading the Markov observation)" in text
 
 
 def test_theclaim_verdict_of_a_pairing():

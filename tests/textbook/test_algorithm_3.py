@@ -32,6 +32,7 @@ import torch
 from uavirl_edu import SimConfig, UAVEnv
 from uavirl_edu.learners.dqn import DQN, StackedQNetwork
 from uavirl_edu.learners.flat_mdp import FlatMDP
+from uavirl_edu.observations import MarkovObservation
 from uavirl_edu.regret import policy_actions, regret
 from uavirl_edu.textbook.algorithm_3 import (GreedyDQN, ReplayMemory, dqn, q_network,
                                              training_step)
@@ -184,6 +185,22 @@ def test_a_greedy_dqn_flies_and_is_scored(small_env):
     assert policy_actions(model, small_env).shape == (FlatMDP.from_env(small_env, W_SMALL)
                                                       .phi.shape[0],)
     again = dqn(small_env, n_episodes=30, learning_starts=20, random_state=0)
+    for ours, theirs in zip(model.q_network.parameters(), again.q_network.parameters()):
+        assert torch.equal(ours, theirs)  # same seed, same bits
+
+
+def test_the_textbook_dqn_reads_the_markov_observation_through_the_wrapper():
+    # Gymnasium code reads the Markov observation unchanged: the network sizes itself from
+    # env.observation_space and the regret scores it on the observation it read
+    base = UAVEnv(SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=12,
+                            ue_seed=9, source_cell=0, destination_cell=5), weights=W_SMALL)
+    wrapped = MarkovObservation(base)
+    model = dqn(wrapped, n_episodes=200, target_update=100, random_state=0)
+    assert model.observation == "markov"
+    assert model.q_network[0].in_features == 5 + 6 + 1  # phi, a one-hot of 6 cells, hops
+    assert dqn(base, n_episodes=2, random_state=0).observation == "features"
+    assert regret(model, base).normalised_source <= 0.01  # it learns the small world
+    again = dqn(wrapped, n_episodes=200, target_update=100, random_state=0)
     for ours, theirs in zip(model.q_network.parameters(), again.q_network.parameters()):
         assert torch.equal(ours, theirs)  # same seed, same bits
 

@@ -19,6 +19,7 @@ from ..plots.labels import CHANNEL_LABELS
 from .claims import (AGREE, DIFFER, GUST_CLAIMS, UNDECIDED, Claim, MAIN_CHANNEL, MAIN_LEARNERS,
                      VERDICT_RULE, arrival_summary, claim_channel, claims, claims_summary)
 from ..evaluation.curves import binned, episodes_per_iteration, training_curves
+from .observation_section import MARKOV_PAIRS, observation_section
 from .counts import _count, _median, _returned_regrets, count_text, count_verdict
 
 
@@ -370,6 +371,8 @@ def results_markdown(result: ExperimentResult,
     lines += _return_rules_markdown(result)
     lines += _mu_forms_markdown(result)
     lines += _beyond_the_paper_markdown(result)
+    lines += observation_section(result, MAIN_CHANNEL if MAIN_CHANNEL in result.runs
+                                 else next(iter(result.runs)))
     for channel in result.runs:
         for scenario in SCENARIOS:
             start = make_scenarios(cfg.base_config, cfg.wind_cell)[scenario].start_cell
@@ -493,6 +496,8 @@ def claim_verdict(arrives: str, expected_to_arrive: bool | None) -> str:
 def _settings_text(cfg: ExperimentConfig) -> str:
     """Which learner settings ran, and how to add the ones that did not."""
     ran = [f"{METHOD_LABELS[m]} (package defaults)" for m in MAIN_LEARNERS]
+    ran += [f"{METHOD_LABELS[m]} (package defaults, reading the Markov observation)"
+            for _, m in MARKOV_PAIRS if m in cfg.learners]
     ran += [f"{METHOD_LABELS[m]} (Table 2's values)" for m in cfg.paper_methods]
     text = "Learners that ran: " + "; ".join(ran) + "."
     flags = {"irl_dqn_paper": "add --paper-dqn",

@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
 from ..env import UAVEnv
+from ..observations import MarkovObservation
 from .arguments import check_dqn_arguments
 
 __all__ = ["ReplayMemory", "q_network", "training_step", "GreedyDQN", "dqn"]
@@ -100,11 +101,12 @@ def training_step(memory: ReplayMemory, rng: np.random.Generator, q_network: nn.
 
 @dataclass(frozen=True, eq=False)
 class GreedyDQN:
-    """Line 20: the network, greedy (eq. (24)); its reward weights; its returns (Fig. 8)."""
+    """Line 20: the greedy network (eq. (24)), its weights, returns (Fig. 8), what it read."""
 
     q_network: nn.Sequential
     weights_: NDArray[np.float64]
     episode_returns: NDArray[np.float64]
+    observation: str = "features"
 
     def q_values(self, obs: ArrayLike) -> NDArray[np.float32]:
         with torch.no_grad():
@@ -122,12 +124,14 @@ def dqn(env: UAVEnv, *, n_episodes: int = 1000, gamma: float = 0.99,
         step: Callable[..., float] | None = None) -> GreedyDQN:
     """Algorithm 3 on ``env``'s reward, one run seeded by ``random_state``; ``learning_starts``
     in environment steps (None: NUM_EPS/10 episodes at the hop limit); ``step(memory, rng,
-    q_network, target_network, optimizer, batch_size, gamma)`` replaces :func:`training_step`."""
+    q_network, target_network, optimizer, batch_size, gamma)`` replaces :func:`training_step`;
+    the network reads what ``env`` returns (``MarkovObservation(env)``: the cell too)."""
     check_dqn_arguments(n_episodes=n_episodes, batch_size=batch_size, buffer_size=buffer_size,
                         learning_starts=learning_starts, train_frequency=train_frequency,
                         target_update=target_update, hidden_sizes=hidden_sizes, gamma=gamma,
                         epsilon_min=epsilon_min, learning_rate=learning_rate)
-    if env.weights is None:
+    uav_env = env.unwrapped  # the weights and the hop limit, under any observation wrapper
+    if uav_env.weights is None:
         raise ValueError("env.weights = None is invalid: expected weights, env.set_weights(w)")
     step = step or functools.partial(training_step, double_q=double_q)
     rng = np.random.default_rng(random_state)  # exploration and minibatches
@@ -137,7 +141,7 @@ def dqn(env: UAVEnv, *, n_episodes: int = 1000, gamma: float = 0.99,
     target_network = copy.deepcopy(network) if target_update else network
     optimizer = torch.optim.Adam(network.parameters(), lr=learning_rate)
     memory = ReplayMemory(buffer_size, n_features)
-    starts = n_episodes // 10 * env.config.hop_limit if learning_starts is None else \
+    starts = n_episodes // 10 * uav_env.config.hop_limit if learning_starts is None else \
         learning_starts
     epsilon, global_step, gradient_steps, returns = 1.0, 0, 0, np.zeros(n_episodes)
     for episode in range(n_episodes):  # line 1
@@ -162,4 +166,5 @@ def dqn(env: UAVEnv, *, n_episodes: int = 1000, gamma: float = 0.99,
             global_step += 1  # line 16: distance += 1
         if epsilon > epsilon_min and episode > n_episodes / 10:  # lines 17-18
             epsilon -= 1 / n_episodes
-    return GreedyDQN(network.eval(), np.array(env.weights, dtype=float), returns)  # line 20
+    reads = "markov" if isinstance(env, MarkovObservation) else "features"  # line 20:
+    return GreedyDQN(network.eval(), np.array(uav_env.weights, dtype=float), returns, reads)
