@@ -312,9 +312,9 @@ def _worker_pids(parent: int) -> list[int]:
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads the process table in /proc")
 def test_ctrl_c_while_the_workers_train_prints_one_line(tmp_path):
     # Ctrl-C in a terminal signals the whole process group: the main process and its workers;
-    # pressed again and again from the moment the first worker starts
+    # pressed again and again from the moment the first worker exists
     env = {**os.environ, "UAVIRL_FAST": "1"}
-    process = subprocess.Popen([sys.executable, "-m", "uavirl_edu", "reproduce", "--quiet",
+    process = subprocess.Popen([sys.executable, "-m", "uavirl_edu", "reproduce",  # with bars
                                 "--out", str(tmp_path / "figures")], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, env=env,
                                start_new_session=True)
@@ -330,6 +330,8 @@ def test_ctrl_c_while_the_workers_train_prints_one_line(tmp_path):
     finally:
         process.kill()
     assert process.returncode == 130
+    err = "\n".join(line for line in err.replace("\r", "\n").splitlines()
+                    if line.strip() and "it/s]" not in line and "s/it]" not in line)  # bars
     assert err.splitlines() == [f"interrupted: {tmp_path / 'figures'}/ is as it was (the new "
                                 "files are written into a temporary folder and moved in only "
                                 "when complete)"]

@@ -4,7 +4,6 @@ cloning."""
 
 from __future__ import annotations
 
-import os
 import signal
 import threading
 import time
@@ -245,23 +244,33 @@ def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[
 def _in_workers(n_jobs: int, calls: list[Any]) -> list[Any]:
     """Run joblib's delayed ``calls`` in ``n_jobs`` worker processes (loky), in order.
 
-    Ctrl-C in a terminal signals the whole process group. The workers start with SIGINT
-    ignored (a disposition a new process inherits), so none is stopped while its interpreter
-    starts, and ignore it afterwards except inside a task (:func:`_interruptible`): the main
-    process stops them. A Ctrl-C in the second or so the workers take to start is ignored.
+    Ctrl-C in a terminal signals the whole process group. The workers are spawned with
+    SIGINT ignored (a disposition a new process inherits: none is stopped while its
+    interpreter starts), and ignore it afterwards except inside a task
+    (:func:`_interruptible`); the main process stops them.
     """
-    from joblib import Parallel, delayed, parallel_config
+    from joblib import Parallel, parallel_config
 
     with parallel_config(backend="loky", initializer=_prepare_worker):
-        parallel = Parallel(n_jobs=n_jobs)
-        in_main = threading.current_thread() is threading.main_thread()
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
-        try:
-            parallel(delayed(os.getpid)() for _ in range(n_jobs))
-        finally:
-            if in_main:
-                signal.signal(signal.SIGINT, previous)
-        return parallel(calls)
+        with Parallel(n_jobs=n_jobs) as parallel:
+            _spawn_ignoring_interrupts(parallel)
+            return parallel(calls)
+
+
+def _spawn_ignoring_interrupts(parallel: Any) -> None:
+    """Spawn the workers of ``parallel`` now, with SIGINT ignored for the few milliseconds
+    that takes (loky spawns them at its first submit otherwise: ``_ensure_executor_running``
+    is loky's own, and without it, or outside the main thread, nothing is done here). The
+    first task is still a worker's first: loky measures its memory after it."""
+    spawn = getattr(getattr(parallel._backend, "_workers", None), "_ensure_executor_running",
+                    None)
+    if spawn is None or threading.current_thread() is not threading.main_thread():
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        spawn()
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _prepare_worker() -> None:
