@@ -77,8 +77,9 @@ def atomic_folder(path: str | os.PathLike) -> Iterator[Path]:
     other files of ``path``, and those another writer adds meanwhile, are kept, and a
     symlink ``path`` is written through. If the block raises (Ctrl-C, SIGTERM, an error),
     the temp folder is removed and ``path`` is left as it was (a folder made for it is
-    removed too); a rename that fails part-way leaves every file whole, old or new. The temp folder lives inside ``path``, so only ``path`` must be writable,
-    and its short name fits however long ``path``'s own name is.
+    removed too); a rename that fails part-way leaves every file whole, old or new. The
+    temp folder lives inside ``path``, so only ``path`` must be writable, and its short name
+    fits however long ``path``'s own name is.
     """
     target = Path(path)
     if target.exists() and not target.is_dir():

@@ -34,11 +34,6 @@ __all__ = ["FAMILIES", "UES_PER_CELL", "HOP_SLACK", "MIN_ENDPOINT_HOPS", "unseen
            "endpoint_hops"]
 
 _PAPER = SimConfig()
-UES_PER_CELL = _PAPER.n_ues // _PAPER.n_cells
-"""The paper's density of ground users: 75 UEs over 25 cells (Table 2), 3 per cell."""
-HOP_SLACK = _PAPER.hop_limit - HexGrid(_PAPER.n_rows, _PAPER.n_cols, _PAPER.cell_radius_m
-                                      ).hop_distances(_PAPER.destination_cell)[_PAPER.source_cell]
-"""Moves allowed beyond the fewest from source to destination: the paper's 8 - 6 = 2."""
 MIN_ENDPOINT_HOPS = 3
 """The fewest moves between the source and the destination of an ``"endpoints"`` world."""
 _SEED_BOUND = 2**31
@@ -48,6 +43,12 @@ def endpoint_hops(config: SimConfig) -> int:
     """The fewest moves from ``config``'s source to its destination."""
     grid = HexGrid(config.n_rows, config.n_cols, config.cell_radius_m)
     return int(grid.hop_distances(config.destination_cell)[config.source_cell])
+
+
+UES_PER_CELL = _PAPER.n_ues // _PAPER.n_cells
+"""The paper's density of ground users: 75 UEs over 25 cells (Table 2), 3 per cell."""
+HOP_SLACK = _PAPER.hop_limit - endpoint_hops(_PAPER)
+"""Moves allowed beyond the fewest from source to destination: the paper's 8 - 6 = 2."""
 
 
 def _with_hop_limit(config: SimConfig) -> SimConfig:
@@ -60,12 +61,13 @@ def _ue_layout(rng: np.random.Generator) -> SimConfig:
 
 def _endpoints(rng: np.random.Generator) -> SimConfig:
     grid = HexGrid(_PAPER.n_rows, _PAPER.n_cols, _PAPER.cell_radius_m)
+    paper_pair = (_PAPER.source_cell, _PAPER.destination_cell)
     while True:
         source, destination = (int(c) for c in rng.choice(_PAPER.n_cells, 2, replace=False))
-        far_enough = grid.hop_distances(destination)[source] >= MIN_ENDPOINT_HOPS
-        if far_enough and (source, destination) != (_PAPER.source_cell, _PAPER.destination_cell):
-            return _with_hop_limit(_PAPER.replace(source_cell=source,
-                                                 destination_cell=destination))
+        hops = int(grid.hop_distances(destination)[source])
+        if hops >= MIN_ENDPOINT_HOPS and (source, destination) != paper_pair:
+            return _PAPER.replace(source_cell=source, destination_cell=destination,
+                                  hop_limit=hops + HOP_SLACK)
 
 
 def _grid(size: int) -> Callable[[np.random.Generator], SimConfig]:

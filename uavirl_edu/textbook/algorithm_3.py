@@ -166,5 +166,5 @@ def dqn(env: UAVEnv, *, n_episodes: int = 1000, gamma: float = 0.99,
             global_step += 1  # line 16: distance += 1
         if epsilon > epsilon_min and episode > n_episodes / 10:  # lines 17-18
             epsilon -= 1 / n_episodes
-    reads = "markov" if isinstance(env, MarkovObservation) else "features"  # line 20:
-    return GreedyDQN(network.eval(), np.array(uav_env.weights, dtype=float), returns, reads)
+    reads = "markov" if isinstance(env, MarkovObservation) else "features"
+    return GreedyDQN(network.eval(), np.array(uav_env.weights, float), returns, reads)  # line 20

@@ -34,7 +34,8 @@ def aliased_pair(table: Any) -> tuple[tuple[int, int, int], tuple[int, int, int]
 
 
 def _tables(seeds: tuple[int, ...]) -> list[tuple[Any]]:
-    """Feature tables of worlds with aliased cells: the paper's, and random UE layouts."""
+    """Feature tables of the paper's grid with its UEs placed at random (seeds ``seeds``),
+    each holding cells that share a feature vector (tested)."""
     from ...config import SimConfig
     from ...env import UAVEnv
 
