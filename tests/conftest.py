@@ -49,5 +49,5 @@ def expert_demos(expert):
 @pytest.fixture(scope="session")
 def world():
     """The paper's world, ``World()``. Session-scoped: its grid and tables are only read."""
-    from uavirl_edu.world import World
+    from uavirl_edu.sim.world import World
     return World()

@@ -61,7 +61,8 @@ def test_unreachable_goal():
 import numpy as np  # noqa: E402
 
 from uavirl_edu import decode_action, rollout  # noqa: E402
-from uavirl_edu.baselines import RandomPolicy, ShortestPathPolicy  # noqa: E402
+from uavirl_edu.sim.policies import RandomPolicy
+from uavirl_edu.baselines import ShortestPathPolicy  # noqa: E402
 
 
 @pytest.mark.parametrize("start_cell", [0, 5])  # the source and the wind scenario's cell

@@ -10,8 +10,8 @@ from sklearn.tree import DecisionTreeClassifier
 from uavirl_edu import Trajectory, rollout
 from uavirl_edu.bc import BehavioralCloning, accuracy_by_depth, demonstration_dataset
 from uavirl_edu.expert import demonstrate
-from uavirl_edu.widgets.bc_controls import (BCDepthExplorer, BCDepthView, action_label,
-                                            plot_accuracy_by_depth)
+from uavirl_edu.widgets.bc_controls import BCDepthExplorer, BCDepthView
+from uavirl_edu.plots.trees import action_label, plot_accuracy_by_depth
 
 
 @pytest.fixture(scope="module")

@@ -198,7 +198,7 @@ def _wait_for(predicate, what: str) -> None:
 
 def _replace_readme_screenshot(png: bytes) -> bool:
     """Write ``png`` over the README's picture if its pixels differ; True if it did."""
-    from uavirl_edu.atomic_files import atomic_write
+    from uavirl_edu._internal.atomic_files import atomic_write
 
     if README_SCREENSHOT.is_file():
         old = _pixels(README_SCREENSHOT.read_bytes())
@@ -250,7 +250,7 @@ def test_the_app_page_loads_offline_and_shows_the_map(browser: object, app_url: 
 
 def test_the_controls_change_the_map_and_the_step_counter(browser: object, app_url: str,
                                                           out_dir: Path) -> None:
-    from uavirl_edu.world import MOVE_NAMES
+    from uavirl_edu.sim.world import MOVE_NAMES
     from uavirl_edu.widgets import SimulatorController
 
     context, page, log = _open_app(browser, app_url)

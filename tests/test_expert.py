@@ -8,10 +8,10 @@ import pytest
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 
-from uavirl_edu import (DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Plan, SimConfig, UAVEnv,
-                        demonstrate, paper_cost, rollout)
+from uavirl_edu import (DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Plan, SimConfig, UAVEnv, demonstrate,
+                        paper_cost, rollout)
 from uavirl_edu.expert import simple_paths
-from uavirl_edu.env import MDPTables
+from uavirl_edu.sim.env import MDPTables
 
 SMALL_GRIDS = {
     "3x3": SimConfig(n_rows=3, n_cols=3, destination_cell=8, hop_limit=3, ue_layout="random",
@@ -393,10 +393,11 @@ def test_demonstrate_checks_its_arguments(env, kwargs, match):
 
 
 def test_the_default_weights_follow_the_feature_model():
-    from uavirl_edu.expert import (DEFAULT_EXPERT_WEIGHTS, REFERENCE_CODE_EXPERT_WEIGHTS,
-                                   default_expert_weights)
-    from uavirl_edu.features import FEATURE_NAMES
-    from uavirl_edu.reference_code import FEATURE_NAMES as CODE_FEATURE_NAMES
+    from uavirl_edu.sim.models.paper import DEFAULT_EXPERT_WEIGHTS
+    from uavirl_edu.sim.models.reference_code import REFERENCE_CODE_EXPERT_WEIGHTS
+    from uavirl_edu.expert import default_expert_weights
+    from uavirl_edu.sim.models import FEATURE_NAMES
+    from uavirl_edu.sim.models.reference_code import FEATURE_NAMES as CODE_FEATURE_NAMES
 
     paper = dict(zip(FEATURE_NAMES, DEFAULT_EXPERT_WEIGHTS))
     code = dict(zip(CODE_FEATURE_NAMES, REFERENCE_CODE_EXPERT_WEIGHTS))

@@ -75,7 +75,7 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 def test_the_package_has_no_import_cycle() -> None:
     graph = import_graph(PACKAGE)
-    assert "uavirl_edu.models" in graph["uavirl_edu.world"]  # the graph is read
+    assert "uavirl_edu.sim.models" in graph["uavirl_edu.sim.world"]  # the graph is read
     assert cycles(graph) == []
 
 

@@ -14,7 +14,7 @@ from nbclient import NotebookClient
 
 from uavirl_edu.lab.checker import CHECK_CALL, GRADE_LOG, LOG_ANSWERS
 from uavirl_edu.lab.student import (BEGIN_HIDDEN, BEGIN_SOLUTION, tag_for_nbgrader,
-                                   write_student_versions)
+                                    write_student_versions)
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 CHAPTERS = sorted(NOTEBOOKS.glob("*.ipynb"))

@@ -33,7 +33,7 @@ from hypothesis.extra import numpy as hnp
 from uavirl_edu import (OptimalExpert, SimConfig, Trajectory, UAVEnv, demonstrate, fast_mode,
                         load_trajectories, save_trajectories)
 from uavirl_edu.learners import DQN, QLearningLFA
-from uavirl_edu.loading import FileCheck, digest
+from uavirl_edu._internal.loading import FileCheck, digest
 from uavirl_edu.learners.dqn import _as_arrays
 
 FAST = fast_mode()

@@ -3,7 +3,7 @@
 (a) A DQN file in which a tensor is replaced by a view of a storage (expanded, strided,
 offset or a part of a larger storage) is refused naming that field, before any layer is
 built, whatever the shape and the storage. (b) A trajectories file whose actions reach
-:data:`~uavirl_edu.trajectories.MAX_ACTIONS` (or the ``n_actions`` given) is refused naming
+:data:`~uavirl_edu.sim.trajectories.MAX_ACTIONS` (or the ``n_actions`` given) is refused naming
 ``acts``. (c) Every loader called with something that is not a path raises a ValueError
 naming ``path``.
 """
@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 from uavirl_edu import Trajectory, UAVEnv, load_trajectories, save_trajectories
 from uavirl_edu.lab.experiment_file import load_results
 from uavirl_edu.learners import DQN, QLearningLFA
-from uavirl_edu.trajectories import MAX_ACTIONS
+from uavirl_edu.sim.trajectories import MAX_ACTIONS
 from tests.test_properties import TINY, W_TINY, property_settings
 
 

@@ -14,13 +14,11 @@ import numpy as np
 import pytest
 from sklearn.exceptions import NotFittedError
 
-from uavirl_edu import (DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Regret, SimConfig, UAVEnv,
-                        rollout)
+from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, Regret, SimConfig, UAVEnv, rollout
 from uavirl_edu.baselines import ShortestPathPolicy
-from uavirl_edu.policies import HumanPolicy, RandomPolicy, ScriptedPolicy
-from uavirl_edu.regret import (expected_policy_values, flown_returns, policy_actions,
-                               policy_kind, policy_probabilities, policy_values,
-                               random_policy_values, regret)
+from uavirl_edu.sim.policies import HumanPolicy, RandomPolicy, ScriptedPolicy
+from uavirl_edu.regret import (expected_policy_values, flown_returns, policy_actions, policy_kind,
+                               policy_probabilities, policy_values, random_policy_values, regret)
 
 GAMMA = 0.99
 # 3x3 cells, two powers (12 joint actions), hop limit 3: 12**3 = 1728 action sequences per

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import gymnasium as _gym
 
-from .lazy import lazy_exports
+from ._internal.lazy import lazy_exports
 
 __all__ = [
     "CHANNELS", "PRESETS", "EnvironmentPreset", "SimConfig", "MODEL_PRESETS", "RADIO_MODELS",
@@ -27,20 +27,20 @@ __all__ = [
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "fast_mode": "fast",
-    "RandomPolicy": "policies",
+    "fast_mode": "_internal.fast",
+    "RandomPolicy": "sim.policies",
     "ShortestPathPolicy": "baselines",
     "BehavioralCloning": "bc",
-    "CHANNELS": "config",
-    "MODEL_PRESETS": "config",
-    "PRESETS": "config",
-    "RADIO_MODELS": "config",
-    "EnvironmentPreset": "config",
-    "SimConfig": "config",
-    "MDPTables": "env",
-    "UAVEnv": "env",
-    "decode_action": "env",
-    "encode_action": "env",
+    "CHANNELS": "sim.config",
+    "MODEL_PRESETS": "sim.config",
+    "PRESETS": "sim.config",
+    "RADIO_MODELS": "sim.config",
+    "EnvironmentPreset": "sim.config",
+    "SimConfig": "sim.config",
+    "MDPTables": "sim.env",
+    "UAVEnv": "sim.env",
+    "decode_action": "sim.env",
+    "encode_action": "sim.env",
     "ExperimentConfig": "evaluation",
     "ExperimentResult": "evaluation",
     "run_experiment": "evaluation",
@@ -49,30 +49,30 @@ _EXPORTS = {
     "Plan": "expert",
     "demonstrate": "expert",
     "paper_cost": "expert",
-    "FEATURE_NAMES": "features",
-    "FeatureTable": "features",
-    "feature_table": "features",
-    "ApprenticeshipLearning": "irl",
-    "feature_expectation": "irl",
-    "max_margin_weights": "irl",
-    "projection_weights": "irl",
-    "Policy": "policies",
-    "ScriptedPolicy": "policies",
+    "FEATURE_NAMES": "sim.features",
+    "FeatureTable": "sim.features",
+    "feature_table": "sim.features",
+    "ApprenticeshipLearning": "irl.apprenticeship",
+    "feature_expectation": "irl.apprenticeship",
+    "max_margin_weights": "irl.weights",
+    "projection_weights": "irl.weights",
+    "Policy": "sim.policies",
+    "ScriptedPolicy": "sim.policies",
     "Regret": "regret",
-    "MarkovObservation": "observations",
-    "OBSERVATIONS": "observations",
-    "observation_table": "observations",
-    "Trajectory": "trajectories",
-    "load_trajectories": "trajectories",
-    "rollout": "trajectories",
-    "save_trajectories": "trajectories",
-    "MOVE_NAMES": "world",
-    "MOVES": "world",
-    "UAV": "world",
-    "BaseStation": "world",
-    "HexGrid": "world",
-    "UserEquipment": "world",
-    "World": "world",
+    "MarkovObservation": "sim.observations",
+    "OBSERVATIONS": "sim.observations",
+    "observation_table": "sim.observations",
+    "Trajectory": "sim.trajectories",
+    "load_trajectories": "sim.trajectories",
+    "rollout": "sim.trajectories",
+    "save_trajectories": "sim.trajectories",
+    "MOVE_NAMES": "sim.world",
+    "MOVES": "sim.world",
+    "UAV": "sim.world",
+    "BaseStation": "sim.world",
+    "HexGrid": "sim.world",
+    "UserEquipment": "sim.world",
+    "World": "sim.world",
 }
 """Where each name of ``__all__`` lives: imported on first use (PEP 562), so that
 ``import uavirl_edu`` stays light (the command line answers a bad argument at once)."""
@@ -82,6 +82,6 @@ __getattr__, __dir__ = lazy_exports(__name__, globals(), _EXPORTS, submodules=Tr
 
 
 if "UAVIRL-v0" not in _gym.registry:
-    _gym.register(id="UAVIRL-v0", entry_point="uavirl_edu.env:UAVEnv")
+    _gym.register(id="UAVIRL-v0", entry_point="uavirl_edu.sim.env:UAVEnv")
 if "UAVIRL-ReferenceCode-v0" not in _gym.registry:  # the authors' code's model
-    _gym.register(id="UAVIRL-ReferenceCode-v0", entry_point="uavirl_edu.env:reference_code_env")
+    _gym.register(id="UAVIRL-ReferenceCode-v0", entry_point="uavirl_edu.sim.env:reference_code_env")

@@ -1,5 +1,5 @@
 """Baselines of section 4.5: the shortest path with the fewest turns, and the random policy
-(:class:`~uavirl_edu.policies.RandomPolicy`, with the other policies)."""
+(:class:`~uavirl_edu.sim.policies.RandomPolicy`, with the other policies)."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .env import UAVEnv, encode_action
-from .policies import RandomPolicy
-from .world import HexGrid
+from .sim.env import UAVEnv, encode_action
+from .sim.policies import RandomPolicy
+from .sim.world import HexGrid
 
 __all__ = ["fewest_turn_moves", "ShortestPathPolicy", "RandomPolicy"]
 

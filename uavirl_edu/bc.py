@@ -20,7 +20,7 @@ from sklearn.model_selection import train_test_split
 from sklearn.tree import DecisionTreeClassifier
 from sklearn.utils.validation import check_is_fitted
 
-from .trajectories import Trajectory
+from .sim.trajectories import Trajectory
 
 __all__ = ["demonstration_dataset", "BehavioralCloning", "accuracy_by_depth"]
 

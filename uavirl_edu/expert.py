@@ -3,7 +3,7 @@
 The paper's expert "has a full understanding and knowledge of the problem" and optimises
 problem (10). Here the environment is deterministic and small (25 cells x 9 hop counts, 36
 joint actions), so the expert is *exact*: finite-horizon dynamic programming over the state
-``(cell, hops used)`` of :class:`~uavirl_edu.env.MDPTables`. The power is part of the action;
+``(cell, hops used)`` of :class:`~uavirl_edu.sim.env.MDPTables`. The power is part of the action;
 the power of the previous step does not influence what comes next, so ``(cell, hops)`` is a
 sufficient state for planning.
 
@@ -27,15 +27,15 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from .checks import is_integer, is_number
-from .config import SimConfig
-from .env import UAVEnv
-from .features import check_weights
-from .models import feature_model
-from .models.paper import DEFAULT_EXPERT_WEIGHTS
-from .models.reference_code import REFERENCE_CODE_EXPERT_WEIGHTS
-from .trajectories import Trajectory, rollout
-from .wind import RandomWind
+from ._internal.checks import is_integer, is_number
+from .sim.config import SimConfig
+from .sim.env import UAVEnv
+from .sim.features import check_weights
+from .sim.models import feature_model
+from .sim.models.paper import DEFAULT_EXPERT_WEIGHTS
+from .sim.models.reference_code import REFERENCE_CODE_EXPERT_WEIGHTS
+from .sim.trajectories import Trajectory, rollout
+from .sim.wind import RandomWind
 
 __all__ = ["DEFAULT_EXPERT_WEIGHTS", "REFERENCE_CODE_EXPERT_WEIGHTS", "default_expert_weights",
            "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
@@ -294,7 +294,7 @@ class OptimalExpert(BaseEstimator):
         return int(self.policy_[cell, hops])
 
     def act(self, obs: NDArray[np.float32], info: dict[str, Any]) -> int:
-        """:class:`~uavirl_edu.policies.Policy` interface: reads ``info["cell"]`` and
+        """:class:`~uavirl_edu.sim.policies.Policy` interface: reads ``info["cell"]`` and
         ``info["hops"]``, so it recovers from any state (after a wind gust, say)."""
         return self.action(int(info["cell"]), int(info["hops"]))
 
@@ -328,7 +328,7 @@ def demonstrate(env: UAVEnv, expert: OptimalExpert, n: int, rng: np.random.Gener
 
     With ``wind = p > 0``, after each move that does not end the episode the UAV is pushed,
     with probability p, into a uniformly random neighbouring cell (see
-    :meth:`~uavirl_edu.env.UAVEnv.push`); all draws come from ``rng``. The expert re-plans
+    :meth:`~uavirl_edu.sim.env.UAVEnv.push`); all draws come from ``rng``. The expert re-plans
     from wherever it lands, giving ``n`` varied trajectories for behavioural cloning. Without
     wind the environment is deterministic and the expert's closed-loop rollout is the single
     optimal trajectory: ``n`` identical copies are returned (so feature expectations and

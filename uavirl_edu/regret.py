@@ -13,7 +13,7 @@ in this order:
 
 1. ``"stochastic"``: the policy has a method ``action_probabilities(obs, info)`` returning
    its probability of each joint action (``n_actions`` numbers >= 0 summing to 1) in the
-   state it is shown, e.g. :class:`~uavirl_edu.policies.RandomPolicy`. It declares itself
+   state it is shown, e.g. :class:`~uavirl_edu.sim.policies.RandomPolicy`. It declares itself
    Markov: the distribution depends on ``(obs, info)`` alone, not on earlier steps.
 2. As declared by a ``markov`` attribute, True or False: ``markov = True`` says that ``act``
    is a function of ``(obs, info)`` alone (``"markov"``), ``markov = False`` that it has
@@ -21,18 +21,18 @@ in this order:
 3. ``"mixture"``: a per-episode mixture, a policy with ``act`` and the attributes ``members``
    (policies) and ``probabilities`` (one per member, summing to 1), whose ``act`` draws one
    member with those probabilities at the start of every episode and flies it for the whole
-   episode (:class:`~uavirl_edu.irl_mixture.MixturePolicy`); or a fitted learner whose
-   ``policy_`` is one (:class:`~uavirl_edu.irl.ApprenticeshipLearning` with
+   episode (:class:`~uavirl_edu.irl.mixture.MixturePolicy`); or a fitted learner whose
+   ``policy_`` is one (:class:`~uavirl_edu.irl.apprenticeship.ApprenticeshipLearning` with
    ``return_policy="mixture"``).
 4. ``"markov"``: the policy has ``q_values(obs)`` (greedy on Q, eq. (24): the learners of
    :mod:`uavirl_edu.learners`), or it is a scikit-learn estimator, i.e. a fitted
-   :class:`~uavirl_edu.policies.Learner`, which acts on the state it is shown and nothing else
-   (:class:`~uavirl_edu.expert.OptimalExpert`, :class:`~uavirl_edu.maxent.MaxEntIRL`,
+   :class:`~uavirl_edu.sim.policies.Learner`, which acts on the state it is shown and nothing else
+   (:class:`~uavirl_edu.expert.OptimalExpert`, :class:`~uavirl_edu.irl.maxent.MaxEntIRL`,
    :class:`~uavirl_edu.bc.BehavioralCloning`, ...).
 5. ``"flown"``: anything else with ``act(obs, info)``, which may keep memory or draw random
    numbers (:class:`~uavirl_edu.baselines.ShortestPathPolicy` keeps its heading and may draw
-   its power; :class:`~uavirl_edu.policies.ScriptedPolicy` and
-   :class:`~uavirl_edu.policies.HumanPolicy`).
+   its power; :class:`~uavirl_edu.sim.policies.ScriptedPolicy` and
+   :class:`~uavirl_edu.sim.policies.HumanPolicy`).
 
 How each is scored:
 
@@ -48,7 +48,7 @@ How each is scored:
   ``V(s) = sum_a pi(a | s) [r(s'_a) + gamma * (1 - done(s'_a)) * V(s'_a)]``.
 - ``"mixture"``: ``sum_k p_k V_k``, each member's ``V_k`` by these same rules.
 - ``"flown"``: the return of flying the policy once from each start cell with
-  :func:`~uavirl_edu.trajectories.rollout` (:func:`flown_returns`). The flight uses a copy of
+  :func:`~uavirl_edu.sim.trajectories.rollout` (:func:`flown_returns`). The flight uses a copy of
   the policy, made afresh for each start, so its memory and random generator are left as they
   were: two calls give the same number, the return that flying the policy itself from that
   cell next would give. For a policy that draws random numbers that is the return of one
@@ -60,9 +60,9 @@ The uniformly random policy (each of the joint actions with equal probability) h
 ``(V* - V_pi) / (V* - V_rand)``: 0 for an optimal policy, 1 for one no better than flying at
 random.
 
-States are those of :class:`~uavirl_edu.learners.flat_mdp.FlatMDP`,
+States are those of :class:`~uavirl_edu.sim.mdp.FlatMDP`,
 ``s = (cell * (hop_limit + 1) + hops) * n_powers + power``; an episode starts in
-``(cell, 0, 0)`` as :meth:`~uavirl_edu.env.UAVEnv.reset` does. The MDP is ``env.tables`` at
+``(cell, 0, 0)`` as :meth:`~uavirl_edu.sim.env.UAVEnv.reset` does. The MDP is ``env.tables`` at
 call time (with ``ue_mobility`` the UEs move during an episode, and the regret is that of the
 frozen current layout: flights run in a copy of ``env`` whose UEs stay where they are, and
 ``env`` itself is left as it was).
@@ -82,13 +82,14 @@ from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError
 from sklearn.utils.validation import check_is_fitted
 
-from .checks import check_discount, is_integer
-from .env import UAVEnv
+from ._internal.checks import check_discount, is_integer
+from .sim.env import UAVEnv
 from .expert import OptimalExpert
-from .features import N_FEATURES, check_weights
-from .learners.flat_mdp import FlatMDP
-from .observations import observation_table
-from .trajectories import rollout
+from .sim.models import N_FEATURES
+from .sim.features import check_weights
+from .sim.mdp import FlatMDP
+from .sim.observations import observation_table
+from .sim.trajectories import rollout
 
 
 __all__ = ["Regret", "PolicyKind", "expected_policy_values", "flown_returns", "policy_actions",
@@ -255,7 +256,7 @@ def _is_mixture(policy: Any) -> bool:
 
 def _mixture_of(policy: Any) -> Any | None:
     """The per-episode mixture (``members`` and ``probabilities``, as
-    :class:`~uavirl_edu.irl_mixture.MixturePolicy` has) that ``policy`` is, or that it flies
+    :class:`~uavirl_edu.irl.mixture.MixturePolicy` has) that ``policy`` is, or that it flies
     as its fitted ``policy_`` if it is a learner; else None."""
     if _is_mixture(policy):
         return policy
@@ -284,7 +285,7 @@ def policy_kind(policy: Any) -> PolicyKind:
     kind : ``"stochastic"`` (it declares ``action_probabilities(obs, info)``: exact
         expectation), ``"markov"`` (its ``markov`` attribute is True, it has ``q_values``, or it
         is a scikit-learn estimator: one action per state), ``"mixture"`` (a
-        :class:`~uavirl_edu.irl_mixture.MixturePolicy`, or a learner flying one as
+        :class:`~uavirl_edu.irl.mixture.MixturePolicy`, or a learner flying one as
         ``policy_``: the expectation over its members) or ``"flown"`` (``markov`` is False,
         or nothing else applies: the return of flying it).
 
@@ -320,7 +321,7 @@ def policy_actions(policy: Any, env: UAVEnv) -> NDArray[np.int64]:
     ----------
     policy : an object with ``q_values(obs)`` (such as
         :class:`~uavirl_edu.learners.QLearningLFA` and :class:`~uavirl_edu.learners.DQN`),
-        or with ``act(obs, info)`` (:class:`~uavirl_edu.policies.Policy`).
+        or with ``act(obs, info)`` (:class:`~uavirl_edu.sim.policies.Policy`).
     env : the environment whose ``env.tables`` define the states.
 
     Returns
@@ -517,7 +518,7 @@ def random_policy_values(env: UAVEnv, weights: ArrayLike,
     """Exact expected return of the uniformly random policy in every flat state.
 
     Each of the ``n_actions`` joint actions is taken with probability ``1 / n_actions``
-    (moves off the grid included, as :class:`~uavirl_edu.env.UAVEnv` allows them; unlike
+    (moves off the grid included, as :class:`~uavirl_edu.sim.env.UAVEnv` allows them; unlike
     :class:`~uavirl_edu.baselines.RandomPolicy`, which only draws moves that stay on the
     grid). :func:`expected_policy_values` with every probability ``1 / n_actions``;
     parameters and return as :func:`policy_values`.
@@ -567,7 +568,7 @@ def flown_returns(policy: Any, env: UAVEnv, weights: ArrayLike,
 
     Notes
     -----
-    Each flight is :func:`~uavirl_edu.trajectories.rollout` of a fresh copy
+    Each flight is :func:`~uavirl_edu.sim.trajectories.rollout` of a fresh copy
     (``copy.deepcopy``) of ``policy`` in a copy of ``env`` whose UEs stay where they are, so
     neither ``policy`` (its memory, its random generator) nor ``env`` changes, and two calls
     give the same returns: those flying ``policy`` itself from each cell next would give. The

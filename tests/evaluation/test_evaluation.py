@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from uavirl_edu import SimConfig, UAVEnv, rollout
-from uavirl_edu.baselines import RandomPolicy, ShortestPathPolicy
+from uavirl_edu.sim.policies import RandomPolicy
+from uavirl_edu.baselines import ShortestPathPolicy
 from uavirl_edu.evaluation import (METHODS, SCENARIOS, STEP_METRICS, ExperimentConfig, Scoring,
                                    discounted_return, episode_from_trajectory, evaluate_policy,
                                    make_scenarios, paper_cost_or_none, run_experiment,

@@ -7,14 +7,13 @@ import numpy as np
 import pytest
 
 from uavirl_edu import lab
-from uavirl_edu.irl import ApprenticeshipLearning, svm_qp
-from uavirl_edu.policies import RandomPolicy
-from uavirl_edu.textbook.algorithm_1 import (apprenticeship_learning,
-                                             expert_feature_expectation, run_simulation,
-                                             solve_qp)
-from uavirl_edu.lab.chapters.ch04_apprenticeship_qp import (QLEARNING_IRL_SETTINGS,
-                                                             exact_planner, irl_runs_record,
-                                                             small_world)
+from uavirl_edu.irl.apprenticeship import ApprenticeshipLearning
+from uavirl_edu.irl.weights import svm_qp
+from uavirl_edu.sim.policies import RandomPolicy
+from uavirl_edu.textbook.algorithm_1 import (apprenticeship_learning, expert_feature_expectation,
+                                             run_simulation, solve_qp)
+from uavirl_edu.lab.chapters.ch04_apprenticeship_qp import (QLEARNING_IRL_SETTINGS, exact_planner,
+                                                            irl_runs_record, small_world)
 from uavirl_edu.lab.stored import load_stored, stored_builders
 from uavirl_edu.learners import QLearningLFA
 

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, SimConfig, UAVEnv, lab
-from uavirl_edu.env import encode_action
+from uavirl_edu.sim.env import encode_action
 from uavirl_edu.lab.chapters.ch05_qlearning_lfa import LEARNER_SETTINGS, LOOP_SETTINGS, SEEDS
 from uavirl_edu.lab.stored import load_stored, stored_builders
 from uavirl_edu.learners import QLearningLFA
 from uavirl_edu.learners.basis import distinct_observations
-from uavirl_edu.learners.flat_mdp import FlatMDP
+from uavirl_edu.sim.mdp import FlatMDP
 from uavirl_edu.regret import regret
 from uavirl_edu.textbook import algorithm_2
 

@@ -10,14 +10,15 @@ import torch
 import torch.nn.functional as F
 
 from uavirl_edu import UAVEnv
-from uavirl_edu.expert import DEFAULT_EXPERT_WEIGHTS
+from uavirl_edu.sim.models.paper import DEFAULT_EXPERT_WEIGHTS
 from uavirl_edu.lab import check
 from uavirl_edu.lab.chapters import ch06_dqn as ch06
 from uavirl_edu.lab.chapters.ch06_dqn import (HIDDEN_STEPS, PUBLIC_STEPS, step_arguments,
                                               training_step)
 from uavirl_edu.lab.stored import stored_builders
-from uavirl_edu.learners.dqn import DQN, StackedQNetwork
-from uavirl_edu.learners.flat_mdp import FlatMDP
+from uavirl_edu.learners.dqn import DQN
+from uavirl_edu.learners.networks import StackedQNetwork
+from uavirl_edu.sim.mdp import FlatMDP
 from uavirl_edu.textbook.algorithm_3 import training_step as textbook_step
 
 

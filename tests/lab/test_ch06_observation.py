@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from uavirl_edu import UAVEnv
-from uavirl_edu.config import SimConfig
+from uavirl_edu.sim.config import SimConfig
 from uavirl_edu.lab import check
-from uavirl_edu.lab.chapters.ch06_observation import (LEARNERS, OBSERVATION_EPISODES,
-                                                      REWARD_SEEDS, aliased_pair)
+from uavirl_edu.lab.chapters.ch06_observation import (LEARNERS, OBSERVATION_EPISODES, REWARD_SEEDS,
+                                                      aliased_pair)
 from uavirl_edu.lab.stored import load_stored, stored_builders
-from uavirl_edu.observations import observation_table
+from uavirl_edu.sim.observations import observation_table
 
 
 @pytest.fixture(scope="module")

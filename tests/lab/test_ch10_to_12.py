@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 
 from uavirl_edu import DEFAULT_EXPERT_WEIGHTS, ApprenticeshipLearning, UAVEnv, rollout
-from uavirl_edu import reference_code as rc
+from uavirl_edu.sim.models import reference_code as rc
 from uavirl_edu.expert import OptimalExpert
-from uavirl_edu.irl import feature_expectation
+from uavirl_edu.irl.apprenticeship import feature_expectation
 from uavirl_edu.lab import check
 from uavirl_edu.lab.checker import CORRECT, MALFORMED, NOT_SOLVED, WRONG
-from uavirl_edu.maxent import (expected_feature_expectation, log_likelihood,
-                               soft_value_iteration)
+from uavirl_edu.irl.soft_values import expected_feature_expectation, soft_value_iteration
+from uavirl_edu.irl.maxent import log_likelihood
 from uavirl_edu.widgets import DemonstrationRecorder
 from uavirl_edu.widgets.irl_families import REWARD_FAMILIES
 

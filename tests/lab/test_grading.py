@@ -8,11 +8,12 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from uavirl_edu.cli import main
+from uavirl_edu.cli.main import main
 from uavirl_edu.lab import check
 from uavirl_edu.lab import checker
 from uavirl_edu.lab.checker import CORRECT, NOT_SOLVED, WRONG, Exercise, equal, exercises
-from uavirl_edu.lab.grading import BY_HAND, NOT_A_CHAPTER, NOT_RUN, TIMED_OUT, grade_submissions, write_gradebook
+from uavirl_edu.lab.grading import (BY_HAND, NOT_A_CHAPTER, NOT_RUN, TIMED_OUT, grade_submissions,
+                                    write_gradebook)
 from uavirl_edu.lab.student import student_notebook, tag_for_nbgrader
 
 NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"

@@ -9,8 +9,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from uavirl_edu.lab.timing import (WORDS_PER_MINUTE, chapter_exercises, planned_minutes,
-                                   words_in)
+from uavirl_edu.lab.timing import WORDS_PER_MINUTE, chapter_exercises, planned_minutes, words_in
 
 NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 GUIDE = (NOTEBOOKS / "README.md").read_text(encoding="utf-8")

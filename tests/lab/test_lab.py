@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from uavirl_edu import lab
-from uavirl_edu.channel import los_probability
-from uavirl_edu.cli import main
-from uavirl_edu.lab.checker import (CORRECT, MALFORMED, NOT_SOLVED, WRONG, Exercise, close,
-                                    equal, register)
+from uavirl_edu.sim.channel import los_probability
+from uavirl_edu.cli.main import main
+from uavirl_edu.lab.checker import (CORRECT, MALFORMED, NOT_SOLVED, WRONG, Exercise, close, equal,
+                                    register)
 from uavirl_edu.lab.student import student_guide, student_notebook, write_student_versions
 
 NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
@@ -73,7 +73,7 @@ class _Hostile:
 @pytest.mark.parametrize("answer", [np.array([[8, 4], [8, 4]]), np.array(5), _Hostile()],
                          ids=["2-d array", "0-d array", "hostile object"])
 def test_an_answer_that_cannot_be_compared_is_malformed_not_a_traceback(answer) -> None:
-    from uavirl_edu.env import UAVEnv
+    from uavirl_edu.sim.env import UAVEnv
     assert lab.check("01-always-north", answer, env=UAVEnv()).status == MALFORMED
     if isinstance(answer, _Hostile):
         assert lab.check("02-los-probability", lambda *args: answer).status == MALFORMED

@@ -12,10 +12,12 @@ from sklearn.exceptions import NotFittedError
 
 from uavirl_edu import SimConfig, UAVEnv, rollout
 from uavirl_edu.learners import DQN
-from uavirl_edu.loading import FileCheck, digest
-from uavirl_edu.learners.dqn import (PAPER_DQN, ReplayMemory, StackedQNetwork, _as_arrays,
-                                     exploration_rates)
-from uavirl_edu.learners.qlearning_lfa import epsilon_schedule
+from uavirl_edu._internal.loading import FileCheck, digest
+from uavirl_edu.learners.dqn import PAPER_DQN, _as_arrays
+from uavirl_edu.learners.replay import ReplayMemory
+from uavirl_edu.learners.networks import StackedQNetwork
+from uavirl_edu.learners.exploration import exploration_rates
+from uavirl_edu.learners.exploration import epsilon_schedule
 
 TINY = SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=12, ue_seed=9,
                  source_cell=0, destination_cell=5)

@@ -8,7 +8,7 @@ from uavirl_edu.learners import DQN, QLearningLFA
 from uavirl_edu.learners.dqn_file import DQN_FILE
 from uavirl_edu.learners.persistence import ModelFile
 from uavirl_edu.learners.qlearning_file import QLEARNING_FILE
-from uavirl_edu.loading import FileCheck, digest
+from uavirl_edu._internal.loading import FileCheck, digest
 
 W = np.array([-0.5, -0.5, 1.0, 0.0, -1.0])  # the weights of small_env (conftest.py)
 LAYOUT = ModelFile(format="tests.Toy", version=3, what="Toy",
@@ -250,7 +250,7 @@ def save_deep(path, payload):
     ("n_cells", r"field 'n_cells' holds values nested too deeply to read"),
 ])
 def test_a_field_nested_too_deeply_is_a_file_error(dqn_payload, tmp_path, name, message):
-    from uavirl_edu.loading import FileError
+    from uavirl_edu._internal.loading import FileError
     path = tmp_path / "dqn.pt"
     save_deep(path, {**dqn_payload, name: nested(3000)})
     with pytest.raises(FileError, match=f"dqn.pt' is not a valid DQN file: {message}"):

@@ -7,9 +7,9 @@ import torch
 from uavirl_edu import SimConfig, UAVEnv
 from uavirl_edu.learners import DQN, QLearningLFA
 from uavirl_edu.learners.dqn_file import _as_arrays
-from uavirl_edu.loading import FileCheck, digest
-from uavirl_edu.observations import MarkovObservation, observation_table
-from uavirl_edu.trajectories import rollout
+from uavirl_edu._internal.loading import FileCheck, digest
+from uavirl_edu.sim.observations import MarkovObservation, observation_table
+from uavirl_edu.sim.trajectories import rollout
 
 W = np.array([-0.5, -0.5, 1.0, 0.0, -1.0])
 ALIASED = SimConfig(n_rows=2, n_cols=3, hop_limit=3, ue_layout="random", n_ues=3, ue_seed=1,

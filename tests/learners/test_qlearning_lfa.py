@@ -14,14 +14,15 @@ from sklearn.linear_model import SGDRegressor
 from sklearn.preprocessing import FunctionTransformer
 
 from uavirl_edu import SimConfig, UAVEnv, rollout
-from uavirl_edu.irl import feature_expectation
+from uavirl_edu.irl.apprenticeship import feature_expectation
 from uavirl_edu.learners import QLearningLFA
-from uavirl_edu.learners.flat_mdp import FlatMDP
+from uavirl_edu.sim.mdp import FlatMDP
 from uavirl_edu.learners.basis import distinct_observations
-from uavirl_edu.loading import digest
-from uavirl_edu.learners.qlearning_lfa import (_BLOCK_STEPS, _VERSION, ALGORITHM_2,
-                                              AUTHORS_CODE, TRUNCATIONS, epsilon_schedule,
-                                              exploration_draws)
+from uavirl_edu._internal.loading import digest
+from uavirl_edu.learners.qlearning_lfa import (_BLOCK_STEPS, _VERSION, ALGORITHM_2, AUTHORS_CODE,
+                                               exploration_draws)
+from uavirl_edu.learners.params import TRUNCATIONS
+from uavirl_edu.learners.exploration import epsilon_schedule
 
 W = np.array([-0.5, -0.2, 1.0, 0.3, 0.0])  # shortest path at full power is optimal
 

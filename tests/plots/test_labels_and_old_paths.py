@@ -6,7 +6,7 @@ import importlib
 import pytest
 
 import uavirl_edu.plots as plots
-from uavirl_edu.config import CHANNELS
+from uavirl_edu.sim.config import CHANNELS
 from uavirl_edu.evaluation import STEP_METRICS
 from uavirl_edu.plots import (CHANNEL_LABELS, METRIC_LABELS, METRIC_SCALE, METRIC_SHORT,
                               PANEL_METRICS)
@@ -22,7 +22,7 @@ def test_every_metric_and_channel_has_its_label_and_scale():
 def test_the_simulator_and_reproduce_use_the_same_labels():
     from uavirl_edu.reproduce import CHANNEL_LABELS as reproduce_channels
     from uavirl_edu.reproduce import METRIC_LABELS as reproduce_metrics
-    from uavirl_edu.widgets.app import METRICS
+    from uavirl_edu.widgets.simulator import METRICS
 
     assert METRICS is PANEL_METRICS
     assert reproduce_metrics is METRIC_LABELS and reproduce_channels is CHANNEL_LABELS

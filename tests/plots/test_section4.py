@@ -7,7 +7,7 @@ from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from matplotlib.patches import FancyArrowPatch
 
-from uavirl_edu import methods as registry
+from uavirl_edu.evaluation import methods as registry
 from uavirl_edu.plots import (CHANNEL_LABELS, METRIC_LABELS, plot_gust_paths,
                               plot_hyper_distance_runs, plot_optimality_gaps, plot_paths,
                               plot_regret, plot_step_metric)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from uavirl_edu import methods as registry
+from uavirl_edu.evaluation import methods as registry
 from uavirl_edu.evaluation.curves import trained_learners
 from uavirl_edu.plots import (METRIC_LABELS, draw_training_curve, moving_average,
                               plot_episode_returns, plot_hyper_distance, plot_moving_average,

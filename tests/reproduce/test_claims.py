@@ -3,9 +3,9 @@ and the claims of a results.json read back (stored_claims)."""
 
 import pytest
 
-from uavirl_edu.reproduce.claims import (AGREE, CLAIM_IDS, DIFFER, GUST_CLAIMS, MAIN_LEARNERS,
-                                         UNDECIDED, VERDICTS, Check, Claim, claim_channel,
-                                         claims_summary, count_verdict, stored_claims,
+from uavirl_edu.reproduce.counts import AGREE, DIFFER, UNDECIDED, VERDICTS, count_verdict
+from uavirl_edu.reproduce.claims import (CLAIM_IDS, GUST_CLAIMS, MAIN_LEARNERS, Check, Claim,
+                                         claim_channel, claims_summary, stored_claims,
                                          verdict_counts)
 from uavirl_edu.reproduce.counts import wilson_interval
 

@@ -10,13 +10,13 @@ from matplotlib.figure import Figure
 
 from uavirl_edu import reproduce as reproduce_module
 from uavirl_edu.reproduce.report import _verdict
-from uavirl_edu.cli import main
+from uavirl_edu.cli.main import main
 from uavirl_edu.evaluation import METHOD_LABELS, run_experiment
-from uavirl_edu.reproduce import (CLAIM_IDS, FIGURES, _clean, arrival_summary, claims,
-                                  count_text, plot_regret, reproduce, reproduce_config,
-                                  results_markdown, wilson_interval, write_results)
-from uavirl_edu.reproduce.claims import (AGREE, DIFFER, MAIN_LEARNERS, UNDECIDED, VERDICT_RULE,
-                                         VERDICTS, claims_summary, stored_claims)
+from uavirl_edu.reproduce import (CLAIM_IDS, FIGURES, _clean, arrival_summary, claims, count_text,
+                                  plot_regret, reproduce, reproduce_config, results_markdown,
+                                  wilson_interval, write_results)
+from uavirl_edu.reproduce.counts import AGREE, DIFFER, UNDECIDED, VERDICTS
+from uavirl_edu.reproduce.claims import MAIN_LEARNERS, VERDICT_RULE, claims_summary, stored_claims
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 PNG_END = b"IEND\xaeB`\x82"

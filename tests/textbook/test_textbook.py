@@ -8,7 +8,7 @@ import inspect
 
 import pytest
 
-ENGINE = ("uavirl_edu.irl", "uavirl_edu.irl_weights", "uavirl_edu.irl_mixture",
+ENGINE = ("uavirl_edu.irl", "uavirl_edu.irl.weights", "uavirl_edu.irl.mixture",
           "uavirl_edu.learners")
 LINES = {"algorithm_1": 150, "algorithm_2": 150, "algorithm_3": 170}
 """At most about 150 lines with the docstring; Algorithm 3's docstring prints its 20-line

@@ -8,8 +8,8 @@ from .support import TINY_BUDGET
 
 @pytest.fixture
 def tiny():
-    """The tiny :class:`~uavirl_edu.budgets.TrainingBudget`."""
-    from uavirl_edu.budgets import TrainingBudget
+    """The tiny :class:`~uavirl_edu.evaluation.budgets.TrainingBudget`."""
+    from uavirl_edu.evaluation.budgets import TrainingBudget
 
     return TrainingBudget(**TINY_BUDGET)
 

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from uavirl_edu.widgets.app import SimulatorApp, TrainingBudget
+from uavirl_edu.widgets.app import SimulatorApp
+from uavirl_edu.evaluation.budgets import TrainingBudget
 from uavirl_edu.widgets.playback import figure_png
 
 from .support import TINY_BUDGET, n_frames

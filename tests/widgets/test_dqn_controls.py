@@ -5,8 +5,8 @@ import pytest
 from matplotlib.figure import Figure
 
 from uavirl_edu.learners import DQN
-from uavirl_edu.widgets.dqn_controls import (MAX_EPISODES, DQNTrainer, DQNTrainerView,
-                                             default_episodes)
+from uavirl_edu.widgets.dqn_controls import MAX_EPISODES, DQNTrainer, DQNTrainerView
+from uavirl_edu.evaluation.budgets import dqn_panel_episodes as default_episodes
 
 
 def test_the_view_trains_with_the_chosen_settings(env):

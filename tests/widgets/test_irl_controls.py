@@ -6,8 +6,9 @@ from matplotlib.figure import Figure
 
 from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.learners import QLearningLFA
-from uavirl_edu.widgets.irl_controls import (irl_learners, IRLBudget, IRLRunner, IRLRunnerView,
-                                             plot_episode_returns, plot_hyper_distance)
+from uavirl_edu.widgets.irl_controls import irl_learners, IRLRunner, IRLRunnerView
+from uavirl_edu.evaluation.budgets import IRLBudget
+from uavirl_edu.plots.training import plot_episode_returns, plot_hyper_distance
 
 SMALL = IRLBudget(qlearning_episodes=60, dqn_episodes=5, max_iter=2)
 

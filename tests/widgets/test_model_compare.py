@@ -3,9 +3,8 @@
 import numpy as np
 import pytest
 
-from uavirl_edu import reference_code as rc
-from uavirl_edu.widgets.model_compare import (ModelComparison, ModelComparisonApp,
-                                              draw_demo_features)
+from uavirl_edu.sim.models import reference_code as rc
+from uavirl_edu.widgets.model_compare import ModelComparison, ModelComparisonApp, draw_demo_features
 
 
 def test_defaults_reproduce_the_codes_stored_mu():

@@ -8,8 +8,8 @@ import pytest
 
 from uavirl_edu import ShortestPathPolicy, Trajectory, UAVEnv, rollout
 from uavirl_edu.widgets.simulator import SimulatorController
-from uavirl_edu.widgets.playback import (draw_trajectory_frame, trajectory_animation,
-                                         trajectory_html)
+from uavirl_edu.plots.flight import draw_trajectory_frame
+from uavirl_edu.widgets.playback import trajectory_animation, trajectory_html
 
 from .support import n_frames
 

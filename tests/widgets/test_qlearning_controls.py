@@ -8,8 +8,8 @@ from matplotlib.figure import Figure
 from uavirl_edu import DEFAULT_EXPERT_WEIGHTS
 from uavirl_edu.learners import QLearningLFA
 from uavirl_edu.regret import regret
-from uavirl_edu.widgets.qlearning_controls import (BASIS_CHOICES, MAX_EPISODES,
-                                                   QLearningTrainer, QLearningTrainerView)
+from uavirl_edu.widgets.qlearning_controls import (BASIS_CHOICES, MAX_EPISODES, QLearningTrainer,
+                                                   QLearningTrainerView)
 
 SMALL = 60
 

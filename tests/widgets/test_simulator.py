@@ -10,10 +10,10 @@ import pytest
 from uavirl_edu import SimConfig, UAVEnv, rollout
 from uavirl_edu.bc import BehavioralCloning
 from uavirl_edu.expert import OptimalExpert
-from uavirl_edu.irl import ApprenticeshipLearning
+from uavirl_edu.irl.apprenticeship import ApprenticeshipLearning
 from uavirl_edu.learners import DQN, QLearningLFA
-from uavirl_edu.budgets import TrainingBudget
-from uavirl_edu.policies import HumanPolicy
+from uavirl_edu.evaluation.budgets import TrainingBudget
+from uavirl_edu.sim.policies import HumanPolicy
 from uavirl_edu.widgets.simulator import (MAX_TRAINING_UPDATES, METRICS, SimulatorController,
                                           policy_names)
 

@@ -8,9 +8,9 @@ import pytest
 from matplotlib.figure import Figure
 
 from uavirl_edu import SimConfig, World
-from uavirl_edu.widgets.world_explorer import (ChannelExplorer, ChannelExplorerView,
-                                               WorldExplorer, WorldExplorerView)
-from uavirl_edu.world import reference_ue_positions
+from uavirl_edu.widgets.world_explorer import (ChannelExplorer, ChannelExplorerView, WorldExplorer,
+                                               WorldExplorerView)
+from uavirl_edu.sim.world import reference_ue_positions
 
 SHORTEST = ["NE", "NE", "NE", "NE", "N", "N"]
 

@@ -21,23 +21,21 @@ The package holds one job a module: :mod:`.scoring` (scenarios, one episode scor
 statistics over runs), :mod:`.records` (the experiment's configuration and records),
 :mod:`.training` (every method of a run trained), :mod:`.experiment` (the runs, the result)
 and :mod:`.curves` (the learners' training curves over runs). The methods compared are
-those of the registry (:mod:`uavirl_edu.methods`).
+those of the registry (:mod:`uavirl_edu.evaluation.methods`).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from .. import methods as registry
-from .scoring import (Episode, METHOD_LABELS, SCENARIOS, STEP_METRICS,
-                      Scenario, Scoring, StepStats, discounted_return,
-                      episode_from_trajectory, evaluate_policy,
-                      make_scenarios, paper_cost_or_none, step_statistics)
-from .records import (BCRecord, ExperimentConfig, IRLRecord, RunResult)
-from .training import (ChannelSetup, TrainedMethods, channel_feature_gap,
-                       make_learner, setup_channel, train_irl, train_maxent,
-                       train_methods, training_metrics)
-from .experiment import (ExperimentResult, run_experiment, run_once)
+from . import methods as registry
+from .scoring import (Episode, METHOD_LABELS, SCENARIOS, STEP_METRICS, Scenario, Scoring, StepStats,
+                      discounted_return, episode_from_trajectory, evaluate_policy, make_scenarios,
+                      paper_cost_or_none, step_statistics)
+from .records import BCRecord, ExperimentConfig, IRLRecord, RunResult
+from .training import (ChannelSetup, TrainedMethods, channel_feature_gap, make_learner,
+                       setup_channel, train_irl, train_maxent, train_methods, training_metrics)
+from .experiment import ExperimentResult, run_experiment, run_once
 
 _NAME_LISTS = {
     "METHODS": lambda: registry.names(experiment=True),
@@ -45,7 +43,7 @@ _NAME_LISTS = {
     "PAPER_METHODS": lambda: registry.names(optional=True),
     "IRL_LEARNERS": lambda: registry.names(registry.APPRENTICESHIP),
 }
-"""The method names by role, read from the registry (:mod:`uavirl_edu.methods`) on every
+"""The method names by role, read from the registry (:mod:`uavirl_edu.evaluation.methods`) on every
 access: ``METHODS`` (flown by default), ``MAXENT_METHODS``, ``PAPER_METHODS`` (the optional
 paper settings) and ``IRL_LEARNERS`` (every apprenticeship learner)."""
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import methods as registry
+from . import methods as registry
 from .experiment import ExperimentResult
 from .records import ExperimentConfig
 from .scoring import STEP_METRICS, step_statistics

@@ -8,14 +8,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import methods as registry
-from ..policies import Policy
+from . import methods as registry
+from ..sim.policies import Policy
 from .scoring import (SCENARIOS, STEP_METRICS, Episode, StepStats, evaluate_policy, make_scenarios,
                       step_statistics)
 
 from .records import BCRecord, ExperimentConfig, IRLRecord, RunResult
-from .training import (ChannelSetup, TrainedMethods, _irl_record, compare_mu_forms,
-                       setup_channel, train_methods)
+from .training import (ChannelSetup, TrainedMethods, _irl_record, compare_mu_forms, setup_channel,
+                       train_methods)
 
 def run_once(setup: ChannelSetup, trained: TrainedMethods, config: ExperimentConfig,
              seed: int) -> RunResult:
@@ -89,7 +89,7 @@ class ExperimentResult:
     def return_rule_outcomes(self, channel: str, scenario: str, learner: str, rule: str
                              ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Per run, for the policy that return rule ``rule`` (one of
-        :data:`~uavirl_edu.irl.RETURN_POLICIES`) picks from apprenticeship learner
+        :data:`~uavirl_edu.irl.apprenticeship.RETURN_POLICIES`) picks from apprenticeship learner
         ``learner``'s Algorithm 1 flown in ``scenario``: its optimality gap (the expert's
         discounted return minus its own, on the expert's weights) and its arrival (1.0 / 0.0;
         for the mixture both are expectations over its draw of one member)."""
@@ -107,7 +107,7 @@ class ExperimentResult:
 
     def _rule_outcomes(self, channel: str, scenario: str, records: list[IRLRecord],
                        rule: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        from ..irl import RETURN_POLICIES
+        from ..irl.apprenticeship import RETURN_POLICIES
 
         if rule not in RETURN_POLICIES:
             raise ValueError(f"rule = {rule!r} is invalid: expected one of "

@@ -9,10 +9,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..checks import is_integer
-from ..config import CHANNELS, SimConfig
-from ..policies import Policy
-from .. import methods as registry
+from .._internal.checks import is_integer
+from ..sim.config import CHANNELS, SimConfig
+from ..sim.policies import Policy
+from . import methods as registry
 from .scoring import Episode, make_scenarios
 
 # -- the experiment -----------------------------------------------------------------------------
@@ -25,7 +25,7 @@ class ExperimentConfig:
     ``n_bc_demos`` expert demonstrations flown with wind probability ``bc_wind``.
 
     ``mu_form``: the reading of eq. (15) Algorithm 1 matches (``"paper"``, as printed, or
-    ``"reached"``, the authors' code's; :func:`~uavirl_edu.irl.feature_expectation`); the
+    ``"reached"``, the authors' code's; :func:`~uavirl_edu.irl.apprenticeship.feature_expectation`); the
     experiment also runs Algorithm 1 with the exact planner under both forms to compare them.
 
     ``train_per_channel``: True trains the learners of every run once per channel; False
@@ -108,12 +108,12 @@ class ExperimentConfig:
     @property
     def methods(self) -> tuple[str, ...]:
         """Every method this experiment flies: the registered methods flown by default
-        (:func:`uavirl_edu.methods.names`), then the paper settings asked for."""
+        (:func:`uavirl_edu.evaluation.methods.names`), then the paper settings asked for."""
         return (*registry.names(experiment=True), *self.paper_methods)
 
     def episodes(self, key: str) -> int:
         """Training episodes per fit of the learners of budget ``key`` (one of
-        :data:`~uavirl_edu.methods.BUDGET_KEYS`)."""
+        :data:`~uavirl_edu.evaluation.methods.BUDGET_KEYS`)."""
         return registry.episodes_of(self, key, {"qlearning": "qlfa_episodes",
                                                 "dqn": "dqn_episodes"})
 
@@ -133,7 +133,7 @@ class IRLRecord:
     holds per-episode metrics of the training of the returned policy (Fig. 9): the mean
     throughput and interference over the episode's steps and the hop distance where it ended.
 
-    The three policies Algorithm 1 can return (:data:`~uavirl_edu.irl.RETURN_POLICIES`), as
+    The three policies Algorithm 1 can return (:data:`~uavirl_edu.irl.apprenticeship.RETURN_POLICIES`), as
     0-based iteration indices: ``stopping_iteration`` (the paper's), ``closest_iteration``
     (closest to mu_E in L2) and ``returned_iteration`` (the one the experiment flew), with
     Abbeel and Ng's ``mixture`` coefficients over the iterations.

@@ -10,19 +10,19 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .. import methods as registry
-from ..config import SimConfig
-from ..env import UAVEnv
+from . import methods as registry
+from ..sim.config import SimConfig
+from ..sim.env import UAVEnv
 from ..expert import OptimalExpert, paper_cost
-from ..policies import Policy
-from ..trajectories import Trajectory, rollout
-from ..world import HexGrid
+from ..sim.policies import Policy
+from ..sim.trajectories import Trajectory, rollout
+from ..sim.world import HexGrid
 
 SCENARIOS = ("nominal", "wind")
 """The two scenarios of section 4: start in the source cell, or pushed by wind into cell 5."""
 
 METHOD_LABELS = registry.LABELS
-"""Every registered method's label, by name (:mod:`uavirl_edu.methods`)."""
+"""Every registered method's label, by name (:mod:`uavirl_edu.evaluation.methods`)."""
 
 STEP_METRICS = ("throughput_bps", "interference_mw", "distance_to_destination")
 """The per-step quantities of Figs. 9-13, as named in the environment's ``info``."""

@@ -14,11 +14,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import methods as registry
-from ..env import UAVEnv
+from . import methods as registry
+from ..sim.env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
-from ..policies import fit_each
-from ..trajectories import Trajectory
+from ..sim.policies import fit_each
+from ..sim.trajectories import Trajectory
 from .records import ExperimentConfig, IRLRecord
 from .scoring import Scenario, Scoring, evaluate_policy
 
@@ -120,7 +120,7 @@ class TrainedMethods:
 
 def make_learner(method: str | registry.Method, config: ExperimentConfig) -> Any:
     """The unfitted learner of the learner method ``method`` (a registered name or a
-    :class:`~uavirl_edu.methods.Method`) at ``config``'s budget."""
+    :class:`~uavirl_edu.evaluation.methods.Method`) at ``config``'s budget."""
     method = registry.get(method) if isinstance(method, str) else method
     return method.make_learner(config, gamma=config.gamma)
 
@@ -137,10 +137,10 @@ def train_irl(setup: ChannelSetup, config: ExperimentConfig, method: str | regis
               seeds: Sequence[int], progress: bool = False, mu_form: str | None = None
               ) -> tuple[list[Any], float]:
     """Algorithm 1 with the learner of ``method`` (a registered name or a
-    :class:`~uavirl_edu.methods.Method`) for every seed at once (one batch); returns the
+    :class:`~uavirl_edu.evaluation.methods.Method`) for every seed at once (one batch); returns the
     fitted apprenticeship learners and the seconds taken. ``mu_form`` overrides
     ``config.mu_form``."""
-    from ..irl import ApprenticeshipLearning
+    from ..irl.apprenticeship import ApprenticeshipLearning
 
     start = time.perf_counter()
     irl = ApprenticeshipLearning(make_learner(method, config), epsilon=config.irl_epsilon,
@@ -159,7 +159,7 @@ def compare_mu_forms(setup: ChannelSetup, config: ExperimentConfig, seeds: Seque
     experiment's own "IRL + exact planner" runs, trained under ``config.mu_form``), taken as
     they are rather than trained again."""
     known = dict(known or {})
-    from ..irl import MU_FORMS
+    from ..irl.apprenticeship import MU_FORMS
     from .scoring import make_scenarios
 
     scenarios = make_scenarios(setup.env.config, config.wind_cell)
@@ -226,7 +226,7 @@ def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[
     reward learned by each of ``methods`` (default: every registered ``"maxent"`` method
     flown by default; a batch learner's runs as one batch); returns, per seed, the unit
     weights and the fitted learners by name, and the seconds taken."""
-    from ..maxent import MaxEntIRL
+    from ..irl.maxent import MaxEntIRL
 
     start = time.perf_counter()
     weights = np.array([MaxEntIRL(gamma=config.gamma, max_iter=config.maxent_iterations,

@@ -25,13 +25,13 @@ from typing import Any
 
 import numpy as np
 
-from ..config import SimConfig
-from ..env import UAVEnv
+from ..sim.config import SimConfig
+from ..sim.env import UAVEnv
 from ..evaluation import (SCENARIOS, BCRecord, ChannelSetup, Episode, ExperimentConfig,
                           ExperimentResult, IRLRecord, RunResult, episode_from_trajectory,
                           make_scenarios, setup_channel)
-from ..policies import ScriptedPolicy
-from ..trajectories import Trajectory, rollout
+from ..sim.policies import ScriptedPolicy
+from ..sim.trajectories import Trajectory, rollout
 
 __all__ = ["RESULTS_PATH", "RESULTS_ENV", "results_path", "load_results",
            "experiment_from_results", "replay_path"]

@@ -27,7 +27,7 @@ from typing import Any
 
 import nbformat
 
-from ..atomic_files import atomic_write
+from .._internal.atomic_files import atomic_write
 from .checker import CHECK_CALL, CORRECT, GRADE_LOG
 from .student import default_notebooks_dir
 

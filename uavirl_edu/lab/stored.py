@@ -14,7 +14,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from ..atomic_files import atomic_write
+from .._internal.atomic_files import atomic_write
 
 __all__ = ["register_stored", "stored_builders", "load_stored", "build_stored", "STORED_DIR"]
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import nbformat
 
-from ..atomic_files import atomic_folder
+from .._internal.atomic_files import atomic_folder
 
 __all__ = ["student_notebook", "student_guide", "write_student_versions", "default_notebooks_dir",
            "tag_for_nbgrader", "INSTRUCTOR",
@@ -138,7 +138,7 @@ def write_student_versions(out: str | Path, notebooks: str | Path | None = None,
     """Write the student version of every chapter of ``notebooks`` (default: this clone's)
     into ``out``, with the chapters' other files (the lab guide, its instructor sections
     left out: :func:`student_guide`); all or nothing
-    (:func:`~uavirl_edu.atomic_files.atomic_folder`). Returns the notebooks written.
+    (:func:`~uavirl_edu._internal.atomic_files.atomic_folder`). Returns the notebooks written.
 
     A student's work is never replaced by accident: when ``out`` already holds a file this
     would write, it raises ValueError naming the files, before anything is written, unless

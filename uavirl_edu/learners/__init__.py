@@ -6,7 +6,7 @@ bases and Q-learning do not need.
 
 from __future__ import annotations
 
-from ..lazy import lazy_exports
+from .._internal.lazy import lazy_exports
 
 __all__ = ["ALGORITHM_2", "DQN", "PAPER_DQN", "QLearningLFA"]
 

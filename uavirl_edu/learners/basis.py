@@ -3,7 +3,7 @@
 Algorithm 2 stays linear in its parameters, ``Q(s, a) = theta_a . x(s)`` (eq. (25)), with
 ``x(s) = [1, b(phi(s))]``: a bias and a basis ``b`` of the five features (``"onehot"``: just
 ``b``, see :func:`has_bias`), or of the Markov observation when the learner reads that
-(:mod:`~uavirl_edu.observations`; then ``phi`` below stands for it). A basis is a
+(:mod:`~uavirl_edu.sim.observations`; then ``phi`` below stands for it). A basis is a
 scikit-learn transformer fitted on the environment's *distinct observations* (the rows of
 its feature table, as float32 observations), never on training data, so it is deterministic:
 
@@ -32,7 +32,7 @@ from sklearn.base import BaseEstimator, TransformerMixin, clone
 from sklearn.neighbors import NearestNeighbors
 from sklearn.preprocessing import FunctionTransformer
 
-from ..features import N_FEATURES
+from ..sim.models import N_FEATURES
 
 __all__ = ["BASES", "NearestObservationOneHot", "BasisTable", "check_basis", "has_bias",
            "distinct_observations", "fit_basis", "basis_table", "transform"]

@@ -2,7 +2,7 @@
 
 The network of Fig. 4 maps the five features phi(s) of eq. (11) to the 36 joint action values
 Q(s, .): 5 -> 30 -> 30 -> 36, ReLU hidden layers, a linear output (``observation="markov"``:
-31 -> 30 -> 30 -> 36, :mod:`~uavirl_edu.observations`). It is trained on minibatches
+31 -> 30 -> 30 -> 36, :mod:`~uavirl_edu.sim.observations`). It is trained on minibatches
 drawn from a replay memory against the TD target of eq. (26),
 ``Q+(s, a) = R + gamma * max_a' Q(s', a')`` (``Q+ = R`` when the episode ends), with the loss
 of eq. (29) (or the Huber loss) and Adam.
@@ -43,13 +43,13 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
-from ..callbacks import TrainingCallback, callback_points
-from ..env import UAVEnv
-from ..observations import ObservationEncoding, check_observation
+from .._internal.callbacks import TrainingCallback, callback_points
+from ..sim.env import UAVEnv
+from ..sim.observations import ObservationEncoding, check_observation
 from . import dqn_file
 from .dqn_file import load_dqn, save_dqn
 from .exploration import draw_block, exploration_rates
-from .flat_mdp import FlatMDP, greedy_returns
+from ..sim.mdp import FlatMDP, greedy_returns
 from .networks import StackedQNetwork, run_state, sequential_network, torch_threads
 from .params import (TRUNCATIONS, check_choice, check_eval_every, check_fraction,
                      check_hidden_sizes, check_int, check_learning_rate, check_obs,
@@ -116,7 +116,7 @@ class DQN(FitRunsMixin, BaseEstimator):
         greedy policy from the source after every k-th episode and after the last, and
         returns the network whose flight earned the most discounted reward w . phi
         (default 20; Stable-Baselines3's ``EvalCallback`` keeping the best model).
-    observation : what the network reads (:mod:`~uavirl_edu.observations`): ``"features"``
+    observation : what the network reads (:mod:`~uavirl_edu.sim.observations`): ``"features"``
         (default, the paper: phi(s) of eq. (11)) or ``"markov"`` (phi(s), a one-hot of the
         cell and hops / hop_limit); the reward stays w . phi(s') of eq. (12).
     random_state : seed (int), ``numpy.random.Generator`` or None.
@@ -124,7 +124,7 @@ class DQN(FitRunsMixin, BaseEstimator):
     Attributes
     ----------
     q_network_ : the trained network of Fig. 4 (``torch.nn.Sequential``).
-    observation_encoding_ : the :class:`~uavirl_edu.observations.ObservationEncoding` read.
+    observation_encoding_ : the :class:`~uavirl_edu.sim.observations.ObservationEncoding` read.
     weights_ : the weights w of the reward w . phi(s') it was trained for.
     episode_returns_ : accumulated reward of each training episode (Fig. 8).
     episode_losses_ : mean minibatch loss of each episode (NaN while no step trained).

@@ -16,10 +16,10 @@ import torch
 from numpy.typing import NDArray
 from torch import nn
 
-from ..env import N_MOVES
-from ..features import N_FEATURES
-from ..loading import FileCheck, check_params, plain_params, short_repr
-from ..observations import ObservationEncoding
+from ..sim.env import N_MOVES
+from ..sim.models import N_FEATURES
+from .._internal.loading import FileCheck, check_params, plain_params, short_repr
+from ..sim.observations import ObservationEncoding
 from .persistence import Estimator, ModelFile
 
 __all__ = ["DQN_FILE", "MAX_PICKLE_BYTES", "save_dqn", "load_dqn"]

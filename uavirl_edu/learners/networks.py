@@ -2,7 +2,7 @@
 
 5 features phi(s) of eq. (11) -> 30 -> 30 -> 36 joint action values Q(s, .), ReLU hidden
 layers and a linear output layer; the input is the Markov observation instead (31 numbers in
-the default world, :mod:`~uavirl_edu.observations`) when the DQN reads that.
+the default world, :mod:`~uavirl_edu.sim.observations`) when the DQN reads that.
 :class:`StackedQNetwork` holds one such network per run, so one batched forward pass and one
 ``loss.backward()`` serve every run of Algorithm 3.
 """

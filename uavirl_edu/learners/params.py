@@ -14,8 +14,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
-from ..checks import is_integer, is_number
-from ..features import N_FEATURES, check_weights
+from .._internal.checks import is_integer, is_number
+from ..sim.models import N_FEATURES
+from ..sim.features import check_weights
 
 __all__ = ["TRUNCATIONS", "check_int", "check_unit", "check_learning_rate", "check_choice",
            "check_eval_every", "check_hidden_sizes", "check_fraction", "check_run_weights",
@@ -74,7 +75,7 @@ def check_fraction(fraction: object) -> None:
 def check_run_weights(weights: ArrayLike, random_states: Sequence[Any]
                       ) -> tuple[NDArray[np.float64], list[Any]]:
     """The (R, 5) reward weights of R runs, one row per seed of ``random_states``, each row
-    checked by :func:`~uavirl_edu.features.check_weights`; and the seeds as a list."""
+    checked by :func:`~uavirl_edu.sim.features.check_weights`; and the seeds as a list."""
     seeds = list(random_states)
     w = np.asarray(weights, dtype=float)
     if not seeds or w.shape != (len(seeds), N_FEATURES):
@@ -88,7 +89,7 @@ def check_obs(obs: ArrayLike, n_features: int, dtype: DTypeLike = float,
               what: str = "features") -> NDArray[Any]:
     """One observation, shape (n_features,), or many, (n, n_features), of finite numbers, as
     an array of ``dtype``: the features phi(s) of eq. (11), or ``what`` the learner reads (one
-    of :data:`~uavirl_edu.observations.OBSERVATIONS`)."""
+    of :data:`~uavirl_edu.sim.observations.OBSERVATIONS`)."""
     x = np.asarray(obs, dtype=dtype)
     noun = "features" if what == "features" else f"{what!r} observations"
     if x.ndim not in (1, 2) or x.shape[-1] != n_features:

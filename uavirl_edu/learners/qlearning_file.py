@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..env import N_MOVES
-from ..features import N_FEATURES
-from ..loading import check_params, plain_params, short_repr
-from ..observations import ObservationEncoding
+from ..sim.env import N_MOVES
+from ..sim.models import N_FEATURES
+from .._internal.loading import check_params, plain_params, short_repr
+from ..sim.observations import ObservationEncoding
 from .basis import BASES, basis_table, distinct_observations, fit_basis
 from .persistence import Estimator, ModelFile
 

@@ -14,13 +14,13 @@ where ``shrink`` multiplies the weights past the bias by ``1 - eta * l2``. The f
 ``SGDRegressor(learning_rate="constant", eta0=eta, alpha=l2)``, the model the authors' code
 keeps for every action, checked by the test suite), ``basis="onehot"`` one indicator per
 distinct observation of the world (a table over what the UAV observes). What ``x`` is built
-from is ``observation`` (:mod:`~uavirl_edu.observations`): the features phi(s) of eq. (11)
+from is ``observation`` (:mod:`~uavirl_edu.sim.observations`): the features phi(s) of eq. (11)
 (the paper's), or the Markov observation (phi(s), a one-hot of the cell and hops /
 hop_limit), over which ``"onehot"`` is a table over the states (cell, hops, power) and
 ``"raw"`` is ``[1, observation]``; the reward stays w . phi(s') of eq. (12).
 
 :meth:`QLearningLFA.fit_runs` trains R independent runs in lockstep on
-:class:`~uavirl_edu.learners.flat_mdp.FlatMDP` arrays with a leading runs axis (each run
+:class:`~uavirl_edu.sim.mdp.FlatMDP` arrays with a leading runs axis (each run
 restarts when its own episode ends, like a Gymnasium vector environment); ``fit`` is the case
 R = 1. Each run draws its exploration from its own seeded Generator in blocks, so a run gives
 the same bits in a batch as alone. The epsilon schedule is in
@@ -39,15 +39,15 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
-from ..callbacks import callback_points
-from ..env import UAVEnv
-from ..observations import ObservationEncoding, check_observation
-from .basis import BASES, basis_table, check_basis, distinct_observations, fit_basis, has_bias, \
-    transform
+from .._internal.callbacks import callback_points
+from ..sim.env import UAVEnv
+from ..sim.observations import ObservationEncoding, check_observation
+from .basis import (BASES, basis_table, check_basis, distinct_observations, fit_basis, has_bias,
+                    transform)
 from .exploration import draw_block, epsilon_schedule
-from .flat_mdp import FlatMDP, greedy_returns
-from .params import (TRUNCATIONS, check_choice, check_eval_every, check_learning_rate,
-                     check_obs, check_run_weights, check_unit)
+from ..sim.mdp import FlatMDP, greedy_returns
+from .params import (TRUNCATIONS, check_choice, check_eval_every, check_learning_rate, check_obs,
+                     check_run_weights, check_unit)
 from .qlearning_file import QLEARNING_FILE, load_qlearning, save_qlearning
 from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
 
@@ -106,7 +106,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
     eval_every : None returns the model of the last episode (the paper); k > 0 flies the
         greedy policy from the source after every k-th episode and after the last, and
         returns the model whose flight earned the most discounted reward w . phi.
-    observation : what the basis reads (:mod:`~uavirl_edu.observations`): ``"features"``
+    observation : what the basis reads (:mod:`~uavirl_edu.sim.observations`): ``"features"``
         (phi(s) of eq. (11), the paper's) or ``"markov"`` (phi(s), a one-hot of the cell and
         hops / hop_limit).
     random_state : seed of the exploration (None, an int or a Generator).
@@ -137,7 +137,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
     weights_ : the reward weights trained on.
     basis_ : the fitted feature map (a scikit-learn transformer); ``basis_observations_``:
         the distinct observations it was fitted on.
-    observation_encoding_ : the :class:`~uavirl_edu.observations.ObservationEncoding` the
+    observation_encoding_ : the :class:`~uavirl_edu.sim.observations.ObservationEncoding` the
         basis reads (its kind, and the cells and hop limit of the world it was trained on).
     """
 
@@ -191,7 +191,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
 
         ``weights`` is (R, 5) and ``random_states`` a sequence of R seeds (int, None or a
         Generator). Every step moves all unfinished runs at once on the
-        :class:`~uavirl_edu.learners.flat_mdp.FlatMDP` arrays; a run starts its next episode
+        :class:`~uavirl_edu.sim.mdp.FlatMDP` arrays; a run starts its next episode
         as soon as its own ends and stops after ``n_episodes``, so run r gives bit for bit
         what it gives alone. Returns R fitted clones of this estimator, clone r with
         ``random_state = random_states[r]``. ``callback(episodes_done, returns_so_far)``, if
@@ -329,7 +329,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
 
     def act(self, obs: NDArray[np.float32], info: dict[str, Any] | None = None) -> int:
         """The greedy joint action argmax_a Q(s, a) (eq. (24)). With ``observation="markov"``,
-        ``obs`` is a :class:`~uavirl_edu.observations.MarkovObservation`'s observation, or
+        ``obs`` is a :class:`~uavirl_edu.sim.observations.MarkovObservation`'s observation, or
         the features of a bare ``UAVEnv`` completed with ``info``'s cell and hops."""
         check_is_fitted(self, "theta_")
         return int(np.argmax(self.q_values(self.observation_encoding_.from_step(obs, info))))
@@ -341,7 +341,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
         Layout (format version 5): ``format``, ``version``, ``params`` (JSON), ``theta``,
         ``episode_returns``, ``weights``, ``basis_observations``, ``n_cells``,
         ``hop_limit`` and ``sha256``, the
-        :func:`~uavirl_edu.loading.digest` of all the others."""
+        :func:`~uavirl_edu._internal.loading.digest` of all the others."""
         check_is_fitted(self, "theta_")
         return save_qlearning(self, path)
 

@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..callbacks import TrainingCallback
-from ..env import UAVEnv
-from .flat_mdp import resolve_weights
+from .._internal.callbacks import TrainingCallback
+from ..sim.env import UAVEnv
+from ..sim.mdp import resolve_weights
 
 __all__ = ["FitRunsMixin", "adopt_fitted", "EpisodeReports", "due_flights", "record_episodes"]
 
@@ -87,7 +87,7 @@ def due_flights(ended: NDArray[np.int64], episode: NDArray[np.int64],
 
 def record_episodes(model: Any, env: UAVEnv, visited: NDArray[np.int64]) -> None:
     """Set ``model.episode_cells_`` and ``episode_powers_`` from ``visited``, the flat states
-    (:class:`~uavirl_edu.learners.flat_mdp.FlatMDP`) of every step of every episode of a
+    (:class:`~uavirl_edu.sim.mdp.FlatMDP`) of every step of every episode of a
     run, -1 after its end."""
     cells, _, powers = np.unravel_index(np.maximum(visited, 0),
                                         env.tables.features.values.shape[:3])

@@ -12,7 +12,7 @@ module per subject:
   optimality gaps, the learners' regret);
 - :mod:`.trees`: behavioural cloning's decision tree (section 3.5);
 - :mod:`.labels`: the metrics' and channels' labels and scales (the methods' labels and colours
-  are the registry's, :mod:`uavirl_edu.methods`).
+  are the registry's, :mod:`uavirl_edu.evaluation.methods`).
 
 Each drawing function takes an ``ax`` (or a ``Figure``) and returns what it added. A chapter
 writes ``from uavirl_edu.plots import draw_world, plot_step_metric``; each name is imported on
@@ -21,7 +21,7 @@ first use (PEP 562), so drawing the map does not load the evaluation or scikit-l
 
 from __future__ import annotations
 
-from ..lazy import lazy_exports
+from .._internal.lazy import lazy_exports
 
 __all__ = ["draw_world", "draw_path", "draw_gust", "power_radius_m", "plot_los_probability",
            "plot_path_loss", "plot_power_sweep", "feature_bars", "plot_features_along",

@@ -9,9 +9,9 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.axes import Axes
 
-from .. import channel
-from ..config import PRESETS, SimConfig
-from ..world import World
+from ..sim import channel
+from ..sim.config import PRESETS, SimConfig
+from ..sim.world import World
 
 __all__ = ["plot_los_probability", "plot_path_loss", "plot_power_sweep"]
 

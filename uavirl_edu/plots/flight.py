@@ -13,10 +13,10 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 from numpy.typing import ArrayLike
 
-from ..checks import is_integer
+from .._internal.checks import is_integer
 from ..expert import Plan
-from ..trajectories import Trajectory
-from ..world import World
+from ..sim.trajectories import Trajectory
+from ..sim.world import World
 from .labels import PANEL_METRICS
 from .world import draw_gust, draw_path, draw_world, power_radius_m
 

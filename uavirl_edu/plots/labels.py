@@ -1,7 +1,7 @@
 """The words and units the figures put on the metrics of section 4 and on the two channels.
 
-The methods' labels and colours are the registry's (:data:`uavirl_edu.methods.LABELS`,
-:data:`uavirl_edu.methods.COLOURS`); this module holds the rest, typed once: the scale from each
+The methods' labels and colours are the registry's (:data:`uavirl_edu.evaluation.methods.LABELS`,
+:data:`uavirl_edu.evaluation.methods.COLOURS`); this module holds the rest, typed once: the scale from each
 metric's unit in the environment's info (bit/s, mW, hops) to the unit shown, the axis labels of
 the section-4 figures (Figs. 9-11, 13), their short names in panel titles, the compact labels of
 the simulator's live panel, and the channels' names.
@@ -39,4 +39,4 @@ PANEL_METRICS: dict[str, tuple[str, float]] = {
 """The simulator's live metrics: info key -> (compact label, scale to the displayed unit)."""
 
 CHANNEL_LABELS: dict[str, str] = {"probabilistic": "probabilistic channel", "los": "LoS channel"}
-"""Each channel of :data:`uavirl_edu.config.CHANNELS` in words."""
+"""Each channel of :data:`uavirl_edu.sim.config.CHANNELS` in words."""

@@ -1,6 +1,6 @@
 """The results of section 4 drawn from an experiment
 (:class:`~uavirl_edu.evaluation.ExperimentResult`), one method a line or a panel in the
-registry's labels and colours (:mod:`uavirl_edu.methods`): the metrics per step (Figs. 10, 11, 13), the hyper distance over
+registry's labels and colours (:mod:`uavirl_edu.evaluation.methods`): the metrics per step (Figs. 10, 11, 13), the hyper distance over
 runs (Fig. 6), the paths after the gust (Fig. 12), the optimality gaps and the learners' regret.
 Each function takes an ``ax`` and returns the artists it added; :mod:`uavirl_edu.reproduce`
 composes them into the figures."""
@@ -15,9 +15,9 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.ticker import MaxNLocator
 
-from .. import methods as registry
+from ..evaluation import methods as registry
 from ..evaluation import SCENARIOS, Episode, ExperimentResult, step_statistics
-from ..world import World
+from ..sim.world import World
 from .labels import CHANNEL_LABELS, METRIC_LABELS, METRIC_SCALE, METRIC_SHORT
 from .world import draw_gust, draw_path, draw_world
 

@@ -13,10 +13,10 @@ from matplotlib.axes import Axes
 from matplotlib.ticker import MaxNLocator
 from numpy.typing import ArrayLike, NDArray
 
-from .. import methods as registry
+from ..evaluation import methods as registry
 from ..evaluation import ExperimentResult
 from ..evaluation.curves import trained_learners, training_curves
-from ..irl import ApprenticeshipLearning
+from ..irl.apprenticeship import ApprenticeshipLearning
 from .labels import CHANNEL_LABELS, METRIC_LABELS, METRIC_SCALE, METRIC_SHORT
 
 __all__ = ["moving_average", "plot_moving_average", "plot_hyper_distance",

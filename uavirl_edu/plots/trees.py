@@ -12,8 +12,8 @@ from numpy.typing import ArrayLike
 from sklearn.tree import plot_tree
 
 from ..bc import BehavioralCloning
-from ..features import FEATURE_NAMES
-from ..world import MOVE_NAMES
+from ..sim.models import FEATURE_NAMES
+from ..sim.world import MOVE_NAMES
 
 __all__ = ["action_label", "plot_accuracy_by_depth", "draw_tree"]
 

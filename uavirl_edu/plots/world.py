@@ -14,7 +14,7 @@ from matplotlib.collections import PatchCollection
 from matplotlib.patches import Circle, FancyArrowPatch, RegularPolygon
 from numpy.typing import ArrayLike
 
-from ..world import World
+from ..sim.world import World
 
 __all__ = ["draw_world", "draw_path", "draw_gust", "power_radius_m"]
 

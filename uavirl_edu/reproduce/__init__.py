@@ -18,7 +18,7 @@ The package holds one job a module: :mod:`.claims` (the paper's claims, checked)
 :mod:`.counts` (counts over runs and their intervals), :mod:`.report` (``results.json`` and
 ``results.md``) and :mod:`.figures` (the figures, composed of the drawing functions of
 :mod:`uavirl_edu.plots`); this module holds the writing. The budgets live in
-:mod:`uavirl_edu.budgets`.
+:mod:`uavirl_edu.evaluation.budgets`.
 """
 
 from __future__ import annotations
@@ -30,16 +30,16 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from ..budgets import reproduce_config
+from ..evaluation.budgets import reproduce_config
 from ..evaluation import ExperimentResult, run_experiment
-from ..atomic_files import atomic_folder, atomic_write
+from .._internal.atomic_files import atomic_folder, atomic_write
 from ..plots.labels import CHANNEL_LABELS
-from .claims import (CLAIM_IDS, MAIN_CHANNEL, MAIN_LEARNERS, Check, Claim, arrival_summary,
-                     claims)
+from .claims import CLAIM_IDS, MAIN_CHANNEL, MAIN_LEARNERS, Check, Claim, arrival_summary, claims
 from .counts import count_text, wilson_interval
-from .figures import (COLOURS, FIGURES, METRIC_LABELS, make_figures, plot_hyper_distance,
-                      plot_optimality_gaps, plot_paths, plot_regret, plot_reward_convergence,
-                      plot_step_metric, plot_training_metric)
+from .figures import COLOURS, FIGURES, make_figures, plot_hyper_distance
+from ..plots.labels import METRIC_LABELS
+from ..plots.section4 import plot_optimality_gaps, plot_paths, plot_regret, plot_step_metric
+from ..plots.training import plot_reward_convergence, plot_training_metric
 from .report import (NO_CLAIM, _clean, beyond_the_paper, beyond_the_paper_section, claim_text,
                      claim_verdict, claims_markdown, expected_to_arrive, gust_claims_table,
                      reproduce_command_line, results_dict, results_markdown)
@@ -66,7 +66,7 @@ def write_results(result: ExperimentResult, out_dir: str | Path,
                   command: str = "uavirl_edu.reproduce.write_results") -> list[Path]:
     """Write every figure, ``results.json`` and ``results.md`` into ``out_dir``.
 
-    Each file is written atomically (:func:`~uavirl_edu.atomic_files.atomic_write`): interrupted at any
+    Each file is written atomically (:func:`~uavirl_edu._internal.atomic_files.atomic_write`): interrupted at any
     point, the folder holds only complete files, some of them possibly from an earlier run.
     """
     out = Path(out_dir)
@@ -85,7 +85,7 @@ def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: in
     ``timings.json`` (the seconds of each phase).
 
     The files are written into a temporary folder inside ``out_dir`` and moved in only once
-    all are complete (:func:`~uavirl_edu.atomic_files.atomic_folder`; files of ``out_dir``
+    all are complete (:func:`~uavirl_edu._internal.atomic_files.atomic_folder`; files of ``out_dir``
     that this run does not write are kept): interrupted, ``out_dir`` stays as it was and no
     temporary folder is left behind."""
     config = reproduce_config(fast, n_runs, paper_dqn=paper_dqn, **budget)

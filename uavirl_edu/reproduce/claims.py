@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..evaluation import (METHOD_LABELS, ExperimentResult, channel_feature_gap, make_scenarios)
+from ..evaluation import METHOD_LABELS, ExperimentResult, channel_feature_gap, make_scenarios
 from ..evaluation.curves import episodes_per_iteration
 from .counts import AGREE, DIFFER, UNDECIDED, VERDICTS, count_text, count_verdict
 

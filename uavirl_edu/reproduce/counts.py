@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..checks import is_integer, is_number
+from .._internal.checks import is_integer, is_number
 
 
 # -- counts over runs ---------------------------------------------------------------------------

@@ -9,7 +9,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from .. import methods as registry
+from ..evaluation import methods as registry
 from ..evaluation import METHOD_LABELS, STEP_METRICS, ExperimentResult
 from ..plots.labels import CHANNEL_LABELS, METRIC_LABELS
 from ..plots.section4 import (plot_hyper_distance_runs, plot_optimality_gaps, plot_paths,
@@ -22,7 +22,7 @@ __all__ = ["FIGURES", "make_figures", "COLOURS", "METRIC_LABELS", "plot_step_met
            "plot_training_metric", "plot_paths", "plot_optimality_gaps"]
 
 COLOURS = registry.COLOURS
-"""One colour per registered method (:data:`uavirl_edu.methods.COLOURS`)."""
+"""One colour per registered method (:data:`uavirl_edu.evaluation.methods.COLOURS`)."""
 plot_hyper_distance = plot_hyper_distance_runs
 """Fig. 6 over the runs of an experiment: :func:`uavirl_edu.plots.plot_hyper_distance_runs`."""
 

@@ -1,6 +1,6 @@
 """The section "What the Q-function reads" of ``results.md``: the learners reading the five
 features of eq. (11), the paper's input, beside the same learners reading the Markov
-observation (:mod:`~uavirl_edu.observations`), first on every reward w_i that Algorithm 1
+observation (:mod:`~uavirl_edu.sim.observations`), first on every reward w_i that Algorithm 1
 produces (the stored study of chapter 6), then inside Algorithm 1 under the paper's return
 rule (the stopping iteration, or the last), after the gust of section 4.6 too."""
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..evaluation import ExperimentResult
-from ..methods import LABELS as METHOD_LABELS
+from ..evaluation.methods import LABELS as METHOD_LABELS
 from ..plots.labels import CHANNEL_LABELS
 from .counts import count_text
 

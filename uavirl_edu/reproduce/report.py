@@ -11,13 +11,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import methods as registry
-from ..checks import is_integer
-from ..evaluation import (METHOD_LABELS, SCENARIOS, STEP_METRICS, ExperimentConfig, ExperimentResult,
-                         channel_feature_gap, make_scenarios)
+from ..evaluation import methods as registry
+from .._internal.checks import is_integer
+from ..evaluation import (METHOD_LABELS, SCENARIOS, STEP_METRICS, ExperimentConfig,
+                          ExperimentResult, channel_feature_gap, make_scenarios)
 from ..plots.labels import CHANNEL_LABELS
-from .claims import (AGREE, DIFFER, GUST_CLAIMS, UNDECIDED, Claim, MAIN_CHANNEL, MAIN_LEARNERS,
-                     VERDICT_RULE, arrival_summary, claim_channel, claims, claims_summary)
+from .counts import AGREE, DIFFER, UNDECIDED
+from .claims import (GUST_CLAIMS, Claim, MAIN_CHANNEL, MAIN_LEARNERS, VERDICT_RULE, arrival_summary,
+                     claim_channel, claims, claims_summary)
 from ..evaluation.curves import binned, episodes_per_iteration, training_curves
 from .observation_section import MARKOV_PAIRS, observation_section
 from .counts import _count, _median, _returned_regrets, count_text, count_verdict
@@ -59,7 +60,7 @@ def _verdict(k: int, n: int) -> str:
 
 def beyond_the_paper(result: ExperimentResult, channel: str) -> list[dict[str, Any]]:
     """Per pairing of a reward family and who flies its reward (every method that ran whose
-    registry entry names its ``reward`` and ``executor``, :mod:`uavirl_edu.methods`):
+    registry entry names its ``reward`` and ``executor``, :mod:`uavirl_edu.evaluation.methods`):
     arrivals in both scenarios (counts with intervals), the median optimality gaps, and
     whether it arrives after the gust, :func:`_verdict` of the wind count (what section 4.6
     claims for it is :func:`expected_to_arrive`)."""
@@ -181,7 +182,7 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
 def _return_rules(result: ExperimentResult, channel: str, learner: str) -> dict[str, Any]:
     """Per return rule and scenario: the arrivals (the mixture's expected count, rounded
     down for its interval) and the median optimality gap over runs."""
-    from ..irl import RETURN_POLICIES
+    from ..irl.apprenticeship import RETURN_POLICIES
 
     out: dict[str, Any] = {}
     for rule in RETURN_POLICIES:
@@ -249,7 +250,7 @@ def _mu_forms_markdown(result: ExperimentResult) -> list[str]:
 
 def _return_rules_markdown(result: ExperimentResult) -> list[str]:
     """The three return rules of Algorithm 1 side by side, for every apprenticeship learner."""
-    from ..irl import RETURN_POLICIES
+    from ..irl.apprenticeship import RETURN_POLICIES
 
     lines: list[str] = []
     for channel in result.runs:

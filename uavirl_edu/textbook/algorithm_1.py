@@ -23,9 +23,9 @@ import numpy as np
 from cvxopt import matrix, solvers
 from numpy.typing import NDArray
 
-from ..checks import is_number
-from ..env import UAVEnv
-from ..policies import Policy, RandomPolicy
+from .._internal.checks import is_number
+from ..sim.env import UAVEnv
+from ..sim.policies import Policy, RandomPolicy
 from .arguments import check_integer, check_number
 
 __all__ = ["Algorithm1Result", "apprenticeship_learning", "expert_feature_expectation",

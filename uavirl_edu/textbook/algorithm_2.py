@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..env import UAVEnv
+from ..sim.env import UAVEnv
 from .arguments import check_integer, check_number
 
 __all__ = ["FeatureMap", "Training", "raw_basis", "one_hot_basis", "exploration_draws",

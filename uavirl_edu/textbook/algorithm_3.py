@@ -32,8 +32,8 @@ import torch.nn.functional as F
 from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
-from ..env import UAVEnv
-from ..observations import MarkovObservation
+from ..sim.env import UAVEnv
+from ..sim.observations import MarkovObservation
 from .arguments import check_dqn_arguments
 
 __all__ = ["ReplayMemory", "q_network", "training_step", "GreedyDQN", "dqn"]

@@ -1,12 +1,12 @@
 """The textbook files' argument checks: a ValueError naming the parameter, its value and what
-is allowed, before any training starts (the types by :mod:`uavirl_edu.checks`)."""
+is allowed, before any training starts (the types by :mod:`uavirl_edu._internal.checks`)."""
 
 from __future__ import annotations
 
 import math
 from typing import Any
 
-from ..checks import is_integer, is_number
+from .._internal.checks import is_integer, is_number
 
 __all__ = ["check_integer", "check_number", "check_dqn_arguments"]
 

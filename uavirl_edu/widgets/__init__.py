@@ -5,7 +5,7 @@ load it."""
 
 from __future__ import annotations
 
-from ..lazy import lazy_exports
+from .._internal.lazy import lazy_exports
 
 __all__ = ["policy_names", "irl_learners", "SimulatorApp", "SimulatorController", "TrainingBudget",
            "draw_trajectory_frame", "trajectory_animation", "trajectory_html",

@@ -19,13 +19,13 @@ from typing import Any
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from .. import methods as registry
-from ..budgets import TrainingBudget
-from ..config import CHANNELS, MODEL_PRESETS, PRESETS
+from ..evaluation import methods as registry
+from ..evaluation.budgets import TrainingBudget
+from ..sim.config import CHANNELS, MODEL_PRESETS, PRESETS
 from ..plots.flight import draw_flight_figure
 from ..plots.training import draw_training_curve
-from ..policies import HumanPolicy
-from ..world import MOVE_NAMES
+from ..sim.policies import HumanPolicy
+from ..sim.world import MOVE_NAMES
 from .playback import figure_png
 from .simulator import METRICS, SimulatorController, policy_names
 from .view import WidgetView
@@ -195,7 +195,7 @@ class SimulatorApp(WidgetView):
 
     def screenshot(self, path: str) -> None:
         """Save the app's picture (map and running plots) as a PNG, atomically."""
-        from ..atomic_files import atomic_write
+        from .._internal.atomic_files import atomic_write
 
         png = figure_png(self.figure, dpi=100)
         atomic_write(path, lambda handle: handle.write(png))

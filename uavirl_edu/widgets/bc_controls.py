@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 
 from ..bc import BehavioralCloning, accuracy_by_depth
 from ..plots.trees import action_label, draw_tree, plot_accuracy_by_depth
-from ..trajectories import Trajectory
+from ..sim.trajectories import Trajectory
 from .playback import figure_png
 from .view import WidgetView
 

@@ -21,15 +21,16 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
-from ..budgets import dqn_panel_episodes as default_episodes
-from ..checks import is_integer, is_number
-from ..env import UAVEnv
-from ..expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert
+from ..evaluation.budgets import dqn_panel_episodes as default_episodes
+from .._internal.checks import is_integer, is_number
+from ..sim.env import UAVEnv
+from ..sim.models.paper import DEFAULT_EXPERT_WEIGHTS
+from ..expert import OptimalExpert
 from ..learners.dqn import DQN, LOSSES
 from ..plots import draw_path, draw_world
 from ..plots.training import plot_episode_returns
 from ..regret import Regret, regret
-from ..trajectories import Trajectory, rollout
+from ..sim.trajectories import Trajectory, rollout
 from .playback import figure_png
 from .view import WidgetView
 

@@ -13,9 +13,10 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..env import UAVEnv
-from ..expert import DEFAULT_EXPERT_WEIGHTS, OBJECTIVES, OptimalExpert, Plan, paper_cost
-from ..features import FEATURE_NAMES
+from ..sim.env import UAVEnv
+from ..sim.models.paper import DEFAULT_EXPERT_WEIGHTS
+from ..expert import OBJECTIVES, OptimalExpert, Plan, paper_cost
+from ..sim.models import FEATURE_NAMES
 from ..plots.flight import draw_plan
 from .playback import figure_png
 from .view import WidgetView

@@ -2,7 +2,7 @@
 
 :class:`IRLRunner` is the plain controller: it holds the world, the expert's demonstration and
 the knobs (epsilon_IRL, the weight rule, the learner) and runs
-:class:`~uavirl_edu.irl.ApprenticeshipLearning`; :class:`IRLRunnerView` is a thin ipywidgets
+:class:`~uavirl_edu.irl.apprenticeship.ApprenticeshipLearning`; :class:`IRLRunnerView` is a thin ipywidgets
 adapter (sliders and menus set the knobs, a button runs). Its plot functions, Fig. 6 (hyper
 distance per iteration) and Figs. 7-8 (accumulated reward per training episode) on any ``ax``,
 are :mod:`uavirl_edu.plots.training`'s.
@@ -16,15 +16,16 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from .. import methods as registry
-from ..budgets import IRLBudget
-from ..checks import is_number
-from ..env import UAVEnv
+from ..evaluation import methods as registry
+from ..evaluation.budgets import IRLBudget
+from .._internal.checks import is_number
+from ..sim.env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
-from ..irl import METHODS, ApprenticeshipLearning
+from ..irl.weights import METHODS
+from ..irl.apprenticeship import ApprenticeshipLearning
 from ..plots.training import plot_episode_returns, plot_hyper_distance
 from ..plots.world import draw_path, draw_world
-from ..trajectories import Trajectory
+from ..sim.trajectories import Trajectory
 from .playback import figure_png
 from .view import WidgetView
 
@@ -34,18 +35,18 @@ __all__ = ["irl_learners", "IRLBudget", "IRLRunner", "IRLRunnerView", "plot_hype
 
 def irl_learners() -> tuple[str, ...]:
     """The policy learners line 9 of Algorithm 1 can use: every registered apprenticeship
-    learner flown by default (:mod:`uavirl_edu.methods`; the package's Q-learning of
+    learner flown by default (:mod:`uavirl_edu.evaluation.methods`; the package's Q-learning of
     Algorithm 2, the DQN of Algorithm 3 and the exact planner)."""
     return registry.names(registry.APPRENTICESHIP, experiment=True)
 
 
 class IRLRunner:
     """Apprenticeship learning with the knobs of the chapter: ``epsilon`` (epsilon_IRL),
-    ``method`` (one of :data:`~uavirl_edu.irl.METHODS`) and ``learner`` (one of
+    ``method`` (one of :data:`~uavirl_edu.irl.apprenticeship.METHODS`) and ``learner`` (one of
     :func:`irl_learners`).
 
     ``demonstrations`` default to the default expert's trajectory in ``env``. :meth:`run` fits
-    :class:`~uavirl_edu.irl.ApprenticeshipLearning` and keeps it in :attr:`result` (with the
+    :class:`~uavirl_edu.irl.apprenticeship.ApprenticeshipLearning` and keeps it in :attr:`result` (with the
     knobs it ran with in :attr:`result_knobs`); listeners in :attr:`on_change` are called after
     every run.
     """

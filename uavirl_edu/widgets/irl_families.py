@@ -5,7 +5,7 @@ reward leads when it is planned exactly or learned by the DQN.
 unit-norm reward w with each family of :data:`REWARD_FAMILIES`: Abbeel and Ng's apprenticeship
 learning (Algorithm 1, with the max-margin QP of eqs. (19a)-(19c) or the projection method, and the
 exact planner as its RL step) and maximum causal entropy IRL
-(:class:`~uavirl_edu.maxent.MaxEntIRL`). Each reward is then flown by an executor of
+(:class:`~uavirl_edu.irl.maxent.MaxEntIRL`). Each reward is then flown by an executor of
 :data:`EXECUTORS`: the exact planner (:class:`~uavirl_edu.expert.OptimalExpert`, which reads
 the state) or the DQN of section 3.4 (which reads the five features of eq. (11)); behavioural
 cloning on the same demonstrations is the baseline. :class:`RewardFamiliesView` is the
@@ -23,14 +23,14 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from ..bc import BehavioralCloning
-from ..checks import is_integer
-from ..env import UAVEnv
+from .._internal.checks import is_integer
+from ..sim.env import UAVEnv
 from ..expert import OptimalExpert
-from ..irl import ApprenticeshipLearning
-from ..maxent import MaxEntIRL
+from ..irl.apprenticeship import ApprenticeshipLearning
+from ..irl.maxent import MaxEntIRL
 from ..plots.flight import draw_trajectories
 from ..regret import regret
-from ..trajectories import Trajectory, rollout
+from ..sim.trajectories import Trajectory, rollout
 from .playback import figure_png
 from .view import WidgetView
 

@@ -2,7 +2,7 @@
 
 :class:`ModelComparison` is the plain controller: it holds the radio model, the feature model
 and the discount of the feature expectation, flies the authors' stored demonstration
-(:data:`~uavirl_edu.reference_code.DEMO_CELLS`) in that world and gives its features and mu.
+(:data:`~uavirl_edu.sim.models.reference_code.DEMO_CELLS`) in that world and gives its features and mu.
 :class:`ModelComparisonApp` is the ipywidgets view; each callback is a one-line adapter.
 The code's power set is used throughout, so that the demonstration's 150 mW exists.
 """
@@ -16,12 +16,12 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from ..checks import is_number
-from .. import reference_code as rc
-from ..trajectories import fly_authors_demonstration
-from ..config import FEATURE_MODELS, RADIO_MODELS, SimConfig
-from ..env import UAVEnv
-from ..irl import feature_expectation
+from .._internal.checks import is_number
+from ..sim.models import reference_code as rc
+from ..sim.trajectories import fly_authors_demonstration
+from ..sim.config import FEATURE_MODELS, RADIO_MODELS, SimConfig
+from ..sim.env import UAVEnv
+from ..irl.apprenticeship import feature_expectation
 from ..plots.features import plot_features_along
 from .playback import figure_png
 from .view import WidgetView
@@ -33,7 +33,7 @@ class ModelComparison:
     """The demonstration's features and feature expectation under a chosen model.
 
     Defaults: the code's radio and feature models and its discount 0.999, which reproduce the
-    stored ``mu_E`` (:data:`~uavirl_edu.reference_code.DEMO_MU`).
+    stored ``mu_E`` (:data:`~uavirl_edu.sim.models.reference_code.DEMO_MU`).
     """
 
     def __init__(self, radio_model: str = "reference-code",
@@ -52,11 +52,11 @@ class ModelComparison:
         self.trajectory = fly_authors_demonstration(self.env)
 
     def set_radio_model(self, name: str) -> None:
-        """One of :data:`~uavirl_edu.config.RADIO_MODELS`."""
+        """One of :data:`~uavirl_edu.sim.config.RADIO_MODELS`."""
         self._set(radio_model=name)
 
     def set_feature_model(self, name: str) -> None:
-        """One of :data:`~uavirl_edu.config.FEATURE_MODELS`."""
+        """One of :data:`~uavirl_edu.sim.config.FEATURE_MODELS`."""
         self._set(feature_model=name)
 
     def set_gamma(self, gamma: float) -> None:

@@ -20,10 +20,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
 
-from ..checks import is_number
+from .._internal.checks import is_number
 from ..plots.flight import check_frame, draw_trajectory_frame
-from ..trajectories import Trajectory
-from ..world import World
+from ..sim.trajectories import Trajectory
+from ..sim.world import World
 
 __all__ = ["draw_trajectory_frame", "trajectory_animation", "trajectory_html", "offline_html",
            "figure_png"]

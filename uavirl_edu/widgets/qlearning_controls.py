@@ -19,15 +19,17 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
-from ..checks import is_number
-from ..env import UAVEnv
-from ..expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert
-from ..features import check_weights
-from ..learners.qlearning_lfa import QLearningLFA, epsilon_schedule
+from .._internal.checks import is_number
+from ..sim.env import UAVEnv
+from ..sim.models.paper import DEFAULT_EXPERT_WEIGHTS
+from ..expert import OptimalExpert
+from ..sim.features import check_weights
+from ..learners.qlearning_lfa import QLearningLFA
+from ..learners.exploration import epsilon_schedule
 from ..plots import draw_path, draw_world
 from ..plots.training import plot_episode_returns
 from ..regret import Regret, regret
-from ..trajectories import Trajectory, rollout
+from ..sim.trajectories import Trajectory, rollout
 from .playback import figure_png
 from .view import WidgetView
 

@@ -20,9 +20,9 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..env import UAVEnv, decode_action, encode_action
-from ..trajectories import Trajectory, save_trajectories
-from ..world import MOVE_NAMES
+from ..sim.env import UAVEnv, decode_action, encode_action
+from ..sim.trajectories import Trajectory, save_trajectories
+from ..sim.world import MOVE_NAMES
 from ..plots.flight import draw_trajectory_frame
 from ..plots.labels import PANEL_METRICS
 from .playback import figure_png

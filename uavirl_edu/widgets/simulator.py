@@ -3,9 +3,9 @@ and logic of the app (reset, step, play, channel, environment preset, policy, hu
 power, wind, speed, per-step metrics, trajectory playback, the live training view). Tests and
 scripts drive it directly; :class:`~uavirl_edu.widgets.app.SimulatorApp` is its view.
 
-The policy menu is the registry of methods (:mod:`uavirl_edu.methods`, those with
+The policy menu is the registry of methods (:mod:`uavirl_edu.evaluation.methods`, those with
 ``in_app``). Learned policies are trained lazily with small budgets the first time they are
-selected (:func:`uavirl_edu.fitting.fit_method`), and cached per world (model, channel,
+selected (:func:`uavirl_edu.evaluation.fitting.fit_method`), and cached per world (model, channel,
 preset). With the live training view on, the learners report their returns every N episodes
 while they train.
 """
@@ -18,17 +18,17 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import methods as registry
-from ..budgets import TrainingBudget
-from ..checks import is_integer, is_number
-from ..config import CHANNELS, MODEL_PRESETS, PRESETS, SimConfig
-from ..env import UAVEnv
-from ..fitting import fit_method
+from ..evaluation import methods as registry
+from ..evaluation.budgets import TrainingBudget
+from .._internal.checks import is_integer, is_number
+from ..sim.config import CHANNELS, MODEL_PRESETS, PRESETS, SimConfig
+from ..sim.env import UAVEnv
+from ..evaluation.fitting import fit_method
 from ..plots.labels import PANEL_METRICS
-from ..policies import HumanPolicy, Policy
-from ..trajectories import Trajectory
-from ..wind import RandomWind
-from ..world import MOVE_NAMES, World
+from ..sim.policies import HumanPolicy, Policy
+from ..sim.trajectories import Trajectory
+from ..sim.wind import RandomWind
+from ..sim.world import MOVE_NAMES, World
 from .playback import trajectory_html
 
 __all__ = ["policy_names", "METRICS", "MAX_TRAINING_UPDATES", "SimulatorController"]
@@ -129,7 +129,7 @@ class SimulatorController:
         """One step of the current policy (or the human's move and power); False when the
         episode has already ended.
 
-        Wind as in :func:`uavirl_edu.expert.demonstrate` (:class:`~uavirl_edu.wind.RandomWind`):
+        Wind as in :func:`uavirl_edu.expert.demonstrate` (:class:`~uavirl_edu.sim.wind.RandomWind`):
         after a move that does not end the episode, with probability :attr:`wind` a gust
         pushes the UAV into a random neighbouring cell (no hop used); :attr:`gusts` records
         ``(step, cell blown from, cell blown into)``.
@@ -190,7 +190,7 @@ class SimulatorController:
         return "reference-code" if self.config.radio_model == "reference-code" else "paper"
 
     def set_model(self, model: str) -> None:
-        """A whole-model preset of :data:`uavirl_edu.config.MODEL_PRESETS` (the paper's model
+        """A whole-model preset of :data:`uavirl_edu.sim.config.MODEL_PRESETS` (the paper's model
         or the authors' code's), keeping the channel, environment preset and mobility; the
         other fields take that preset's values."""
         if model not in MODEL_PRESETS:
@@ -285,7 +285,7 @@ class SimulatorController:
 
     def _train(self, name: str) -> Policy:
         """Fit ``name`` on the current (static) world with :attr:`budget`, seeded by
-        ``random_state`` (:func:`~uavirl_edu.fitting.fit_method`), feeding the training view.
+        ``random_state`` (:func:`~uavirl_edu.evaluation.fitting.fit_method`), feeding the training view.
 
         For apprenticeship learning, :attr:`training_returns` are the per-episode returns of
         every iteration so far, and :attr:`training_segments` the episode at which each

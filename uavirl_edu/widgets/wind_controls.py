@@ -18,16 +18,16 @@ from typing import Any
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..checks import is_integer
-from ..env import UAVEnv
+from .._internal.checks import is_integer
+from ..sim.env import UAVEnv
 from ..evaluation import METHOD_LABELS, Episode, ExperimentResult, episode_from_trajectory
 from ..plots.labels import CHANNEL_LABELS
 from ..plots.section4 import plot_gust_paths, plot_step_metric
-from ..policies import Policy
+from ..sim.policies import Policy
 from ..reproduce import arrival_summary, count_text
-from ..trajectories import Trajectory, rollout
-from ..wind import Gust
-from ..world import MOVE_NAMES, MOVES
+from ..sim.trajectories import Trajectory, rollout
+from ..sim.wind import Gust
+from ..sim.world import MOVE_NAMES, MOVES
 from .playback import figure_png
 from .view import WidgetView
 
@@ -61,7 +61,7 @@ def gust_rollout(env: UAVEnv, policy: Policy, *, start_cell: int, gust_step: int
                  direction: str, seed: int | None = None
                  ) -> tuple[Trajectory, int | None, int | None]:
     """Fly ``policy`` from ``start_cell``; after ``gust_step`` steps (0: before the first) a
-    gust pushes the UAV one cell towards ``direction`` (:meth:`~uavirl_edu.env.UAVEnv.push`:
+    gust pushes the UAV one cell towards ``direction`` (:meth:`~uavirl_edu.sim.env.UAVEnv.push`:
     no hop is used; off the map the UAV stays), then the policy flies on to the end.
 
     Returns the trajectory (the pushed state replaces the state the gust struck in, as in
@@ -146,7 +146,7 @@ class WindGust:
         self.gust_step = int(step)
 
     def set_direction(self, name: str) -> None:
-        """Where the gust blows, a move name of :data:`~uavirl_edu.world.MOVE_NAMES`."""
+        """Where the gust blows, a move name of :data:`~uavirl_edu.sim.world.MOVE_NAMES`."""
         if name not in MOVE_NAMES:
             raise ValueError(f"direction = {name!r} is invalid: expected one of "
                              f"{list(MOVE_NAMES)}")

@@ -14,12 +14,11 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from ..checks import is_integer, is_number
-from ..config import CHANNELS, PRESETS, SimConfig
-from ..env import UAVEnv, encode_action
-from ..plots import (draw_path, draw_world, plot_los_probability, plot_path_loss,
-                     plot_power_sweep)
-from ..world import MOVE_NAMES, MOVES, World
+from .._internal.checks import is_integer, is_number
+from ..sim.config import CHANNELS, PRESETS, SimConfig
+from ..sim.env import UAVEnv, encode_action
+from ..plots import draw_path, draw_world, plot_los_probability, plot_path_loss, plot_power_sweep
+from ..sim.world import MOVE_NAMES, MOVES, World
 from .playback import figure_png
 from .view import WidgetView
 

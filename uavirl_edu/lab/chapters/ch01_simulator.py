@@ -3,8 +3,8 @@
 
 from __future__ import annotations
 
-from ...env import UAVEnv, encode_action
-from ...world import HexGrid
+from ...sim.env import UAVEnv, encode_action
+from ...sim.world import HexGrid
 from ..checker import Exercise, equal, register
 
 register(Exercise(

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ...channel import los_probability, path_loss_db, snr_per_rb, throughput_bps
+from ...sim.channel import los_probability, path_loss_db, snr_per_rb, throughput_bps
 from ..checker import Exercise, close, register
 
 register(Exercise(

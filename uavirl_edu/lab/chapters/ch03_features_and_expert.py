@@ -8,10 +8,10 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ...env import UAVEnv
+from ...sim.env import UAVEnv
 from ...expert import OptimalExpert
-from ...irl import feature_expectation
-from ...trajectories import Trajectory
+from ...irl.apprenticeship import feature_expectation
+from ...sim.trajectories import Trajectory
 from ..checker import Exercise, close, register, same_list
 
 def _phi(cell: int, hops: int, power_index: int, *, env: UAVEnv) -> NDArray[np.float64]:

@@ -18,15 +18,16 @@ from typing import Any
 
 import numpy as np
 
-from ...config import SimConfig
-from ...env import UAVEnv
-from ...expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert, demonstrate
-from ...irl import ApprenticeshipLearning, projection_points, svm_qp
+from ...sim.config import SimConfig
+from ...sim.env import UAVEnv
+from ...sim.models.paper import DEFAULT_EXPERT_WEIGHTS
+from ...expert import OptimalExpert, demonstrate
+from ...irl.apprenticeship import ApprenticeshipLearning
+from ...irl.weights import projection_points, svm_qp
 from ...regret import regret
 from ...textbook.algorithm_1 import apprenticeship_learning
-from ...trajectories import rollout
-from ..checker import (BUILDING_MINUTES, MALFORMED, WRONG, Exercise, Status, close, pair,
-                       register)
+from ...sim.trajectories import rollout
+from ..checker import BUILDING_MINUTES, MALFORMED, WRONG, Exercise, Status, close, pair, register
 from ..stored import register_stored
 
 __all__ = ["pair", "exact_planner", "small_world", "irl_runs_record", "build_qlearning_irl",

@@ -19,15 +19,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...config import SimConfig
-from ...expert import DEFAULT_EXPERT_WEIGHTS
-from ...env import UAVEnv, decode_action, encode_action
+from ...sim.config import SimConfig
+from ...sim.models.paper import DEFAULT_EXPERT_WEIGHTS
+from ...sim.env import UAVEnv, decode_action, encode_action
 from ...learners.basis import distinct_observations, fit_basis, transform
-from ...learners.flat_mdp import FlatMDP
+from ...sim.mdp import FlatMDP
 from ...learners.qlearning_lfa import ALGORITHM_2, QLearningLFA
 from ...regret import regret
 from ...textbook.algorithm_2 import FeatureMap, q_learning_lfa, raw_basis, td_update
-from ...trajectories import rollout
+from ...sim.trajectories import rollout
 from ..checker import BUILDING_MINUTES, Exercise, close, register
 from ..stored import register_stored
 
@@ -236,7 +236,7 @@ def build_irl_fig7() -> dict[str, Any]:
     regret on w_i and greedy path, the returned policy's regret on the expert's weights, and
     the training returns of Fig. 7 (iterations 1, 2, 3 of the first seed, as its caption)."""
     from ...expert import OptimalExpert, demonstrate
-    from ...irl import ApprenticeshipLearning
+    from ...irl.apprenticeship import ApprenticeshipLearning
 
     env = UAVEnv()
     w = np.array(DEFAULT_EXPERT_WEIGHTS, dtype=float)

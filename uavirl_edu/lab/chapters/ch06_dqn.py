@@ -19,8 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..checker import (BUILDING_MINUTES, MALFORMED, NOT_SOLVED, WRONG, Exercise, close,
-                       register)
+from ..checker import BUILDING_MINUTES, MALFORMED, NOT_SOLVED, WRONG, Exercise, close, register
 from ..stored import register_stored
 
 __all__ = ["COMPARISON_EPISODES", "COMPARISON_SEEDS", "IRL_EPISODES", "IRL_ITERATIONS",
@@ -181,7 +180,7 @@ def _check_training_step(answer: Any, step: tuple[Any, ...] | None) -> tuple[str
 
     from ...learners.networks import torch_threads
     from ...textbook.algorithm_3 import dqn
-    from ...trajectories import rollout
+    from ...sim.trajectories import rollout
 
     if not callable(answer):
         return MALFORMED, f"expected a function, got {type(answer).__name__} {answer!r:.40}"
@@ -232,7 +231,8 @@ def _minibatch_loss(q_sa: Any, q_plus: Any, loss: str) -> float:
     value q_sa[i]; transition i takes action i and ends the episode, so its target is R_i."""
     import torch
 
-    from ...learners.dqn import DQN, StackedQNetwork
+    from ...learners.dqn import DQN
+    from ...learners.networks import StackedQNetwork
 
     q_sa, q_plus = np.asarray(q_sa, dtype=np.float32), np.asarray(q_plus, dtype=np.float32)
     size = q_sa.size
@@ -318,11 +318,12 @@ def build_comparison() -> dict[str, Any]:
     episode as means over blocks of 1 % of the episodes, and the first seed's raw curves."""
     import time
 
-    from ...env import UAVEnv
-    from ...expert import DEFAULT_EXPERT_WEIGHTS, OptimalExpert
+    from ...sim.env import UAVEnv
+    from ...sim.models.paper import DEFAULT_EXPERT_WEIGHTS
+    from ...expert import OptimalExpert
     from ...learners.dqn import DQN
     from ...regret import regret
-    from ...trajectories import rollout
+    from ...sim.trajectories import rollout
 
     env, w = UAVEnv(), np.array(DEFAULT_EXPERT_WEIGHTS, dtype=float)
     expert = OptimalExpert().fit(env, w)
@@ -366,11 +367,11 @@ def build_irl() -> dict[str, Any]:
     reward per episode (Fig. 8), and the returned policy's flight."""
     import time
 
-    from ...env import UAVEnv
+    from ...sim.env import UAVEnv
     from ...expert import OptimalExpert, demonstrate
-    from ...irl import ApprenticeshipLearning
+    from ...irl.apprenticeship import ApprenticeshipLearning
     from ...learners.dqn import DQN
-    from ...trajectories import rollout
+    from ...sim.trajectories import rollout
 
     env = UAVEnv()
     demos = demonstrate(env, OptimalExpert().fit(env), 1, np.random.default_rng(0))

@@ -36,8 +36,8 @@ def aliased_pair(table: Any) -> tuple[tuple[int, int, int], tuple[int, int, int]
 def _tables(seeds: tuple[int, ...]) -> list[tuple[Any]]:
     """Feature tables of the paper's grid with its UEs placed at random (seeds ``seeds``),
     each holding cells that share a feature vector (tested)."""
-    from ...config import SimConfig
-    from ...env import UAVEnv
+    from ...sim.config import SimConfig
+    from ...sim.env import UAVEnv
 
     configs = [SimConfig(ue_layout="random", ue_seed=seed) for seed in seeds]
     return [(UAVEnv(config).features.values,) for config in configs]
@@ -101,7 +101,7 @@ def build_observation() -> dict[str, Any]:
     k): each run's normalised regret from the source on its own reward, and the seconds."""
     import time
 
-    from ...env import UAVEnv
+    from ...sim.env import UAVEnv
     from ...learners import DQN, QLearningLFA
     from ...regret import regret
 

@@ -5,7 +5,7 @@ Exercises: the BC training set (features -> action label) of one demonstration, 
 impurity of a node's labels, and the start cells from which the cloned policy reaches the
 destination, most of them starts the expert never flew from. The references are computed by
 :mod:`uavirl_edu.bc`, by scikit-learn's tree (the one ``BehavioralCloning`` fits) and by
-:func:`uavirl_edu.trajectories.rollout`.
+:func:`uavirl_edu.sim.trajectories.rollout`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from ...bc import demonstration_dataset
-from ...trajectories import Trajectory, rollout
+from ...sim.trajectories import Trajectory, rollout
 from ..checker import Exercise, close, pair, register, same_list
 
 __all__ = ["bc_arrivals", "root_gini"]
@@ -66,7 +66,7 @@ register(Exercise(
 # -- exercise 3: the starts from which BC arrives -----------------------------------------
 def bc_arrivals(*, env: Any, policy: Any) -> list[int]:
     """The start cells, in increasing order, from which ``policy`` flown greedily in ``env``
-    (:func:`~uavirl_edu.trajectories.rollout`) reaches the destination; the destination
+    (:func:`~uavirl_edu.sim.trajectories.rollout`) reaches the destination; the destination
     itself is not a start."""
     return [cell for cell in range(env.config.n_cells)
             if cell != env.config.destination_cell

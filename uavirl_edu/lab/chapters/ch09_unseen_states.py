@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...env import UAVEnv
+from ...sim.env import UAVEnv
 from ...expert import OptimalExpert
-from ...world import MOVES
+from ...sim.world import MOVES
 from ..checker import Exercise, equal, register
 
 
@@ -25,7 +25,7 @@ def feature_twins(cell: int, hops: int, *, env: UAVEnv) -> list[int]:
 
 def gust_cell(cell: int, direction: str, *, env: UAVEnv) -> int:
     """The cell a gust blowing towards ``direction`` (a move name) pushes the UAV into from
-    ``cell``; off the grid the UAV stays (:meth:`~uavirl_edu.world.HexGrid.move`)."""
+    ``cell``; off the grid the UAV stays (:meth:`~uavirl_edu.sim.world.HexGrid.move`)."""
     return env.world.grid.move(int(cell), MOVES[direction])
 
 

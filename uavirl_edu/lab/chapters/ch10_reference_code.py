@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ... import reference_code as rc
+from ...sim.models import reference_code as rc
 from ..checker import Exercise, close, register
 
 register(Exercise(

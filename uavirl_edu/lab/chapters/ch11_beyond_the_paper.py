@@ -7,9 +7,10 @@ from typing import Any
 
 import numpy as np
 
-from ...expert import DEFAULT_EXPERT_WEIGHTS
-from ...irl import feature_expectation
-from ...maxent import expected_feature_expectation, log_likelihood, soft_value_iteration
+from ...sim.models.paper import DEFAULT_EXPERT_WEIGHTS
+from ...irl.apprenticeship import feature_expectation
+from ...irl.soft_values import expected_feature_expectation, soft_value_iteration
+from ...irl.maxent import log_likelihood
 from ..checker import Exercise, close, register
 
 SOFT_STATE = (0 * 9 + 7) * 6 + 0

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ...irl import feature_expectation
+from ...irl.apprenticeship import feature_expectation
 from ..checker import Exercise, close, register, same_list
 
 register(Exercise(

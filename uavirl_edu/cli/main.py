@@ -1,0 +1,414 @@
+"""Command line: ``python -m uavirl_edu {demo,methods,bench,reproduce,app,lab}``.
+
+Expected failures speak in one line on stderr, naming the problem: a bad value or an unusable
+path exits with status 2, Ctrl-C with 130 (``app``: 0, Ctrl-C is how it stops), SIGTERM with
+143, a closed stdout (``| head``) quietly with 141. ``--debug`` anywhere shows the traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import select
+import signal
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import NoReturn
+
+from .._internal.atomic_files import atomic_write, exit_on_sigterm
+
+__all__ = ["main", "demo", "list_methods", "check_out_dir", "reproduce_command", "app_command",
+           "lab_command", "CommandError"]
+
+
+def demo(out_dir: Path, seed: int = 0) -> list[dict]:
+    """Fly the fewest-turn shortest path from the source to the destination on the default
+    world, print a per-step table and write ``demo_map.png``. Returns the per-step rows."""
+    from matplotlib.figure import Figure
+
+    from ..baselines import ShortestPathPolicy
+    from ..sim.env import UAVEnv
+    from ..plots import draw_path, draw_world
+    from ..sim.trajectories import rollout
+
+    env = UAVEnv()
+    rows = list(rollout(env, ShortestPathPolicy(env, random_state=seed), seed=seed).infos)
+    print(f"{'step':>4} {'cell':>4} {'power mW':>8} {'throughput Mbit/s':>17} "
+          f"{'interference uW':>15} {'hops to go':>10}")
+    for t, row in enumerate(rows[1:], start=1):
+        print(f"{t:>4} {row['cell']:>4} {row['power_mw']:>8.0f} "
+              f"{row['throughput_bps'] / 1e6:>17.3f} {row['interference_mw'] * 1e3:>15.3f} "
+              f"{row['distance_to_destination']:>10}")
+    fig = Figure(figsize=(6, 6))
+    ax = fig.add_subplot()
+    draw_world(ax, env.world)
+    draw_path(ax, env.world, env.world.uav.path, env.world.uav.powers)
+    ax.set_title("Shortest path, fewest turns, random power\n(shade: UEs in neighbour cells)")
+    target = atomic_write(Path(out_dir) / "demo_map.png",
+                          lambda handle: fig.savefig(handle, format="png", dpi=100))
+    print(f"wrote {target}")
+    return rows
+
+
+def _integer_at_least(minimum: int) -> Callable[[str], int]:
+    """An argparse type: an integer >= ``minimum``."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = minimum - 1
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{text!r} is invalid: expected an integer >= "
+                                             f"{minimum}")
+        return value
+    return parse
+
+
+_positive = _integer_at_least(1)
+_seed = _integer_at_least(0)
+
+
+def _port(text: str) -> int:
+    """An argparse type: a TCP port, an integer in 1..65535."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: expected a TCP port, an integer "
+                                         "in 1..65535")
+    return value
+
+
+def app_command(args: argparse.Namespace) -> int:
+    """``app``: serve the simulator app as a page with Voila until Ctrl-C (exit status 0).
+
+    A bad ``--ip``, a port in use or a missing Voila raise :class:`CommandError` before the
+    server starts."""
+    from . import app_server  # imports no Voila: the server process does
+
+    try:
+        app_server.check_ip(args.ip)
+    except ValueError as error:
+        raise CommandError(str(error)) from None
+    try:
+        return app_server.serve(args.port, args.ip, open_browser=not args.no_browser)
+    except (ValueError, RuntimeError) as error:
+        raise CommandError(str(error)) from None
+
+
+def _grade(args: argparse.Namespace) -> int:
+    """``lab grade DIR``: grade every submitted chapter in DIR and write the gradebook."""
+    from ..lab.grading import BY_HAND, NOT_A_CHAPTER, grade_submissions, write_gradebook
+    out = args.out if args.out is not None else args.submissions / "gradebook.csv"
+    problem = check_out_dir(out.parent, own_folder=False)
+    if problem is not None:
+        raise CommandError(problem.replace("--out = ", "the gradebook's folder = "))
+    try:
+        rows = grade_submissions(args.submissions, args.notebooks, args.timeout)
+    except ValueError as error:
+        raise CommandError(str(error)) from None
+    totals: dict[str, list[int]] = {}
+    for row in rows:
+        if row.verdict == NOT_A_CHAPTER:
+            print(f"{row.student_file}: skipped, not a chapter")
+            continue
+        earned = totals.setdefault(row.student_file, [0, 0, 0])
+        earned[0] += row.points or 0
+        earned[1] += row.max_points if row.points is not None else 0
+        earned[2] += row.verdict == BY_HAND
+    for name, (points, possible, by_hand) in totals.items():
+        extra = f", {by_hand} written answer(s) to grade by hand" if by_hand else ""
+        print(f"{name}: {points}/{possible} points{extra}")
+    print(f"wrote {write_gradebook(rows, out)}")
+    return 0
+
+
+def lab_command(args: argparse.Namespace) -> int:
+    """``lab student``: write the chapters' student versions into ``--out``; ``lab grade``:
+    grade submitted chapters into a gradebook; ``lab list``: print every exercise's key and
+    title; ``lab data``: rebuild the chapters' stored results."""
+    if args.lab_command == "time":
+        import nbformat
+
+        from ..lab.student import default_notebooks_dir
+        from ..lab.timing import (WORDS_PER_MINUTE, chapter_exercises, planned_minutes,
+                                  time_chapters, words_in)
+        folder = args.notebooks or default_notebooks_dir()
+        seconds = time_chapters(args.chapters, folder)
+        print("| chapter | run (s) | words | read (min) | exercises | total (min) |")
+        print("|---|---|---|---|---|---|")
+        for name, run_s in seconds.items():
+            notebook = nbformat.read(folder / name, as_version=4)
+            words = words_in(notebook)
+            print(f"| [{name[:-6]}]({name}) | {run_s:.0f} | {words:,} | "
+                  f"{-(-words // WORDS_PER_MINUTE)} | {len(chapter_exercises(notebook))} | "
+                  f"{planned_minutes(notebook, run_s)} |")
+        return 0
+    if args.lab_command == "data":
+        from ..lab.stored import build_stored
+        for path in build_stored(args.only):
+            print(f"wrote {path}")
+        return 0
+    if args.lab_command == "grade":
+        return _grade(args)
+    if args.lab_command == "list":
+        from ..lab import exercises
+        for key, exercise in exercises().items():
+            print(f"{key:<32} {exercise.title}")
+        return 0
+    problem = check_out_dir(args.out)
+    if problem is not None:
+        raise CommandError(problem)
+    from ..lab.student import write_student_versions
+    try:
+        written = write_student_versions(args.out, args.notebooks, force=args.force)
+    except ValueError as error:
+        raise CommandError(str(error).replace("out = ", "--out = ", 1)
+                           .replace("force = True / --force", "--force")) from None
+    print(f"wrote {len(written)} student notebooks (solutions and hidden tests removed) into "
+          f"{args.out}/")
+    return 0
+
+
+def check_out_dir(out: Path, *, own_folder: bool = True) -> str | None:
+    """Why ``out`` cannot be the output folder (a one-line message naming ``--out``), or None.
+
+    Allowed: an existing writable folder (or a symlink to one, written through), or a path
+    whose nearest existing ancestor is a writable folder (the folders are then made when the
+    files are written). Refused: the folder the command runs in or one that holds it (its
+    files would mix with the output; allowed with ``own_folder=False``, for a command that
+    writes one file), a file, a broken symlink, a name longer than the file system allows.
+    Nothing is created here.
+    """
+    allowed = "expected a writable folder, or a new path inside one"
+    try:
+        broken_link = out.is_symlink() and not out.exists()
+    except OSError as error:  # a name longer than the file system allows, a loop of links
+        return f"--out = '{out}' is invalid: {error.strerror.lower()}; {allowed}"
+    if broken_link:
+        return f"--out = '{out}' is invalid: it is a symlink to a missing folder; {allowed}"
+    if out.exists() and not out.is_dir():
+        return f"--out = '{out}' is invalid: it is an existing file; {allowed}"
+    resolved, here = out.resolve(), Path.cwd().resolve()
+    if own_folder and (resolved == here or resolved in here.parents):
+        what = ("the current folder" if resolved == here
+                else f"'{resolved}', which holds the current folder")
+        return (f"--out = '{out}' is invalid: it is {what}, whose own files would mix with "
+                f"the output; {allowed} of its own, such as 'figures'")
+    ancestor = out
+    while not ancestor.exists():
+        if ancestor.parent == ancestor:
+            break
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        return (f"--out = '{out}' is invalid: '{ancestor}' is a file, so the folder cannot "
+                f"be created; {allowed}")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        what = "is not writable" if ancestor == out else f"lies in '{ancestor}', not writable"
+        return f"--out = '{out}' is invalid: it {what}; {allowed}"
+    return None
+
+
+def reproduce_command(args: argparse.Namespace) -> int:
+    """``reproduce``: run section 4 and print where the files went and the claims' verdicts.
+
+    Returns the exit code: 0 done, 130 interrupted by Ctrl-C (``--out`` is then as it was);
+    a bad ``--out`` raises :class:`CommandError` before any training."""
+    problem = check_out_dir(args.out)
+    if problem is not None:
+        raise CommandError(problem)
+    from .._internal.fast import fast_mode  # the experiment's modules: only once the arguments are good
+    from ..reproduce import claims, reproduce
+    from ..reproduce.claims import claims_summary
+    budget = {name: value for name, value in (("qlfa_episodes", args.qlfa_episodes),
+                                              ("dqn_episodes", args.dqn_episodes))
+              if value is not None}
+    if args.train_per_channel:
+        budget["train_per_channel"] = True
+    try:
+        result = reproduce(args.out, fast=args.fast or fast_mode(), n_runs=args.runs,
+                           paper_dqn=args.paper_dqn, progress=not args.quiet, **budget)
+        rows = claims(result)
+    except KeyboardInterrupt:
+        print(f"interrupted: {args.out}/ is as it was (the new files are written into a "
+              "temporary folder and moved in only when complete)", file=sys.stderr)
+        return 130
+    print(f"wrote the figures, results.json and results.md into {args.out}/ in "
+          f"{sum(result.seconds[k] for k in ('experiment_s', 'writing_s')):.0f} s")
+    print(claims_summary(rows))
+    for claim in rows:
+        print(f"  {claim.verdict:<9}  {claim.claim}: {claim.measured}")
+    return 0
+
+
+class CommandError(Exception):
+    """An expected failure of a command: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a usage error as one line (``--help`` shows the usage)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run a command; returns its exit status (see the module docstring)."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        with exit_on_sigterm():
+            status = _run(args)
+            sys.stdout.flush()  # a reader that left early (``| head``) shows here, not at exit
+            return status
+    except (CommandError, ValueError, OSError) as error:
+        if isinstance(error, BrokenPipeError) and _stdout_reader_gone():
+            return 141  # 128 + SIGPIPE, what a shell reports for a command a closed pipe ends
+        if args.debug:
+            raise
+        print(f"{parser.prog} {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        print(f"{parser.prog} {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except SystemExit as stop:  # SIGTERM (exit_on_sigterm)
+        if stop.code == 128 + signal.SIGTERM and not args.debug:
+            print(f"{parser.prog} {args.command}: terminated", file=sys.stderr)
+        raise
+
+
+def _stdout_reader_gone() -> bool:
+    """Whether stdout is a pipe whose reader has gone (POSIX ``poll``)."""
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        gone = any(event & select.POLLERR for _, event in poller.poll(0))
+        if gone:  # what is still buffered then goes to the null device at exit, silently
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return gone
+    except (AttributeError, OSError, ValueError):  # no poll (Windows), no file descriptor
+        return False
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.command == "demo":
+        problem = check_out_dir(args.out)
+        if problem is not None:
+            raise CommandError(problem)
+        demo(args.out, args.seed)
+    elif args.command == "reproduce":
+        return reproduce_command(args)
+    elif args.command == "app":
+        return app_command(args)
+    elif args.command == "lab":
+        return lab_command(args)
+    elif args.command == "methods":
+        list_methods()
+    elif args.command == "bench":
+        from .bench import run_benchmarks
+
+        results = run_benchmarks(fast=args.fast)
+        if args.json:
+            print(json.dumps(results))
+        else:
+            for key, value in results.items():
+                print(f"{key:>32}: {value:,.3f}")
+    return 0
+
+
+def list_methods() -> list[str]:
+    """Print the registry of methods (:mod:`uavirl_edu.evaluation.methods`), one line each: name,
+    family, budget key, where it is flown, label. Returns the lines."""
+    from ..evaluation import methods as registry
+
+    lines = [f"{'name':<20} {'family':<15} {'budget':<10} {'flown':<22} label"]
+    for name in registry.names():
+        method = registry.get(name)
+        flown = ", ".join(where for where, yes in (
+            ("experiment", method.in_experiment), ("if asked", method.optional),
+            ("app", method.in_app)) if yes)
+        lines.append(f"{name:<20} {method.family:<15} {method.budget or '-':<10} {flown:<22} "
+                     f"{method.label}")
+    print("\n".join(lines))
+    return lines
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="python -m uavirl_edu", description=__doc__)
+    parser.add_argument("--debug", action="store_true", help=(debug := "show the traceback "
+                        "of an error instead of one line"))
+    common = _Parser(add_help=False)  # --debug after a command too; absent there, kept as is
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=debug)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p_demo = sub.add_parser("demo", parents=[common], help="fly the shortest path and draw the map")
+    p_demo.add_argument("--out", type=Path, default=Path("figures"), help="output folder")
+    p_demo.add_argument("--seed", type=_seed, default=0,
+                        help="seed of the random powers (an integer >= 0)")
+    sub.add_parser("methods", parents=[common], help="list the registry of methods (name, "
+                   "family, budget, where flown, label)")
+    p_bench = sub.add_parser("bench", parents=[common], help="speed benchmarks")
+    p_bench.add_argument("--json", action="store_true", help="print one JSON object")
+    p_bench.add_argument("--fast", action="store_true", help="shrink every budget")
+    p_repro = sub.add_parser("reproduce", parents=[common], help="regenerate the figures and "
+                             "numbers of the paper's section 4 (results.json, results.md, PNGs)")
+    p_repro.add_argument("--fast", action="store_true",
+                         help="3 runs and tiny training budgets (also when UAVIRL_FAST=1)")
+    p_repro.add_argument("--runs", type=_positive, default=None,
+                         help="number of runs, seeds 0..N-1 (default 25; 3 with --fast)")
+    p_repro.add_argument("--out", type=Path, default=Path("figures"),
+                         help="output folder (default: figures)")
+    p_repro.add_argument("--qlfa-episodes", type=_positive, default=None,
+                         help="Q-learning episodes per IRL iteration (default 1e4)")
+    p_repro.add_argument("--dqn-episodes", type=_positive, default=None,
+                         help="DQN episodes per IRL iteration (default 1e4, the paper's budget)")
+    p_repro.add_argument("--paper-dqn", action="store_true",
+                         help="also train the paper's Algorithm 3 with Table 2's values "
+                         "(slow: a gradient step per move, 4 times the default DQN's steps)")
+    p_repro.add_argument("--train-per-channel", action="store_true",
+                         help="train the learners again in every channel (default: once per "
+                         "run, flown in both channels)")
+    p_repro.add_argument("--quiet", action="store_true", help="no progress bar")
+    p_app = sub.add_parser("app", parents=[common], help="serve the simulator app as a web page "
+                           "(Voila, the app extra); Ctrl-C stops it")
+    p_app.add_argument("--port", type=_port, default=8866, help="TCP port (default 8866)")
+    p_app.add_argument("--ip", default="127.0.0.1",
+                       help="address to listen on (default 127.0.0.1: this machine only; "
+                       "0.0.0.0 opens the app, and its kernels, to every network)")
+    p_app.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    p_lab = sub.add_parser("lab", parents=[common], help="the lab kit: student versions of the "
+                           "chapters, the list of exercises")
+    lab_sub = p_lab.add_subparsers(dest="lab_command", required=True)
+    p_student = lab_sub.add_parser("student", parents=[common], help="write the chapters "
+                                   "without their solutions (nbgrader's markers)")
+    p_student.add_argument("--out", type=Path, required=True, help="output folder")
+    p_student.add_argument("--force", action="store_true",
+                           help="replace student notebooks already in --out (a student's "
+                           "edits are lost)")
+    p_student.add_argument("--notebooks", type=Path, default=None,
+                           help="the chapters' folder (default: this clone's notebooks/)")
+    lab_sub.add_parser("list", parents=[common], help="every exercise's key and title")
+    p_grade = lab_sub.add_parser("grade", parents=[common], help="run every submitted chapter "
+                                 "in DIR in a fresh kernel with its hidden tests and write a "
+                                 "gradebook (CSV)")
+    p_grade.add_argument("submissions", type=Path, help="folder of submitted chapters "
+                         "(searched recursively, e.g. one subfolder per student)")
+    p_grade.add_argument("--out", type=Path, help="the gradebook (default: DIR/gradebook.csv)")
+    p_grade.add_argument("--timeout", type=_positive, default=300,
+                         help="seconds each notebook may run (default 300)")
+    p_grade.add_argument("--notebooks", type=Path, default=None,
+                         help="the instructor's chapters (default: this clone's notebooks/)")
+    p_time = lab_sub.add_parser("time", parents=[common], help="run each chapter in a fresh "
+                                "kernel at its defaults and print the lab guide's table "
+                                "(seconds, words, exercises, minutes)")
+    p_time.add_argument("chapters", nargs="*", help="chapter prefixes (default: all), e.g. 05")
+    p_time.add_argument("--notebooks", type=Path, default=None,
+                        help="the chapters' folder (default: this clone's notebooks/)")
+    p_data = lab_sub.add_parser("data", parents=[common], help="rebuild the chapters' stored "
+                                "results of long trainings (uavirl_edu/data/chapters)")
+    p_data.add_argument("--only", default=None, help="rebuild just this one (NN-what)")
+    return parser
