@@ -10,10 +10,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .sim.env import UAVEnv, encode_action
-from .sim.policies import RandomPolicy
 from .sim.world import HexGrid
 
-__all__ = ["fewest_turn_moves", "ShortestPathPolicy", "RandomPolicy"]
+__all__ = ["fewest_turn_moves", "ShortestPathPolicy"]
 
 
 def fewest_turn_moves(grid: HexGrid, start: int, goal: int,

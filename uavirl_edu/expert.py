@@ -32,13 +32,10 @@ from .sim.config import SimConfig
 from .sim.env import UAVEnv
 from .sim.features import check_weights
 from .sim.models import feature_model
-from .sim.models.paper import DEFAULT_EXPERT_WEIGHTS
-from .sim.models.reference_code import REFERENCE_CODE_EXPERT_WEIGHTS
 from .sim.trajectories import Trajectory, rollout
 from .sim.wind import RandomWind
 
-__all__ = ["DEFAULT_EXPERT_WEIGHTS", "REFERENCE_CODE_EXPERT_WEIGHTS", "default_expert_weights",
-           "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
+__all__ = ["default_expert_weights", "OBJECTIVES", "Plan", "OptimalExpert", "paper_cost",
            "simple_paths", "demonstrate"]
 
 def default_expert_weights(config: SimConfig) -> tuple[float, ...]:

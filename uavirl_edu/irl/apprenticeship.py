@@ -59,17 +59,14 @@ from ..sim.policies import RandomPolicy
 from .._internal.callbacks import callback_points
 from ..sim.env import UAVEnv
 from .mixture import MixturePolicy, mixture_coefficients
-from .weights import (METHODS, MaxMarginSolution, QPMatrices, choose_weights, max_margin_weights,
-                      projection_points, projection_weights, solve_max_margin, svm_qp)
+from .weights import (METHODS, choose_weights, projection_points)
 from ..learners.runs import adopt_fitted
 from ..sim.policies import Learner, fit_each
 from ..regret import Regret, regret
 from ..sim.trajectories import Trajectory, rollout
 
-__all__ = ["METHODS", "MU_FORMS", "RETURN_POLICIES", "IRLCallback", "feature_expectation",
-           "QPMatrices", "svm_qp",
-           "MaxMarginSolution", "solve_max_margin", "max_margin_weights", "projection_points",
-           "projection_weights", "IRLIteration", "ApprenticeshipLearning"]
+__all__ = ["MU_FORMS", "RETURN_POLICIES", "IRLCallback", "feature_expectation", "IRLIteration",
+           "ApprenticeshipLearning"]
 
 logger = logging.getLogger(__name__)
 

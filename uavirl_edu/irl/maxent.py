@@ -67,14 +67,12 @@ from .demonstration_states import demonstration_states, mean_log_likelihood
 from ..sim.env import UAVEnv
 from ..sim.features import check_weights
 from .apprenticeship import feature_expectation
-from .soft_values import (HopLayers, MaxEntPolicy, SoftValues, check_env,
-                          expected_feature_expectation, soft_backward, soft_forward,
-                          soft_value_iteration)
+from .soft_values import (HopLayers, MaxEntPolicy, check_env,
+                          soft_backward, soft_forward)
 from ..sim.trajectories import Trajectory
 
 
-__all__ = ["SoftValues", "soft_value_iteration", "expected_feature_expectation",
-           "log_likelihood", "MaxEntPolicy", "MaxEntIteration", "MaxEntIRL"]
+__all__ = ["log_likelihood", "MaxEntIteration", "MaxEntIRL"]
 
 _ADAM_BETAS = (0.9, 0.999)
 _ADAM_EPS = 1e-8

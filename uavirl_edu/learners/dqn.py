@@ -57,8 +57,7 @@ from .params import (TRUNCATIONS, check_choice, check_eval_every, check_fraction
 from .replay import ReplayMemory
 from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
 
-__all__ = ["DQN", "PAPER_DQN", "LOSSES", "StackedQNetwork", "ReplayMemory",
-           "exploration_rates"]
+__all__ = ["DQN", "PAPER_DQN", "LOSSES"]
 
 _BLOCK_STEPS = 1024
 """Steps whose random numbers each run draws from its generator in one call."""

@@ -42,7 +42,7 @@ from sklearn.utils.validation import check_is_fitted
 from .._internal.callbacks import callback_points
 from ..sim.env import UAVEnv
 from ..sim.observations import ObservationEncoding, check_observation
-from .basis import (BASES, basis_table, check_basis, distinct_observations, fit_basis, has_bias,
+from .basis import (basis_table, check_basis, distinct_observations, fit_basis, has_bias,
                     transform)
 from .exploration import draw_block, epsilon_schedule
 from ..sim.mdp import FlatMDP, greedy_returns
@@ -51,8 +51,7 @@ from .params import (TRUNCATIONS, check_choice, check_eval_every, check_learning
 from .qlearning_file import QLEARNING_FILE, load_qlearning, save_qlearning
 from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
 
-__all__ = ["ALGORITHM_2", "AUTHORS_CODE", "BASES", "TRUNCATIONS", "epsilon_schedule",
-           "exploration_draws", "QLearningLFA"]
+__all__ = ["ALGORITHM_2", "AUTHORS_CODE", "exploration_draws", "QLearningLFA"]
 
 _VERSION = QLEARNING_FILE.version
 """Version of the file layout written by :meth:`QLearningLFA.save`."""

@@ -34,10 +34,9 @@ VERDICT_RULE = (
     "otherwise.")
 """The one rule every verdict of :func:`claims` follows, as ``results.md`` states it."""
 
-__all__ = ["AGREE", "DIFFER", "UNDECIDED", "VERDICTS", "VERDICT_RULE", "MAIN_LEARNERS",
-           "MAIN_CHANNEL", "PAPER_STOP_ITERATION", "CLAIM_IDS", "GUST_CLAIMS", "Check", "Claim",
-           "claim_channel", "count_verdict", "arrival_summary", "claims", "stored_claims",
-           "verdict_counts", "claims_summary"]
+__all__ = ["VERDICT_RULE", "MAIN_LEARNERS", "MAIN_CHANNEL", "PAPER_STOP_ITERATION", "CLAIM_IDS",
+           "GUST_CLAIMS", "Check", "Claim", "claim_channel", "arrival_summary", "claims",
+           "stored_claims", "verdict_counts", "claims_summary"]
 
 
 def _check_verdict(verdict: object) -> None:

@@ -11,15 +11,13 @@ from numpy.typing import NDArray
 
 from ..evaluation import methods as registry
 from ..evaluation import METHOD_LABELS, STEP_METRICS, ExperimentResult
-from ..plots.labels import CHANNEL_LABELS, METRIC_LABELS
+from ..plots.labels import CHANNEL_LABELS
 from ..plots.section4 import (plot_hyper_distance_runs, plot_optimality_gaps, plot_paths,
                               plot_regret, plot_step_metric)
 from ..plots.training import plot_reward_convergence, plot_training_metric
 from .claims import MAIN_CHANNEL
 
-__all__ = ["FIGURES", "make_figures", "COLOURS", "METRIC_LABELS", "plot_step_metric",
-           "plot_regret", "plot_hyper_distance", "plot_reward_convergence",
-           "plot_training_metric", "plot_paths", "plot_optimality_gaps"]
+__all__ = ["FIGURES", "make_figures", "COLOURS", "plot_hyper_distance"]
 
 COLOURS = registry.COLOURS
 """One colour per registered method (:data:`uavirl_edu.evaluation.methods.COLOURS`)."""

@@ -13,10 +13,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import models
-from .models import FEATURE_NAMES, N_FEATURES, FeatureTable
+from .models import N_FEATURES, FeatureTable
 from .world import World
 
-__all__ = ["FEATURE_NAMES", "N_FEATURES", "FeatureTable", "feature_table", "check_weights"]
+__all__ = ["feature_table", "check_weights"]
 
 
 def check_weights(weights: ArrayLike) -> NDArray[np.float64]:

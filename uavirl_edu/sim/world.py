@@ -21,8 +21,8 @@ from . import models
 from .config import MAX_TABLE_BYTES, SimConfig, _format_bytes
 from .models import RadioGeometry, RadioTables
 
-__all__ = ["MOVES", "MOVE_NAMES", "HexGrid", "BaseStation", "UserEquipment", "UAV",
-           "RadioTables", "World", "reference_ue_positions"]
+__all__ = ["MOVES", "MOVE_NAMES", "HexGrid", "BaseStation", "UserEquipment", "UAV", "World",
+           "reference_ue_positions"]
 
 MOVE_NAMES = ("N", "NE", "SE", "S", "SW", "NW")
 """The six moves of section 2, in the order of the action encoding (move index 0..5)."""

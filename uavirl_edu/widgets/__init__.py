@@ -7,23 +7,22 @@ from __future__ import annotations
 
 from .._internal.lazy import lazy_exports
 
-__all__ = ["policy_names", "irl_learners", "SimulatorApp", "SimulatorController", "TrainingBudget",
-           "draw_trajectory_frame", "trajectory_animation", "trajectory_html",
+__all__ = ["policy_names", "irl_learners", "SimulatorApp", "SimulatorController",
+           "trajectory_animation", "trajectory_html",
            "ModelComparison", "ModelComparisonApp",
            "WorldExplorer", "WorldExplorerView", "ChannelExplorer", "ChannelExplorerView",
            "DemonstrationRecorder", "RecorderApp", "suggested_power_mw",
            "ExpertExplorer", "ExpertExplorerView",
-           "IRLBudget", "IRLRunner", "IRLRunnerView", "RewardFamilies", "RewardFamiliesView",
+           "IRLRunner", "IRLRunnerView", "RewardFamilies", "RewardFamiliesView",
            "BCDepthExplorer", "BCDepthView",
            "EvaluationControls", "EvaluationControlsApp", "QLearningTrainer",
            "QLearningTrainerView", "DQNTrainer", "DQNTrainerView", "WindGust", "WindGustView",
            "WidgetView"]
 
 _EXPORTS = {
-    "policy_names": "app",
+    "policy_names": "simulator",
     "SimulatorApp": "app",
-    "SimulatorController": "app",
-    "TrainingBudget": "app",
+    "SimulatorController": "simulator",
     "BCDepthExplorer": "bc_controls",
     "BCDepthView": "bc_controls",
     "DQNTrainer": "dqn_controls",
@@ -34,12 +33,10 @@ _EXPORTS = {
     "ModelComparisonApp": "model_compare",
     "QLearningTrainer": "qlearning_controls",
     "QLearningTrainerView": "qlearning_controls",
-    "draw_trajectory_frame": "playback",
     "trajectory_animation": "playback",
     "trajectory_html": "playback",
     "ExpertExplorer": "expert_explorer",
     "ExpertExplorerView": "expert_explorer",
-    "IRLBudget": "irl_controls",
     "irl_learners": "irl_controls",
     "IRLRunner": "irl_controls",
     "IRLRunnerView": "irl_controls",

@@ -20,18 +20,15 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..evaluation import methods as registry
-from ..evaluation.budgets import TrainingBudget
 from ..sim.config import CHANNELS, MODEL_PRESETS, PRESETS
 from ..plots.flight import draw_flight_figure
 from ..plots.training import draw_training_curve
-from ..sim.policies import HumanPolicy
 from ..sim.world import MOVE_NAMES
 from .playback import figure_png
 from .simulator import METRICS, SimulatorController, policy_names
 from .view import WidgetView
 
-__all__ = ["policy_names", "METRICS", "TrainingBudget", "HumanPolicy", "SimulatorController",
-           "draw_app_figure", "draw_training_curve", "SimulatorApp"]
+__all__ = ["draw_app_figure", "SimulatorApp"]
 
 # -- drawing (:mod:`uavirl_edu.plots` on the controller's state) ---------------------------
 def _status(controller: SimulatorController) -> str:

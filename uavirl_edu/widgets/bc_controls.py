@@ -16,13 +16,12 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..bc import BehavioralCloning, accuracy_by_depth
-from ..plots.trees import action_label, draw_tree, plot_accuracy_by_depth
+from ..plots.trees import draw_tree, plot_accuracy_by_depth
 from ..sim.trajectories import Trajectory
 from .playback import figure_png
 from .view import WidgetView
 
-__all__ = ["action_label", "plot_accuracy_by_depth", "draw_tree", "BCDepthExplorer",
-           "BCDepthView"]
+__all__ = ["BCDepthExplorer", "BCDepthView"]
 
 
 class BCDepthExplorer:

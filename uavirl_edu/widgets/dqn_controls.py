@@ -34,7 +34,7 @@ from ..sim.trajectories import Trajectory, rollout
 from .playback import figure_png
 from .view import WidgetView
 
-__all__ = ["MAX_EPISODES", "DQNTrainer", "DQNTrainerView", "default_episodes"]
+__all__ = ["MAX_EPISODES", "DQNTrainer", "DQNTrainerView"]
 
 MAX_EPISODES = 20_000
 """The most training episodes the panel accepts (Table 2's NUM_EPS is 1e4)."""

@@ -21,7 +21,7 @@ from ..plots.flight import draw_plan
 from .playback import figure_png
 from .view import WidgetView
 
-__all__ = ["ExpertExplorer", "ExpertExplorerView", "draw_plan"]
+__all__ = ["ExpertExplorer", "ExpertExplorerView"]
 
 Listener = Callable[["ExpertExplorer"], None]
 

@@ -23,14 +23,13 @@ from ..sim.env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
 from ..irl.weights import METHODS
 from ..irl.apprenticeship import ApprenticeshipLearning
-from ..plots.training import plot_episode_returns, plot_hyper_distance
+from ..plots.training import plot_hyper_distance
 from ..plots.world import draw_path, draw_world
 from ..sim.trajectories import Trajectory
 from .playback import figure_png
 from .view import WidgetView
 
-__all__ = ["irl_learners", "IRLBudget", "IRLRunner", "IRLRunnerView", "plot_hyper_distance",
-           "plot_episode_returns"]
+__all__ = ["irl_learners", "IRLRunner", "IRLRunnerView"]
 
 
 def irl_learners() -> tuple[str, ...]:

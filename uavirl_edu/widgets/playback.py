@@ -25,8 +25,7 @@ from ..plots.flight import check_frame, draw_trajectory_frame
 from ..sim.trajectories import Trajectory
 from ..sim.world import World
 
-__all__ = ["draw_trajectory_frame", "trajectory_animation", "trajectory_html", "offline_html",
-           "figure_png"]
+__all__ = ["trajectory_animation", "trajectory_html", "offline_html", "figure_png"]
 
 
 def trajectory_animation(world: World, trajectory: Trajectory, *, interval_ms: float = 500.0,

@@ -31,7 +31,7 @@ from ..sim.world import MOVE_NAMES, MOVES
 from .playback import figure_png
 from .view import WidgetView
 
-__all__ = ["GustFlight", "gust_rollout", "plot_gust_paths", "WindGust", "WindGustView"]
+__all__ = ["GustFlight", "gust_rollout", "WindGust", "WindGustView"]
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ from ...sim.trajectories import rollout
 from ..checker import BUILDING_MINUTES, MALFORMED, WRONG, Exercise, Status, close, pair, register
 from ..stored import register_stored
 
-__all__ = ["pair", "exact_planner", "small_world", "irl_runs_record", "build_qlearning_irl",
+__all__ = ["exact_planner", "small_world", "irl_runs_record", "build_qlearning_irl",
            "QLEARNING_IRL_SETTINGS"]
 
 
