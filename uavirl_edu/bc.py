@@ -10,8 +10,8 @@ here corrects or patches that answer, which is exactly the weakness section 4 me
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -20,6 +20,7 @@ from sklearn.model_selection import train_test_split
 from sklearn.tree import DecisionTreeClassifier
 from sklearn.utils.validation import check_is_fitted
 
+from ._internal.constraints import ConstraintLike, Interval, ValidatedParams
 from .sim.trajectories import Trajectory
 
 __all__ = ["demonstration_dataset", "BehavioralCloning", "accuracy_by_depth"]
@@ -45,7 +46,7 @@ def _split_seed(random_state: int | np.random.Generator | None) -> int:
     return int(np.random.default_rng(random_state).integers(2**31 - 1))
 
 
-class BehavioralCloning(BaseEstimator):
+class BehavioralCloning(ValidatedParams, BaseEstimator):
     """Behavioural cloning with a gini decision tree (section 3.5), scikit-learn style.
 
     Parameters
@@ -65,26 +66,20 @@ class BehavioralCloning(BaseEstimator):
     episode_returns_ : empty array (BC runs no training episodes).
     """
 
+    _parameter_constraints: ClassVar[Mapping[str, ConstraintLike]] = {
+        "max_depth": [None, Interval(int, 1, None, closed="left")],
+        "test_size": Interval(float, 0, 1, closed="neither", description="a fraction in (0, 1)"),
+    }
+
     def __init__(self, max_depth: int | None = None, test_size: float = 0.2,
                  random_state: int | np.random.Generator | None = None) -> None:
         self.max_depth = max_depth
         self.test_size = test_size
         self.random_state = random_state
 
-    def _check_params(self) -> None:
-        depth = self.max_depth
-        if depth is not None and (isinstance(depth, bool) or not isinstance(
-                depth, (int, np.integer)) or depth < 1):
-            raise ValueError(f"max_depth = {depth!r} is invalid: expected None or an integer "
-                             ">= 1")
-        if not (isinstance(self.test_size, (int, float)) and not isinstance(self.test_size, bool)
-                and 0.0 < self.test_size < 1.0):
-            raise ValueError(f"test_size = {self.test_size!r} is invalid: expected a fraction "
-                             "in (0, 1)")
-
     def fit(self, trajectories: Sequence[Trajectory]) -> "BehavioralCloning":
         """Fit the tree on a seeded training split of the demonstrations' (phi(s), a) pairs."""
-        self._check_params()
+        self._validate_params()
         x, y = demonstration_dataset(trajectories)
         seed = _split_seed(self.random_state)
         train, test = train_test_split(np.arange(len(y)), test_size=self.test_size,

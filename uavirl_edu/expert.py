@@ -19,8 +19,9 @@ Two objectives:
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -28,6 +29,7 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from ._internal.checks import is_integer, is_number
+from ._internal.constraints import ConstraintLike, Interval, Options, Relation, ValidatedParams
 from .sim.config import SimConfig
 from .sim.env import UAVEnv
 from .sim.features import check_weights
@@ -122,7 +124,7 @@ def simple_paths(env: UAVEnv, start: int | None = None,
     return found
 
 
-class OptimalExpert(BaseEstimator):
+class OptimalExpert(ValidatedParams, BaseEstimator):
     """Exact finite-horizon dynamic programming over ``(cell, hops)`` (section 3.1's expert).
 
     Parameters
@@ -170,6 +172,19 @@ class OptimalExpert(BaseEstimator):
     force over all walks and all simple paths).
     """
 
+    _parameter_constraints: ClassVar[Mapping[str, ConstraintLike]] = {
+        "objective": Options(OBJECTIVES),
+        "alpha": Interval(float, 0, None, closed="left", finite=True),
+        "beta": Interval(float, 0, None, closed="left", finite=True),
+        "delta": Interval(float, 0, None, closed="left", finite=True),
+        "gamma": Interval(float, 0, 1, closed="right", description="0 < gamma <= 1"),
+    }
+    _parameter_relations: ClassVar[tuple[Relation, ...]] = (
+        Relation(("beta", "delta"), lambda beta, delta: beta + delta > 0,
+                 "beta = {beta!r} and delta = {delta!r} are invalid: expected beta + delta > 0 "
+                 "(every move must cost something, or the optimal path need not be simple)"),
+    )
+
     def __init__(self, weights: ArrayLike | None = None, *, objective: str = "reward",
                  alpha: float = 1e3, beta: float = 1.0, delta: float = 0.0,
                  gamma: float = 0.99) -> None:
@@ -181,21 +196,6 @@ class OptimalExpert(BaseEstimator):
         self.gamma = gamma
 
     # -- fitting -----------------------------------------------------------------------------
-    def _check_params(self) -> None:
-        if self.objective not in OBJECTIVES:
-            raise ValueError(f"objective = {self.objective!r} is invalid: expected one of "
-                             f"{list(OBJECTIVES)}")
-        for name in ("alpha", "beta", "delta"):
-            value = getattr(self, name)
-            if not (is_number(value) and np.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} = {value!r} is invalid: expected a finite number >= 0")
-        if self.beta + self.delta <= 0:
-            raise ValueError(f"beta = {self.beta!r} and delta = {self.delta!r} are invalid: "
-                             "expected beta + delta > 0 (every move must cost something, "
-                             "or the optimal path need not be simple)")
-        if not (is_number(self.gamma) and 0 < self.gamma <= 1):
-            raise ValueError(f"gamma = {self.gamma!r} is invalid: expected 0 < gamma <= 1")
-
     def _resolve_weights(self, weights: ArrayLike | None, config: SimConfig
                          ) -> NDArray[np.float64] | None:
         if self.objective == "paper":
@@ -209,7 +209,7 @@ class OptimalExpert(BaseEstimator):
 
     def fit(self, env: UAVEnv, weights: ArrayLike | None = None) -> "OptimalExpert":
         """Solve the MDP of ``env`` (its tables at call time) exactly by backward induction."""
-        self._check_params()
+        self._validate_params()
         self.weights_ = self._resolve_weights(weights, env.config)
         tables = env.tables
         n_cells, horizon = tables.next_cell.shape[0], tables.hop_limit

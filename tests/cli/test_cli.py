@@ -195,8 +195,8 @@ def test_paper_dqn_flag_adds_the_paper_dqn(tmp_path, capsys, monkeypatch):
                  "--out", str(tmp_path)]) == 130
     config = seen["config"]
     assert config.paper_methods == ("irl_qlearning_paper", "irl_dqn_paper")
-    assert config.learners[-1] == "irl_dqn_paper" and config.dqn_episodes == 7
-    assert config.n_runs == 25 and config.qlfa_episodes == 10_000
+    assert config.learners[-1] == "irl_dqn_paper" and config.budget.dqn_episodes == 7
+    assert config.n_runs == 25 and config.budget.qlearning_episodes == 10_000
 
 
 def test_reproduce_help_names_the_budgets():

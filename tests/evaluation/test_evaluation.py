@@ -9,6 +9,7 @@ import pytest
 from uavirl_edu import SimConfig, UAVEnv, rollout
 from uavirl_edu.sim.policies import RandomPolicy
 from uavirl_edu.baselines import ShortestPathPolicy
+from uavirl_edu.evaluation.budgets import Budget
 from uavirl_edu.evaluation import (METHODS, SCENARIOS, STEP_METRICS, ExperimentConfig, Scoring,
                                    discounted_return, episode_from_trajectory, evaluate_policy,
                                    make_scenarios, paper_cost_or_none, run_experiment,
@@ -156,12 +157,11 @@ def test_training_metrics_from_the_learner_s_episodes(env, scoring):
 
 # -- the experiment ------------------------------------------------------------------------------
 @pytest.mark.parametrize("field, value, allowed", [
-    ("n_runs", 0, "positive integer"), ("dqn_episodes", 2.5, "positive integer"),
+    ("n_runs", 0, "positive integer"), ("budget", {"dqn_episodes": 2}, "a Budget"),
     ("first_seed", -1, "integer >= 0"), ("first_seed", True, "integer >= 0"),
     ("n_runs", True, "positive integer"), ("channels", ("fog",), "distinct names from"),
-    ("maxent_iterations", 0, "positive integer"),
     ("gamma", 0.0, r"\(0, 1\]"), ("irl_epsilon", 0, "> 0"),
-    ("bc_wind", 1.5, r"\[0, 1\]"), ("train_per_channel", 1, "True or False"),
+    ("train_per_channel", 1, "True or False"),
 ])
 def test_experiment_config_rejects_bad_values(field, value, allowed):
     named = rf"ExperimentConfig\.{field} = {re.escape(repr(value))}"
@@ -176,8 +176,9 @@ def test_experiment_config_rejects_a_bad_wind_cell():
 
 @pytest.fixture(scope="module")
 def small_result():
-    config = ExperimentConfig(n_runs=2, channels=("probabilistic",), qlfa_episodes=200,
-                              dqn_episodes=40, irl_max_iter=2, n_bc_demos=20)
+    config = ExperimentConfig(n_runs=2, channels=("probabilistic",),
+                              budget=Budget(qlearning_episodes=200, dqn_episodes=40,
+                                            irl_max_iter=2, bc_demonstrations=20))
     return run_experiment(config, progress=False)
 
 
@@ -235,8 +236,9 @@ def test_result_accessors_reject_unknown_names(small_result):
 
 
 def test_training_once_per_run_flies_the_same_policies_as_training_per_channel():
-    config = ExperimentConfig(n_runs=1, qlfa_episodes=100, dqn_episodes=30, irl_max_iter=2,
-                              n_bc_demos=10)
+    config = ExperimentConfig(n_runs=1,
+                              budget=Budget(qlearning_episodes=100, dqn_episodes=30,
+                                            irl_max_iter=2, bc_demonstrations=10))
     shared = run_experiment(config.replace(train_per_channel=False), progress=False)
     separate = run_experiment(config, progress=False)
     for scenario in SCENARIOS:

@@ -8,15 +8,15 @@ import pytest
 from uavirl_edu.evaluation import methods as registry
 from uavirl_edu.baselines import ShortestPathPolicy
 from uavirl_edu.bc import BehavioralCloning
-from uavirl_edu.evaluation.budgets import TrainingBudget
+from uavirl_edu.evaluation.budgets import Budget
 from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.evaluation.fitting import fit_method
 from uavirl_edu.irl.apprenticeship import ApprenticeshipLearning
 from uavirl_edu.sim.policies import RandomPolicy
 from uavirl_edu.sim.trajectories import rollout
 
-TINY = TrainingBudget(demonstrations=4, qlearning_episodes=40, dqn_episodes=20,
-                      irl_iterations=1, maxent_iterations=20)
+TINY = Budget(bc_demonstrations=4, qlearning_episodes=40, dqn_episodes=20,
+                      irl_max_iter=1, maxent_iterations=20)
 
 
 def test_the_reference_is_the_exact_expert(env, expert):
@@ -51,7 +51,7 @@ def test_apprenticeship_runs_algorithm_1_with_the_method_s_learner(env, name, ep
     fitted = fit_method(name, env, TINY, random_state=0,
                         callback=lambda *report: reports.append(report), callback_every=10)
     assert isinstance(fitted, ApprenticeshipLearning)
-    assert fitted.n_iter_ <= TINY.irl_iterations
+    assert fitted.n_iter_ <= TINY.irl_max_iter
     assert fitted.policy_.episode_returns_.size == episodes
     assert (len(reports) > 0) == (episodes > 0)  # the learner reports while it trains
     again = fit_method(name, env, TINY, random_state=0)

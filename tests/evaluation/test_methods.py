@@ -12,7 +12,7 @@ from sklearn.base import BaseEstimator
 
 from uavirl_edu.evaluation import methods as registry
 from uavirl_edu.baselines import ShortestPathPolicy
-from uavirl_edu.evaluation.budgets import IRLBudget, TrainingBudget
+from uavirl_edu.evaluation.budgets import Budget, Budget
 from uavirl_edu.evaluation import (IRL_LEARNERS, METHOD_LABELS, METHODS, ExperimentConfig,
                                    run_experiment)
 from uavirl_edu.evaluation.methods import APPRENTICESHIP, Method
@@ -44,12 +44,12 @@ def test_every_method_has_a_label_and_a_distinct_colour():
                                        ("irl_dqn_markov", "dqn"),
                                        ("irl_planner", None), ("maxent_planner", None)])
 def test_each_learner_trains_with_the_budget_of_its_key(name, key):
-    config = ExperimentConfig(qlfa_episodes=7, dqn_episodes=11)
+    budget = Budget(qlearning_episodes=7, dqn_episodes=11)
     method = registry.get(name)
     assert method.budget == key
     expected = {None: 0, "qlearning": 7, "dqn": 11}[key]
-    assert method.episodes(config) == expected
-    learner = method.make_learner(config, gamma=0.9, random_state=3)
+    assert method.episodes(budget) == expected
+    learner = method.make_learner(budget, gamma=0.9, random_state=3)
     if key is not None:
         assert learner.n_episodes == expected and learner.random_state == 3
     assert learner.gamma == 0.9
@@ -59,7 +59,7 @@ def test_each_learner_trains_with_the_budget_of_its_key(name, key):
                                          ("irl_qlearning_markov", "markov"),
                                          ("irl_dqn_markov", "markov")])
 def test_the_learners_that_read_the_cell_are_built_reading_the_markov_observation(name, reads):
-    learner = registry.get(name).make_learner(TrainingBudget(), random_state=0)
+    learner = registry.get(name).make_learner(Budget.app(), random_state=0)
     assert learner.observation == reads
     assert ("reads the cell" in registry.get(name).label) == (reads == "markov")
 
@@ -67,10 +67,10 @@ def test_the_learners_that_read_the_cell_are_built_reading_the_markov_observatio
 def test_the_paper_settings_build_the_paper_s_learners():
     from uavirl_edu.learners import ALGORITHM_2, DQN, PAPER_DQN
 
-    config = ExperimentConfig(qlfa_episodes=5, dqn_episodes=5)
-    qlfa = registry.get("irl_qlearning_paper").make_learner(config)
+    budget = Budget(qlearning_episodes=5, dqn_episodes=5)
+    qlfa = registry.get("irl_qlearning_paper").make_learner(budget)
     assert all(qlfa.get_params()[k] == v for k, v in ALGORITHM_2.items())
-    dqn = registry.get("irl_dqn_paper").make_learner(config)
+    dqn = registry.get("irl_dqn_paper").make_learner(budget)
     assert isinstance(dqn, DQN) and all(dqn.get_params()[k] == v for k, v in PAPER_DQN.items()
                                         if k in dqn.get_params())
 
@@ -90,7 +90,7 @@ def test_unknown_names_and_families_are_refused():
     with pytest.raises(ValueError, match=r"method = 'expert'.*already registered"):
         registry.register(registry.get("expert"))
     with pytest.raises(ValueError, match=r"method = 'bc'.*learner"):
-        registry.get("bc").make_learner(TrainingBudget())
+        registry.get("bc").make_learner(Budget.app())
 
 
 @pytest.mark.parametrize("fields, pattern", [
@@ -170,13 +170,14 @@ def toy():
 def test_a_registered_learner_runs_in_the_experiment_and_its_report(toy):
     from matplotlib.figure import Figure
 
-    from uavirl_edu.reproduce import plot_step_metric, results_dict, results_markdown
+    from uavirl_edu.plots import plot_step_metric
+    from uavirl_edu.reproduce import results_dict, results_markdown
 
     # two processes: the workers' registry holds only the package's methods, so the toy
     # reaches them as an object
-    config = ExperimentConfig(n_runs=2, channels=("probabilistic",), qlfa_episodes=20,
-                              dqn_episodes=10, irl_max_iter=2, maxent_iterations=5,
-                              n_bc_demos=5, n_jobs=2)
+    config = ExperimentConfig(n_runs=2, channels=("probabilistic",), n_jobs=2,
+                              budget=Budget(qlearning_episodes=20, dqn_episodes=10, irl_max_iter=2,
+                                            maxent_iterations=5, bc_demonstrations=5))
     assert "irl_toy" in config.learners and "irl_toy" in config.methods
     result = run_experiment(config, progress=False)
     episodes = result.episodes("probabilistic", "nominal", "irl_toy")
@@ -203,8 +204,8 @@ def test_a_registered_learner_is_in_the_app_menu_and_the_irl_controls(toy):
     from uavirl_edu.widgets.irl_controls import IRLRunner, IRLRunnerView, irl_learners
 
     assert "irl_toy" in policy_names() and "irl_toy" in irl_learners()
-    app = SimulatorApp(budget=TrainingBudget(demonstrations=2, qlearning_episodes=3,
-                                             dqn_episodes=3, irl_iterations=1),
+    app = SimulatorApp(budget=Budget(bc_demonstrations=2, qlearning_episodes=3,
+                                             dqn_episodes=3, irl_max_iter=1),
                        progress=False)
     assert ("IRL + toy learner", "irl_toy") in app.policy.options
     app.policy.value = "irl_toy"
@@ -213,7 +214,7 @@ def test_a_registered_learner_is_in_the_app_menu_and_the_irl_controls(toy):
     assert isinstance(controller.policy.policy_, FewestHopsLearner)
     assert controller.training_status.startswith("IRL + toy learner: trained in")
     assert controller.play() == 6 and controller.terminated
-    view = IRLRunnerView(IRLRunner(budget=IRLBudget(qlearning_episodes=4, max_iter=1)))
+    view = IRLRunnerView(IRLRunner(budget=Budget(qlearning_episodes=4, irl_max_iter=1)))
     view.learner.value = "irl_toy"
     view.run_button.click()
     assert view.controller.result.policy_.n_episodes == 4

@@ -10,8 +10,8 @@ import torch
 from uavirl_edu.learners import DQN, QLearningLFA
 from uavirl_edu.learners.exploration import draw_block
 from uavirl_edu.learners.networks import StackedQNetwork, run_state, sequential_network
-from uavirl_edu.learners.params import check_obs, check_run_weights
-from uavirl_edu.learners.runs import EpisodeReports, due_flights, record_episodes
+from uavirl_edu.learners.runs import (EpisodeReports, check_obs, check_run_weights, due_flights,
+                                     record_episodes)
 
 W = np.array([-0.5, -0.5, 1.0, 0.0, -1.0])  # the weights of small_env (conftest.py)
 

@@ -21,7 +21,7 @@ from uavirl_edu.learners.basis import distinct_observations
 from uavirl_edu._internal.loading import digest
 from uavirl_edu.learners.qlearning_lfa import (_BLOCK_STEPS, _VERSION, ALGORITHM_2, AUTHORS_CODE,
                                                exploration_draws)
-from uavirl_edu.learners.params import TRUNCATIONS
+from uavirl_edu.learners.runs import TRUNCATIONS
 from uavirl_edu.learners.exploration import epsilon_schedule
 
 W = np.array([-0.5, -0.2, 1.0, 0.3, 0.0])  # shortest path at full power is optimal

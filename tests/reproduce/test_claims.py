@@ -4,9 +4,9 @@ and the claims of a results.json read back (stored_claims)."""
 import pytest
 
 from uavirl_edu.reproduce.counts import AGREE, DIFFER, UNDECIDED, VERDICTS, count_verdict
-from uavirl_edu.reproduce.claims import (CLAIM_IDS, GUST_CLAIMS, MAIN_LEARNERS, Check, Claim,
-                                         claim_channel, claims_summary, stored_claims,
-                                         verdict_counts)
+from uavirl_edu.reproduce.claim_checks import MAIN_LEARNERS, Check
+from uavirl_edu.reproduce.claims import (CLAIM_IDS, GUST_CLAIMS, Claim, claim_channel,
+                                         claims_summary, stored_claims, verdict_counts)
 from uavirl_edu.reproduce.counts import wilson_interval
 
 

@@ -9,14 +9,16 @@ import pytest
 from matplotlib.figure import Figure
 
 from uavirl_edu import reproduce as reproduce_module
-from uavirl_edu.reproduce.report import _verdict
+from uavirl_edu.reproduce.gust_section import _verdict
 from uavirl_edu.cli.main import main
 from uavirl_edu.evaluation import METHOD_LABELS, run_experiment
+from uavirl_edu.plots import plot_regret
 from uavirl_edu.reproduce import (CLAIM_IDS, FIGURES, _clean, arrival_summary, claims, count_text,
-                                  plot_regret, reproduce, reproduce_config, results_markdown,
-                                  wilson_interval, write_results)
+                                  reproduce, reproduce_config, results_markdown, wilson_interval,
+                                  write_results)
 from uavirl_edu.reproduce.counts import AGREE, DIFFER, UNDECIDED, VERDICTS
-from uavirl_edu.reproduce.claims import MAIN_LEARNERS, VERDICT_RULE, claims_summary, stored_claims
+from uavirl_edu.reproduce.claim_checks import MAIN_LEARNERS
+from uavirl_edu.reproduce.claims import VERDICT_RULE, claims_summary, stored_claims
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 PNG_END = b"IEND\xaeB`\x82"
@@ -387,7 +389,7 @@ def test_stored_claims_read_back_and_judge_an_older_file_again(result):
         for channel in many.runs}
     legacy = [{k: v for k, v in asdict(c).items() if k != "verdict"} | {"agree": True}
               for c in rows if not c.id.endswith("_within_10")]
-    old = {"config": {"irl_epsilon": 0.1, "irl_max_iter": 10}, "channels": channels,
+    old = {"config": {"irl_epsilon": 0.1, "budget": {"irl_max_iter": 10}}, "channels": channels,
            "claims": legacy}
     again = stored_claims(old)
     assert [c.id for c in again] == [c.id for c in rows]
@@ -416,8 +418,9 @@ def test_results_md_states_the_rule_once_and_counts_every_verdict(result):
     ({}, "python -m uavirl_edu reproduce"),
     ({"fast": True, "n_runs": 3, "paper_dqn": True},
      "python -m uavirl_edu reproduce --fast --runs 3 --paper-dqn"),
-    ({"fast": True, "qlfa_episodes": 50, "dqn_episodes": np.int64(20), "train_per_channel": True},
-     "python -m uavirl_edu reproduce --fast --qlfa-episodes 50 --dqn-episodes 20 "
+    ({"fast": True, "qlearning_episodes": 50, "dqn_episodes": np.int64(20),
+      "train_per_channel": True},
+     "python -m uavirl_edu reproduce --fast --qlearning-episodes 50 --dqn-episodes 20 "
      "--train-per-channel"),
     ({"n_runs": 2, "dqn_episodes": 1000, "train_per_channel": False},
      "python -m uavirl_edu reproduce --runs 2 --dqn-episodes 1000"),

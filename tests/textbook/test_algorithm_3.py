@@ -34,7 +34,8 @@ from uavirl_edu.learners.dqn import DQN
 from uavirl_edu.learners.networks import StackedQNetwork
 from uavirl_edu.sim.mdp import FlatMDP
 from uavirl_edu.sim.observations import MarkovObservation
-from uavirl_edu.regret import policy_actions, regret
+from uavirl_edu.policy_tables import policy_actions
+from uavirl_edu.regret import regret
 from uavirl_edu.textbook.algorithm_3 import GreedyDQN, ReplayMemory, dqn, q_network, training_step
 
 W_SMALL = np.array([-0.5, -0.5, 1.0, 0.0, -1.0])

@@ -8,10 +8,10 @@ from .support import TINY_BUDGET
 
 @pytest.fixture
 def tiny():
-    """The tiny :class:`~uavirl_edu.evaluation.budgets.TrainingBudget`."""
-    from uavirl_edu.evaluation.budgets import TrainingBudget
+    """The tiny :class:`~uavirl_edu.evaluation.budgets.Budget`."""
+    from uavirl_edu.evaluation.budgets import Budget
 
-    return TrainingBudget(**TINY_BUDGET)
+    return Budget(**TINY_BUDGET)
 
 
 @pytest.fixture

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import re
 
-TINY_BUDGET = dict(demonstrations=4, demo_wind=0.3, qlearning_episodes=60, dqn_episodes=30,
-                   irl_iterations=1)
+TINY_BUDGET = dict(bc_demonstrations=4, bc_wind=0.3, qlearning_episodes=60, dqn_episodes=30,
+                   irl_max_iter=1)
 """Training budgets small enough for tests (the learned policies are not checked for quality
 here; their own tests do that)."""
 

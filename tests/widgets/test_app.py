@@ -9,12 +9,12 @@ from pathlib import Path
 import pytest
 
 from uavirl_edu.widgets.app import SimulatorApp
-from uavirl_edu.evaluation.budgets import TrainingBudget
+from uavirl_edu.evaluation.budgets import Budget
 from uavirl_edu.widgets.playback import figure_png
 
 from .support import TINY_BUDGET, n_frames
 
-TINY = TrainingBudget(**TINY_BUDGET)
+TINY = Budget(**TINY_BUDGET)
 
 
 @pytest.fixture(scope="module")
@@ -103,8 +103,9 @@ def test_no_qt_no_tk_and_the_backend_is_left_alone():
     code = (
         "import sys, matplotlib\n"
         "before = matplotlib.get_backend()\n"
-        "from uavirl_edu.widgets.app import SimulatorApp, TrainingBudget\n"
-        "app = SimulatorApp(budget=TrainingBudget(dqn_episodes=20, irl_iterations=1))\n"
+        "from uavirl_edu.evaluation.budgets import Budget\n"
+        "from uavirl_edu.widgets.app import SimulatorApp\n"
+        "app = SimulatorApp(budget=Budget(dqn_episodes=20, irl_max_iter=1))\n"
         "app.step_button.click(); app.replay_button.click(); app.policy.value = 'irl_dqn'\n"
         "bad = [m for m in sys.modules if m.split('.')[0].lower() in "
         "('pyqt5', 'pyqt6', 'pyside2', 'pyside6', 'tkinter', '_tkinter', 'ipympl') "

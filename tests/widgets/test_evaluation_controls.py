@@ -3,14 +3,16 @@
 import pytest
 from matplotlib.figure import Figure
 
+from uavirl_edu.evaluation.budgets import Budget
 from uavirl_edu.evaluation import METHODS, ExperimentConfig, run_experiment
 from uavirl_edu.widgets.evaluation_controls import EvaluationControls, EvaluationControlsApp
 
 
 @pytest.fixture(scope="module")
 def result():
-    config = ExperimentConfig(n_runs=1, qlfa_episodes=50, dqn_episodes=20, irl_max_iter=1,
-                              n_bc_demos=10, paper_methods=("irl_qlearning_paper",))
+    config = ExperimentConfig(n_runs=1, paper_methods=("irl_qlearning_paper",),
+                              budget=Budget(qlearning_episodes=50, dqn_episodes=20, irl_max_iter=1,
+                                            bc_demonstrations=10))
     return run_experiment(config, progress=False)
 
 

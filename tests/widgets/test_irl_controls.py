@@ -7,10 +7,10 @@ from matplotlib.figure import Figure
 from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.learners import QLearningLFA
 from uavirl_edu.widgets.irl_controls import irl_learners, IRLRunner, IRLRunnerView
-from uavirl_edu.evaluation.budgets import IRLBudget
+from uavirl_edu.evaluation.budgets import Budget
 from uavirl_edu.plots.training import plot_episode_returns, plot_hyper_distance
 
-SMALL = IRLBudget(qlearning_episodes=60, dqn_episodes=5, max_iter=2)
+SMALL = Budget(qlearning_episodes=60, dqn_episodes=5, irl_max_iter=2)
 
 
 def test_button_runs_with_the_chosen_knobs(env):
@@ -30,7 +30,7 @@ def test_button_runs_with_the_chosen_knobs(env):
 
 
 def test_perfect_rl_converges(env):
-    c = IRLRunner(env, budget=IRLBudget(max_iter=10))
+    c = IRLRunner(env, budget=Budget(irl_max_iter=10))
     c.set_learner("irl_planner")
     irl = c.run()
     assert isinstance(irl.policy_, OptimalExpert) and irl.converged_

@@ -12,14 +12,14 @@ from uavirl_edu.bc import BehavioralCloning
 from uavirl_edu.expert import OptimalExpert
 from uavirl_edu.irl.apprenticeship import ApprenticeshipLearning
 from uavirl_edu.learners import DQN, QLearningLFA
-from uavirl_edu.evaluation.budgets import TrainingBudget
+from uavirl_edu.evaluation.budgets import Budget
 from uavirl_edu.sim.policies import HumanPolicy
 from uavirl_edu.widgets.simulator import (MAX_TRAINING_UPDATES, METRICS, SimulatorController,
                                           policy_names)
 
 from .support import TINY_BUDGET
 
-TINY = TrainingBudget(**TINY_BUDGET)
+TINY = Budget(**TINY_BUDGET)
 
 
 # -- controller -----------------------------------------------------------------------------
@@ -116,7 +116,7 @@ def test_learned_policies_come_from_the_paper_s_methods_with_the_budget(controll
         controller.set_policy(name)
         irl = controller.policy
         assert isinstance(irl, ApprenticeshipLearning) and isinstance(irl.policy_, learner)
-        assert irl.n_iter_ <= TINY.irl_iterations
+        assert irl.n_iter_ <= TINY.irl_max_iter
         assert irl.policy_.episode_returns_.size == episodes
 
 
@@ -224,7 +224,7 @@ def test_the_learner_reports_while_it_trains(controller, monkeypatch):
 
 
 def test_apprenticeship_iterations_are_separate_segments():
-    budget = TrainingBudget(qlearning_episodes=30, irl_iterations=3)
+    budget = Budget(qlearning_episodes=30, irl_max_iter=3)
     c = SimulatorController(budget=budget, train_every=20)
     updates = []
     c.on_training.append(lambda c: updates.append((list(c.training_segments),

@@ -3,6 +3,7 @@
 import pytest
 from matplotlib.figure import Figure
 
+from uavirl_edu.evaluation.budgets import Budget
 from uavirl_edu.evaluation import ExperimentConfig, run_experiment
 from uavirl_edu.lab.experiment_file import experiment_from_results, load_results
 from uavirl_edu.widgets.wind_controls import WindGust, WindGustView, gust_rollout
@@ -10,8 +11,9 @@ from uavirl_edu.widgets.wind_controls import WindGust, WindGustView, gust_rollou
 
 @pytest.fixture(scope="module")
 def result():
-    config = ExperimentConfig(n_runs=2, qlfa_episodes=50, dqn_episodes=20, irl_max_iter=1,
-                              maxent_iterations=10, n_bc_demos=10, train_per_channel=False)
+    config = ExperimentConfig(n_runs=2, train_per_channel=False,
+                              budget=Budget(qlearning_episodes=50, dqn_episodes=20, irl_max_iter=1,
+                                            maxent_iterations=10, bc_demonstrations=10))
     return run_experiment(config, progress=False)
 
 

@@ -12,24 +12,34 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["TrainingCallback", "callback_points"]
+from .constraints import ConstraintLike, Interval, Predicate, validate_params
+
+__all__ = ["TrainingCallback", "CALLBACK_CONSTRAINTS", "check_callback", "callback_points"]
 
 TrainingCallback = Callable[[int, NDArray[np.float64]], None]
 """``callback(episodes_done, returns_so_far)``."""
 
+CALLBACK_CONSTRAINTS: dict[str, ConstraintLike] = {
+    "callback_every": Interval(int, 1, None, closed="left"),
+    "callback": [None, Predicate(callable, "a function callback(episodes_done, returns_so_far)")],
+}
+"""What ``fit(..., callback=f, callback_every=n)`` accepts."""
+
+
+def check_callback(callback: object, callback_every: object) -> None:
+    """ValueError unless ``callback_every`` is an integer >= 1 and ``callback`` None or a
+    function (:data:`CALLBACK_CONSTRAINTS`)."""
+    validate_params({"callback_every": callback_every, "callback": callback},
+                    CALLBACK_CONSTRAINTS)
+
 
 def callback_points(n_episodes: int, callback: TrainingCallback | None,
                     callback_every: object) -> frozenset[int]:
-    """Validate ``callback`` and ``callback_every``; the episode counts after which the
-    callback is called: every ``callback_every`` episodes and the last (none without one)."""
-    if isinstance(callback_every, bool) or not isinstance(callback_every, (int, np.integer)) \
-            or callback_every < 1:
-        raise ValueError(f"callback_every = {callback_every!r} is invalid: expected an "
-                         "integer >= 1")
+    """Validate ``callback`` and ``callback_every`` (:func:`check_callback`); the episode
+    counts after which the callback is called: every ``callback_every`` episodes and the last
+    (none without one)."""
+    check_callback(callback, callback_every)
     if callback is None:
         return frozenset()
-    if not callable(callback):
-        raise ValueError(f"callback = {callback!r} is invalid: expected None or a function "
-                         "callback(episodes_done, returns_so_far)")
     return frozenset([*range(int(callback_every), n_episodes + 1, int(callback_every)),
                       n_episodes])

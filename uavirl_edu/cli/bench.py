@@ -257,8 +257,8 @@ def bench_reproduce(fast: bool = False) -> dict[str, float]:
 
     config = reproduce_config(fast=fast, n_runs=_REPRODUCE_RUNS)
     if fast:  # seconds: one IRL iteration of a few episodes, learners in this process
-        config = config.replace(qlfa_episodes=30, dqn_episodes=20, irl_max_iter=1,
-                                n_bc_demos=10, n_jobs=1)
+        config = config.replace(qlearning_episodes=30, dqn_episodes=20, irl_max_iter=1,
+                                bc_demonstrations=10, n_jobs=1)
     start = time.perf_counter()
     run_experiment(config, progress=False)
     elapsed = time.perf_counter() - start

@@ -223,7 +223,7 @@ def reproduce_command(args: argparse.Namespace) -> int:
     from .._internal.fast import fast_mode  # the experiment's modules: only once the arguments are good
     from ..reproduce import claims, reproduce
     from ..reproduce.claims import claims_summary
-    budget = {name: value for name, value in (("qlfa_episodes", args.qlfa_episodes),
+    budget = {name: value for name, value in (("qlearning_episodes", args.qlearning_episodes),
                                               ("dqn_episodes", args.dqn_episodes))
               if value is not None}
     if args.train_per_channel:
@@ -362,7 +362,7 @@ def _parser() -> argparse.ArgumentParser:
                          help="number of runs, seeds 0..N-1 (default 25; 3 with --fast)")
     p_repro.add_argument("--out", type=Path, default=Path("figures"),
                          help="output folder (default: figures)")
-    p_repro.add_argument("--qlfa-episodes", type=_positive, default=None,
+    p_repro.add_argument("--qlearning-episodes", type=_positive, default=None,
                          help="Q-learning episodes per IRL iteration (default 1e4)")
     p_repro.add_argument("--dqn-episodes", type=_positive, default=None,
                          help="DQN episodes per IRL iteration (default 1e4, the paper's budget)")

@@ -1,99 +1,75 @@
-"""Every training budget of the package in one place: the experiment ``reproduce`` runs
-(section 4), the simulator app's, the IRL controls' and the DQN panel's.
+"""Every training budget of the package as one type: the experiment ``reproduce`` runs
+(section 4), the simulator app's and the IRL controls'.
 
-The section-4 experiment's own budget fields live in its
-:class:`~uavirl_edu.evaluation.ExperimentConfig`; :func:`reproduce_config` sets them. Each
-budget answers ``episodes(key)`` for the budget keys of the registry of methods
-(:data:`uavirl_edu.evaluation.methods.BUDGET_KEYS`), so a registered learner trains with the episodes of
-its key wherever it runs. The paper's budget (Table 2) is 1e4 training episodes per IRL
-iteration and at most 10 iterations; the fast budgets (:func:`uavirl_edu.fast_mode`) keep
-every step and shrink every number.
+A :class:`Budget` holds how much each learner trains; a registered method reads the field of
+its learner (:meth:`~uavirl_edu.evaluation.methods.Method.episodes`). The paper's budget
+(Table 2) is 1e4 training episodes per IRL iteration and at most 10 iterations; the fast
+budgets (:func:`uavirl_edu.fast_mode`) keep every step and shrink every number.
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING, Any
 
 from .._internal.checks import is_integer
 from .._internal.fast import fast_mode
-from .methods import episodes_of
 
 if TYPE_CHECKING:
     from . import ExperimentConfig
 
-__all__ = ["EpisodeBudget", "TrainingBudget", "IRLBudget", "dqn_panel_episodes",
-           "reproduce_config"]
+__all__ = ["Budget", "dqn_panel_episodes", "reproduce_config"]
 
 
 @dataclass(frozen=True, kw_only=True)
-class EpisodeBudget:
-    """Training episodes per fit of each learner kind: ``qlearning_episodes`` (Q-learning
-    with linear function approximation, Algorithm 2) and ``dqn_episodes`` (Algorithm 3)."""
+class Budget:
+    """How much each learner trains (the defaults: the paper's Table 2 and section 4.2).
+
+    ``qlearning_episodes``: training episodes per fit of Q-learning with linear function
+    approximation (Algorithm 2); ``dqn_episodes``: of the DQN (Algorithm 3), per iteration of
+    Algorithm 1; ``irl_max_iter``: most iterations of Algorithm 1 (it stops once
+    D < epsilon_IRL); ``maxent_iterations``: gradient steps of maximum causal entropy IRL;
+    ``bc_demonstrations``: expert trajectories behavioural cloning (section 3.5) is fitted on,
+    flown with wind probability ``bc_wind`` (for coverage of off-path states).
+    """
 
     qlearning_episodes: int = 10_000
-    dqn_episodes: int = 1_000
+    dqn_episodes: int = 10_000
+    irl_max_iter: int = 10
+    maxent_iterations: int = 600
+    bc_demonstrations: int = 200
+    bc_wind: float = 0.2
 
     def __post_init__(self) -> None:
         for item in fields(self):  # the counts: every field whose default is an integer
             value = getattr(self, item.name)
             if is_integer(item.default) and (not is_integer(value) or value < 1):
-                raise ValueError(f"{type(self).__name__}.{item.name} = {value!r} is invalid: "
+                raise ValueError(f"Budget.{item.name} = {value!r} is invalid: "
                                  "expected a positive integer")
-
-    def episodes(self, key: str) -> int:
-        """Training episodes per fit of the learners of budget ``key`` (one of
-        :data:`~uavirl_edu.evaluation.methods.BUDGET_KEYS`)."""
-        return episodes_of(self, key, {"qlearning": "qlearning_episodes",
-                                       "dqn": "dqn_episodes"})
-
-
-@dataclass(frozen=True, kw_only=True)
-class TrainingBudget(EpisodeBudget):
-    """How much training a learned policy of the simulator app gets when first selected
-    (small: it is an app).
-
-    ``demonstrations``/``demo_wind``: expert trajectories behavioural cloning is fitted on
-    (with wind for coverage of off-path states); ``qlearning_episodes``/``dqn_episodes``:
-    training episodes of each learner per apprenticeship-learning iteration (the paper: 1e4);
-    ``irl_iterations``: most iterations of Algorithm 1 (the paper: 10; it stops once D < 0.1);
-    ``maxent_iterations``: gradient steps of maximum causal entropy IRL.
-    """
-
-    demonstrations: int = 60
-    demo_wind: float = 0.3
-    irl_iterations: int = 5
-    maxent_iterations: int = 600
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if not 0.0 <= self.demo_wind <= 1.0:
-            raise ValueError(f"TrainingBudget.demo_wind = {self.demo_wind!r} is invalid: "
+        if not 0.0 <= self.bc_wind <= 1.0:
+            raise ValueError(f"Budget.bc_wind = {self.bc_wind!r} is invalid: "
                              "expected a probability in [0, 1]")
 
     @classmethod
-    def default(cls, fast: bool | None = None) -> "TrainingBudget":
-        """The app's budget; ``fast`` (default: :func:`uavirl_edu.fast_mode`) shrinks it."""
+    def app(cls, fast: bool | None = None) -> "Budget":
+        """The simulator app's budget (small: it is an app); ``fast`` (default:
+        :func:`uavirl_edu.fast_mode`) shrinks it."""
         if fast_mode() if fast is None else fast:
-            return cls(demonstrations=15, qlearning_episodes=1_000, dqn_episodes=100,
-                       irl_iterations=2)
-        return cls()
-
-
-@dataclass(frozen=True, kw_only=True)
-class IRLBudget(EpisodeBudget):
-    """Training budget of each learner per iteration of the IRL controls, and the most
-    iterations (the paper: 1e4 episodes, 10 iterations)."""
-
-    max_iter: int = 10
+            return cls(qlearning_episodes=1_000, dqn_episodes=100, irl_max_iter=2,
+                       bc_demonstrations=15, bc_wind=0.3)
+        return cls(dqn_episodes=1_000, irl_max_iter=5, bc_demonstrations=60, bc_wind=0.3)
 
     @classmethod
-    def default(cls, fast: bool | None = None) -> "IRLBudget":
-        """The chapter's budget, or a small one when ``fast`` (default: :func:`fast_mode`)."""
+    def irl_controls(cls, fast: bool | None = None) -> "Budget":
+        """The IRL controls' budget (chapter 04), or a small one when ``fast`` (default:
+        :func:`uavirl_edu.fast_mode`)."""
         if fast_mode() if fast is None else fast:
-            return cls(qlearning_episodes=300, dqn_episodes=30, max_iter=3)
-        return cls()
+            return cls(qlearning_episodes=300, dqn_episodes=30, irl_max_iter=3)
+        return cls(dqn_episodes=1_000)
+
+    def replace(self, **changes: Any) -> "Budget":
+        return replace(self, **changes)
 
 
 def dqn_panel_episodes(fast: bool | None = None) -> int:
@@ -117,22 +93,20 @@ def reproduce_config(fast: bool = False, n_runs: int | None = None, *, paper_dqn
     training again in the LoS channel would repeat the same computation (pass
     ``train_per_channel=True`` to do it anyway). Learners train on up to two processes.
     ``fast``: 3 runs and tiny budgets, for tests and notebooks (every step still runs).
-    ``budget`` overrides any field of :class:`~uavirl_edu.evaluation.ExperimentConfig`
-    (e.g. ``dqn_episodes=1_000``).
+    ``budget`` overrides any field of :class:`~uavirl_edu.evaluation.ExperimentConfig` or of
+    its :class:`Budget` (e.g. ``dqn_episodes=1_000``).
     """
     from . import ExperimentConfig  # the experiment's modules: only when asked for
 
     jobs = min(2, os.cpu_count() or 1)
     paper = ("irl_qlearning_paper", "irl_dqn_paper") if paper_dqn else ("irl_qlearning_paper",)
     if fast:
-        config = ExperimentConfig(n_runs=3, qlfa_episodes=300, dqn_episodes=100,
-                                  irl_max_iter=3, maxent_iterations=100, n_bc_demos=40,
-                                  train_per_channel=False,
-                                  paper_methods=paper, n_jobs=jobs)
+        config = ExperimentConfig(n_runs=3, budget=Budget(
+            qlearning_episodes=300, dqn_episodes=100, irl_max_iter=3, maxent_iterations=100,
+            bc_demonstrations=40), train_per_channel=False, paper_methods=paper, n_jobs=jobs)
     else:
-        config = ExperimentConfig(n_runs=25, qlfa_episodes=10_000, dqn_episodes=10_000,
-                                  irl_max_iter=10, irl_epsilon=0.1, train_per_channel=False,
-                                  paper_methods=paper, n_jobs=jobs)
+        config = ExperimentConfig(n_runs=25, budget=Budget(), irl_epsilon=0.1,
+                                  train_per_channel=False, paper_methods=paper, n_jobs=jobs)
     if n_runs is not None:
         budget["n_runs"] = n_runs
     return config.replace(**budget)

@@ -17,7 +17,7 @@ __all__ = ["episodes_per_iteration", "binned", "trained_learners", "training_cur
 
 def episodes_per_iteration(config: ExperimentConfig, learner: str) -> int:
     """Training episodes per IRL iteration (0 for the exact planner, which trains none)."""
-    return registry.get(learner).episodes(config)
+    return registry.get(learner).episodes(config.budget)
 
 
 def binned(values: NDArray[np.float64], n_bins: int = 100) -> NDArray[np.float64]:

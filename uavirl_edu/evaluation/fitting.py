@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from . import methods as registry
+from .budgets import Budget
 from ..sim.env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
 from ..sim.policies import Policy
@@ -23,11 +24,11 @@ from ..sim.policies import Policy
 __all__ = ["fit_method"]
 
 
-def fit_method(name: str, env: UAVEnv, budget: Any, *, random_state: int = 0,
+def fit_method(name: str, env: UAVEnv, budget: Budget, *, random_state: int = 0,
                callback: Any = None, callback_every: int = 100,
                progress: bool = False) -> Policy:
     """The fitted policy of the registered method ``name`` on ``env`` at ``budget`` (a
-    :class:`~uavirl_edu.evaluation.budgets.TrainingBudget`), seeded by ``random_state``.
+    :class:`~uavirl_edu.evaluation.budgets.Budget`), seeded by ``random_state``.
 
     Apprenticeship methods return the fitted
     :class:`~uavirl_edu.irl.apprenticeship.ApprenticeshipLearning` (a policy: it flies its returned
@@ -47,7 +48,7 @@ def fit_method(name: str, env: UAVEnv, budget: Any, *, random_state: int = 0,
     if method.family == registry.CLONING:
         from ..bc import BehavioralCloning
 
-        demos = demonstrate(env, expert, budget.demonstrations, rng, wind=budget.demo_wind)
+        demos = demonstrate(env, expert, budget.bc_demonstrations, rng, wind=budget.bc_wind)
         return BehavioralCloning(random_state=random_state).fit(demos)
     demonstration = demonstrate(env, expert, 1, rng)
     learner = method.make_learner(budget, random_state=random_state)
@@ -59,6 +60,6 @@ def fit_method(name: str, env: UAVEnv, budget: Any, *, random_state: int = 0,
         return learner.fit(env, maxent.unit_weights_)
     from ..irl.apprenticeship import ApprenticeshipLearning
 
-    irl = ApprenticeshipLearning(learner, max_iter=budget.irl_iterations,
+    irl = ApprenticeshipLearning(learner, max_iter=budget.irl_max_iter,
                                  random_state=random_state, progress=progress)
     return irl.fit(demonstration, env, callback=callback, callback_every=callback_every)

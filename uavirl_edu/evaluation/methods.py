@@ -29,10 +29,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .budgets import Budget
 
 __all__ = ["Method", "FAMILIES", "REFERENCE", "APPRENTICESHIP", "MAXENT", "CLONING",
-           "BASELINE", "HUMAN", "BUDGET_KEYS", "episodes_of", "register", "unregister", "get",
+           "BASELINE", "HUMAN", "BUDGET_KEYS", "register", "unregister", "get",
            "names", "LABELS", "COLOURS"]
 
 REFERENCE, APPRENTICESHIP, MAXENT, CLONING, BASELINE, HUMAN = (
@@ -41,19 +44,10 @@ FAMILIES = (REFERENCE, APPRENTICESHIP, MAXENT, CLONING, BASELINE, HUMAN)
 """How a method is trained (see the module's docstring)."""
 
 BUDGET_KEYS = ("qlearning", "dqn")
-"""The episode budgets a learner can train with: every budget object (the experiment's
-:class:`~uavirl_edu.evaluation.ExperimentConfig`, the app's and the IRL controls' budgets in
-:mod:`uavirl_edu.evaluation.budgets`) answers ``episodes(key)`` for each."""
+"""The learners whose training episodes a :class:`~uavirl_edu.evaluation.budgets.Budget`
+holds: ``qlearning_episodes`` and ``dqn_episodes``."""
 
 _LEARNER_FAMILIES = (APPRENTICESHIP, MAXENT)
-
-
-def episodes_of(budget: Any, key: str, fields: Mapping[str, str]) -> int:
-    """The episodes of budget ``key`` held by ``budget`` in the field ``fields[key]``: how a
-    budget object implements ``episodes(key)``."""
-    if key not in fields:
-        raise ValueError(f"budget = {key!r} is invalid: expected one of {list(fields)}")
-    return int(getattr(budget, fields[key]))
 
 
 @dataclass(frozen=True)
@@ -111,17 +105,21 @@ class Method:
         """True when the experiment flies it by default."""
         return self.family != HUMAN and not self.optional
 
-    def make_learner(self, budget: Any, gamma: float = 0.99,
+    def make_learner(self, budget: Budget, gamma: float = 0.99,
                      random_state: int | None = None) -> Any:
-        """The unfitted learner at ``budget`` (any object with ``episodes(key)``)."""
+        """The unfitted learner at ``budget``."""
         if not self.is_learner:
             raise ValueError(f"method = {self.name!r} is invalid here: expected a learner of "
                              f"family {list(_LEARNER_FAMILIES)}, got family {self.family!r}")
         return self.build(self.episodes(budget), gamma, random_state)
 
-    def episodes(self, budget: Any) -> int:
+    def episodes(self, budget: Budget) -> int:
         """Training episodes per fit at ``budget`` (0 when it trains none)."""
-        return 0 if self.budget is None else int(budget.episodes(self.budget))
+        if self.budget == "qlearning":
+            return budget.qlearning_episodes
+        if self.budget == "dqn":
+            return budget.dqn_episodes
+        return 0
 
 
 _REGISTRY: dict[str, Method] = {}

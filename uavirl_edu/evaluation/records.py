@@ -3,7 +3,7 @@ behavioural-cloning tree, the flown episodes."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
@@ -13,6 +13,7 @@ from .._internal.checks import is_integer
 from ..sim.config import CHANNELS, SimConfig
 from ..sim.policies import Policy
 from . import methods as registry
+from .budgets import Budget
 from .scoring import Episode, make_scenarios
 
 # -- the experiment -----------------------------------------------------------------------------
@@ -20,9 +21,10 @@ from .scoring import Episode, make_scenarios
 class ExperimentConfig:
     """Budgets and seeds of the section-4 experiment (run ``k`` uses seed ``first_seed + k``).
 
-    ``qlfa_episodes`` and ``dqn_episodes`` are the training episodes of every policy learner
-    inside the IRL loop (the paper's Table 2: 1e4 epochs); behavioural cloning learns from
-    ``n_bc_demos`` expert demonstrations flown with wind probability ``bc_wind``.
+    ``budget`` (a :class:`~uavirl_edu.evaluation.budgets.Budget`) is how much every learner
+    trains: the training episodes of every policy learner inside the IRL loop (the paper's
+    Table 2: 1e4 epochs), the most iterations of Algorithm 1, and the expert demonstrations
+    behavioural cloning learns from.
 
     ``mu_form``: the reading of eq. (15) Algorithm 1 matches (``"paper"``, as printed, or
     ``"reached"``, the authors' code's; :func:`~uavirl_edu.irl.apprenticeship.feature_expectation`); the
@@ -42,12 +44,7 @@ class ExperimentConfig:
     gamma: float = 0.99
     mu_form: str = "paper"
     irl_epsilon: float = 0.1
-    irl_max_iter: int = 10
-    qlfa_episodes: int = 10_000
-    dqn_episodes: int = 10_000
-    maxent_iterations: int = 600
-    n_bc_demos: int = 200
-    bc_wind: float = 0.2
+    budget: Budget = field(default_factory=Budget)
     train_per_channel: bool = True
     paper_methods: tuple[str, ...] = ()
     n_jobs: int = 1
@@ -63,12 +60,12 @@ class ExperimentConfig:
                 or self.n_jobs < 1:
             raise ValueError(f"ExperimentConfig.n_jobs = {self.n_jobs!r} is invalid: expected "
                              "a positive integer (processes training the learners)")
-        for name in ("n_runs", "irl_max_iter", "qlfa_episodes", "dqn_episodes",
-                     "maxent_iterations", "n_bc_demos"):
-            value = getattr(self, name)
-            if not is_integer(value) or value < 1:
-                raise ValueError(f"ExperimentConfig.{name} = {value!r} is invalid: expected a "
-                                 "positive integer")
+        if not is_integer(self.n_runs) or self.n_runs < 1:
+            raise ValueError(f"ExperimentConfig.n_runs = {self.n_runs!r} is invalid: expected a "
+                             "positive integer")
+        if not isinstance(self.budget, Budget):
+            raise ValueError(f"ExperimentConfig.budget = {self.budget!r} is invalid: expected a "
+                             "Budget")
         if not is_integer(self.first_seed) or self.first_seed < 0:
             raise ValueError(f"ExperimentConfig.first_seed = {self.first_seed!r} is invalid: "
                              "expected an integer >= 0")
@@ -90,9 +87,6 @@ class ExperimentConfig:
         if not isinstance(self.train_per_channel, bool):
             raise ValueError(f"ExperimentConfig.train_per_channel = {self.train_per_channel!r} "
                              "is invalid: expected True or False")
-        if not 0.0 <= self.bc_wind <= 1.0:
-            raise ValueError(f"ExperimentConfig.bc_wind = {self.bc_wind!r} is invalid: expected "
-                             "a probability in [0, 1]")
         make_scenarios(self.base_config, self.wind_cell)  # validates wind_cell
 
     @property
@@ -111,14 +105,15 @@ class ExperimentConfig:
         (:func:`uavirl_edu.evaluation.methods.names`), then the paper settings asked for."""
         return (*registry.names(experiment=True), *self.paper_methods)
 
-    def episodes(self, key: str) -> int:
-        """Training episodes per fit of the learners of budget ``key`` (one of
-        :data:`~uavirl_edu.evaluation.methods.BUDGET_KEYS`)."""
-        return registry.episodes_of(self, key, {"qlearning": "qlfa_episodes",
-                                                "dqn": "dqn_episodes"})
-
     def replace(self, **changes: Any) -> "ExperimentConfig":
+        """A copy with ``changes``: fields of the config, or of its budget."""
+        budget = {name: changes.pop(name) for name in list(changes) if name in _BUDGET_FIELDS}
+        if budget:
+            changes["budget"] = changes.get("budget", self.budget).replace(**budget)
         return replace(self, **changes)
+
+
+_BUDGET_FIELDS = frozenset(f.name for f in fields(Budget))
 
 
 @dataclass(frozen=True)

@@ -122,7 +122,7 @@ def make_learner(method: str | registry.Method, config: ExperimentConfig) -> Any
     """The unfitted learner of the learner method ``method`` (a registered name or a
     :class:`~uavirl_edu.evaluation.methods.Method`) at ``config``'s budget."""
     method = registry.get(method) if isinstance(method, str) else method
-    return method.make_learner(config, gamma=config.gamma)
+    return method.make_learner(config.budget, gamma=config.gamma)
 
 
 def _training_cost(name: str) -> int:
@@ -144,7 +144,7 @@ def train_irl(setup: ChannelSetup, config: ExperimentConfig, method: str | regis
 
     start = time.perf_counter()
     irl = ApprenticeshipLearning(make_learner(method, config), epsilon=config.irl_epsilon,
-                                 max_iter=config.irl_max_iter, gamma=config.gamma,
+                                 max_iter=config.budget.irl_max_iter, gamma=config.gamma,
                                  mu_form=mu_form or config.mu_form, progress=progress)
     fitted = irl.fit_runs(setup.demonstrations, setup.env, list(seeds))
     return fitted, time.perf_counter() - start
@@ -177,8 +177,8 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     each learner's budget; maximum causal entropy IRL and every registered ``"maxent"``
     method on its reward (:func:`train_maxent`); each learner's runs in ``config.n_jobs``
     batches spread over as many processes (joblib; each process runs torch on one thread);
-    behavioural cloning: a decision tree per run on ``config.n_bc_demos`` expert
-    demonstrations flown with wind probability ``config.bc_wind``.
+    behavioural cloning: a decision tree per run on ``config.budget.bc_demonstrations`` expert
+    demonstrations flown with wind probability ``config.budget.bc_wind``.
     """
     from joblib import delayed
 
@@ -209,8 +209,8 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     trained = []
     for seed in seeds:
         start = time.perf_counter()
-        demos = demonstrate(setup.env, setup.expert, config.n_bc_demos,
-                            np.random.default_rng(seed), wind=config.bc_wind)
+        demos = demonstrate(setup.env, setup.expert, config.budget.bc_demonstrations,
+                            np.random.default_rng(seed), wind=config.budget.bc_wind)
         bc = BehavioralCloning(random_state=seed).fit(demos)
         seconds = {**per_run, "bc": time.perf_counter() - start}
         weights, maxent = fitted["maxent"][seed]
@@ -229,7 +229,7 @@ def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[
     from ..irl.maxent import MaxEntIRL
 
     start = time.perf_counter()
-    weights = np.array([MaxEntIRL(gamma=config.gamma, max_iter=config.maxent_iterations,
+    weights = np.array([MaxEntIRL(gamma=config.gamma, max_iter=config.budget.maxent_iterations,
                                   random_state=seed).fit(setup.demonstrations,
                                                          setup.env).unit_weights_
                         for seed in seeds])

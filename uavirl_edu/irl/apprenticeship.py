@@ -45,9 +45,9 @@ exact planner ``OptimalExpert`` as "perfect RL").
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,7 +56,9 @@ from sklearn.utils.validation import check_is_fitted
 from tqdm.auto import tqdm
 
 from ..sim.policies import RandomPolicy
-from .._internal.callbacks import callback_points
+from .._internal.callbacks import check_callback
+from .._internal.constraints import (ConstraintLike, Interval, Options, Predicate,
+                                     ValidatedParams, check_value)
 from ..sim.env import UAVEnv
 from .mixture import MixturePolicy, mixture_coefficients
 from .weights import (METHODS, choose_weights, projection_points)
@@ -78,6 +80,11 @@ RETURN_POLICIES = ("stopping", "closest", "mixture")
 """What :class:`ApprenticeshipLearning` returns: Algorithm 1's stopping iteration, the
 iteration closest to mu_E, or Abbeel and Ng's mixture."""
 
+_MU_FORM = Options(MU_FORMS)
+"""A reading of eq. (15), the ``form`` of :func:`feature_expectation`."""
+_DISCOUNT = Interval(float, 0, 1, closed="right", description="a discount in (0, 1]")
+"""The gamma of eq. (15)."""
+
 IRLCallback = Callable[[int, int, NDArray[np.float64]], None]
 """``callback(iteration, episodes_done, returns_so_far)`` of :meth:`ApprenticeshipLearning.fit`."""
 
@@ -96,10 +103,8 @@ def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99,
 
     The two are related by mu_paper = phi(s_0) + gamma * mu_reached for each trajectory.
     """
-    if form not in MU_FORMS:
-        raise ValueError(f"form = {form!r} is invalid: expected one of {list(MU_FORMS)}")
-    if not 0.0 < gamma <= 1.0:
-        raise ValueError(f"gamma = {gamma!r} is invalid: expected a discount in (0, 1]")
+    check_value("form", form, _MU_FORM)
+    check_value("gamma", gamma, _DISCOUNT)
     trajs = list(trajectories)
     if not trajs:
         raise ValueError("trajectories = [] is invalid: expected at least one Trajectory")
@@ -115,6 +120,18 @@ def feature_expectation(trajectories: Sequence[Trajectory], gamma: float = 0.99,
         summed = traj.obs if form == "paper" else traj.obs[1:]
         total += gamma ** np.arange(len(summed)) @ summed
     return total / len(trajs)
+
+
+def _check_demonstrations(demonstrations: Sequence[Trajectory], env: UAVEnv) -> None:
+    """ValueError unless ``env`` is a UAVEnv and the demonstrations have its number of
+    features."""
+    if not isinstance(env, UAVEnv):
+        raise ValueError(f"env = {env!r} is invalid: expected a UAVEnv")
+    n_features = env.observation_space.shape[0]
+    widths = {t.obs.shape[1] for t in demonstrations if isinstance(t, Trajectory)}
+    if widths - {n_features}:
+        raise ValueError(f"demonstrations have {sorted(widths)} features: expected "
+                         f"{n_features}, those of env")
 
 
 # -- Algorithm 1 ----------------------------------------------------------------------------
@@ -143,7 +160,7 @@ class IRLIteration:
     regret: Regret
 
 
-class ApprenticeshipLearning(BaseEstimator):
+class ApprenticeshipLearning(ValidatedParams, BaseEstimator):
     """Apprenticeship learning via IRL, Algorithm 1 of the paper.
 
     Parameters
@@ -182,6 +199,17 @@ class ApprenticeshipLearning(BaseEstimator):
         ran out (D < epsilon, or with the projection method mu_E reached by a mixture).
     """
 
+    _parameter_constraints: ClassVar[Mapping[str, ConstraintLike]] = {
+        "method": Options(METHODS),
+        "mu_form": _MU_FORM,
+        "return_policy": Options(RETURN_POLICIES),
+        "epsilon": Interval(float, 0, None, closed="neither"),
+        "max_iter": Interval(int, 1, None, closed="left"),
+        "learner": Predicate(lambda learner: isinstance(learner, Learner), "a scikit-learn "
+                             "style learner with fit(env, weights) and act(obs, info)"),
+        "gamma": _DISCOUNT,
+    }
+
     def __init__(self, learner: Any, method: str = "max-margin", epsilon: float = 0.1,
                  max_iter: int = 10, gamma: float = 0.99, mu_form: str = "paper",
                  return_policy: str = "stopping",
@@ -196,34 +224,6 @@ class ApprenticeshipLearning(BaseEstimator):
         self.return_policy = return_policy
         self.random_state = random_state
         self.progress = progress
-
-    def _validate(self, demonstrations: Sequence[Trajectory], env: UAVEnv) -> None:
-        if self.method not in METHODS:
-            raise ValueError(f"method = {self.method!r} is invalid: expected one of "
-                             f"{list(METHODS)}")
-        if self.mu_form not in MU_FORMS:
-            raise ValueError(f"mu_form = {self.mu_form!r} is invalid: expected one of "
-                             f"{list(MU_FORMS)}")
-        if self.return_policy not in RETURN_POLICIES:
-            raise ValueError(f"return_policy = {self.return_policy!r} is invalid: expected one "
-                             f"of {list(RETURN_POLICIES)}")
-        if isinstance(self.epsilon, bool) or not (isinstance(self.epsilon, (int, float))
-                                                  and self.epsilon > 0):
-            raise ValueError(f"epsilon = {self.epsilon!r} is invalid: expected a number > 0")
-        if isinstance(self.max_iter, bool) or not (isinstance(self.max_iter, (int, np.integer))
-                                                   and self.max_iter >= 1):
-            raise ValueError(f"max_iter = {self.max_iter!r} is invalid: expected an integer "
-                             ">= 1")
-        if not isinstance(self.learner, Learner):
-            raise ValueError(f"learner = {self.learner!r} is invalid: expected a scikit-learn "
-                             "style learner with fit(env, weights) and act(obs, info)")
-        if not isinstance(env, UAVEnv):
-            raise ValueError(f"env = {env!r} is invalid: expected a UAVEnv")
-        n_features = env.observation_space.shape[0]
-        widths = {t.obs.shape[1] for t in demonstrations if isinstance(t, Trajectory)}
-        if widths - {n_features}:
-            raise ValueError(f"demonstrations have {sorted(widths)} features: expected "
-                             f"{n_features}, those of env")
 
     def fit(self, demonstrations: Sequence[Trajectory], env: UAVEnv, *,
             callback: IRLCallback | None = None,
@@ -252,8 +252,9 @@ class ApprenticeshipLearning(BaseEstimator):
 
         ``callback(iteration, episodes_done, returns)`` gets the returns of the runs still
         going as an (n_going, episodes_done) array."""
-        self._validate(demonstrations, env)
-        callback_points(0, callback, callback_every)  # validates both
+        self._validate_params()
+        _check_demonstrations(demonstrations, env)
+        check_callback(callback, callback_every)
         if len(random_states) == 0:
             raise ValueError("random_states = [] is invalid: expected one seed per run")
         mu_e = feature_expectation(demonstrations, self.gamma, self.mu_form)

@@ -52,9 +52,9 @@ time (a frozen layout when UEs move).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,7 +62,9 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 from tqdm.auto import tqdm
 
-from .._internal.checks import check_discount, is_integer, is_number
+from .._internal.checks import check_discount
+from .._internal.constraints import (BOOLEAN, CheckedBy, ConstraintLike, Interval, Predicate,
+                                     ValidatedParams)
 from .demonstration_states import demonstration_states, mean_log_likelihood
 from ..sim.env import UAVEnv
 from ..sim.features import check_weights
@@ -89,6 +91,12 @@ def log_likelihood(weights: ArrayLike, demonstrations: Sequence[Trajectory], env
     return mean_log_likelihood(values, demos)
 
 
+def _has_finite_norm(w: NDArray[np.float64]) -> bool:
+    """Whether ||w||_2 is a finite float (the sum of the squares does not overflow)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return bool(np.isfinite(np.linalg.norm(w)))
+
+
 @dataclass(frozen=True)
 class MaxEntIteration:
     """One iteration: the weights w evaluated, ``distance = ||mu_E - mu_pi||_2`` and the mean
@@ -101,7 +109,7 @@ class MaxEntIteration:
 
 
 # -- the estimator ------------------------------------------------------------------------
-class MaxEntIRL(BaseEstimator):
+class MaxEntIRL(ValidatedParams, BaseEstimator):
     """Maximum causal entropy IRL (Ziebart et al. 2010), exact on the flat MDP.
 
     The update is Adam on ``mu_E - mu_pi - l2 * w``, because the gradient shrinks as the fit
@@ -134,6 +142,17 @@ class MaxEntIRL(BaseEstimator):
     n_iter_, converged_ : the iterations run, and whether ``||mu_E - mu_|| < tol``.
     """
 
+    _parameter_constraints: ClassVar[Mapping[str, ConstraintLike]] = {
+        "gamma": CheckedBy(check_discount),
+        "learning_rate": Interval(float, 0, None, closed="neither", finite=True),
+        "max_iter": Interval(int, 1, None, closed="left"),
+        "tol": Interval(float, 0, None, closed="left", finite=True),
+        "l2": Interval(float, 0, None, closed="left", finite=True),
+        "random_state": [None, Interval(int, 0, None, closed="left"), Predicate(
+            lambda seed: isinstance(seed, np.random.Generator), "a numpy.random.Generator")],
+        "progress": BOOLEAN,
+    }
+
     def __init__(self, gamma: float = 0.99, learning_rate: float = 2.0, max_iter: int = 1000,
                  tol: float = 1e-2, l2: float = 0.0,
                  random_state: int | np.random.Generator | None = None,
@@ -146,30 +165,9 @@ class MaxEntIRL(BaseEstimator):
         self.random_state = random_state
         self.progress = progress
 
-    def _check_params(self) -> None:
-        check_discount(self.gamma)
-        if not (is_number(self.learning_rate) and np.isfinite(self.learning_rate)
-                and self.learning_rate > 0):
-            raise ValueError(f"learning_rate = {self.learning_rate!r} is invalid: expected a "
-                             "finite number > 0")
-        if not (is_integer(self.max_iter) and self.max_iter >= 1):
-            raise ValueError(f"max_iter = {self.max_iter!r} is invalid: expected an integer "
-                             ">= 1")
-        for name in ("tol", "l2"):
-            value = getattr(self, name)
-            if not (is_number(value) and np.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} = {value!r} is invalid: expected a finite number >= 0")
-        seed = self.random_state
-        if not (seed is None or isinstance(seed, np.random.Generator)
-                or (is_integer(seed) and seed >= 0)):
-            raise ValueError(f"random_state = {seed!r} is invalid: expected None, an integer "
-                             ">= 0 or a numpy.random.Generator")
-        if not isinstance(self.progress, (bool, np.bool_)):
-            raise ValueError(f"progress = {self.progress!r} is invalid: expected True or False")
-
     def fit(self, demonstrations: Sequence[Trajectory], env: UAVEnv) -> "MaxEntIRL":
         """Fit w to the expert's ``demonstrations`` recorded in ``env``; returns self."""
-        self._check_params()
+        self._validate_params()
         model = HopLayers.from_env(check_env(env))
         demos = demonstration_states(demonstrations, env, model)
         gamma, lr, l2 = float(self.gamma), float(self.learning_rate), float(self.l2)
@@ -188,11 +186,13 @@ class MaxEntIRL(BaseEstimator):
                 with np.errstate(over="raise", invalid="raise"):
                     values = soft_backward(model, w, gamma)  # backward: soft value iteration
                     mu = soft_forward(model, values.pi, start, gamma)  # forward: features
-                    np.linalg.norm(w)
+                diverged = not _has_finite_norm(w)
             except FloatingPointError:
+                diverged = True
+            if diverged:
                 raise ValueError(f"learning_rate = {self.learning_rate!r} is invalid: the "
                                  f"weights diverged at iteration {it} (w = {w.tolist()}, the "
-                                 "soft values overflow); expected a smaller step size") from None
+                                 "soft values overflow); expected a smaller step size")
             gap = mu_e - mu
             distance = float(np.linalg.norm(gap))
             history.append(MaxEntIteration(it, w.copy(), distance,

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ..evaluation.budgets import Budget
 from ..sim.config import SimConfig
 from ..sim.env import UAVEnv
 from ..evaluation import (SCENARIOS, BCRecord, ChannelSetup, Episode, ExperimentConfig,
@@ -104,8 +105,9 @@ def _check_results(where: Path, data: object) -> None:
 def _config(data: dict[str, Any]) -> ExperimentConfig:
     raw = dict(data["config"])
     base = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.pop("base_config").items()}
+    budget = Budget(**raw.pop("budget"))
     fields = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
-    return ExperimentConfig(**fields, base_config=SimConfig(**base))
+    return ExperimentConfig(**fields, budget=budget, base_config=SimConfig(**base))
 
 
 def replay_path(env: UAVEnv, cells: list[int], powers: list[int]) -> Trajectory:

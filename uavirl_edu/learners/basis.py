@@ -32,13 +32,20 @@ from sklearn.base import BaseEstimator, TransformerMixin, clone
 from sklearn.neighbors import NearestNeighbors
 from sklearn.preprocessing import FunctionTransformer
 
+from .._internal.constraints import AnyOf, Options, Predicate, check_value
 from ..sim.models import N_FEATURES
 
-__all__ = ["BASES", "NearestObservationOneHot", "BasisTable", "check_basis", "has_bias",
-           "distinct_observations", "fit_basis", "basis_table", "transform"]
+__all__ = ["BASES", "BASIS", "NearestObservationOneHot", "BasisTable", "check_basis",
+           "has_bias", "distinct_observations", "fit_basis", "basis_table", "transform"]
 
 BASES = ("raw", "onehot")
 """The named bases of :class:`~uavirl_edu.learners.QLearningLFA`."""
+BASIS = AnyOf(Options(BASES), Predicate(
+    lambda basis: callable(getattr(basis, "fit", None))
+    and callable(getattr(basis, "transform", None)),
+    "a scikit-learn transformer (fit/transform)"))
+"""The ``basis`` of :class:`~uavirl_edu.learners.QLearningLFA`: a name of :data:`BASES` or a
+transformer object."""
 
 
 class NearestObservationOneHot(TransformerMixin, BaseEstimator):
@@ -59,15 +66,8 @@ class NearestObservationOneHot(TransformerMixin, BaseEstimator):
 
 
 def check_basis(basis: object) -> None:
-    """ValueError unless ``basis`` is a name of :data:`BASES` or a transformer object."""
-    if isinstance(basis, str):
-        if basis not in BASES:
-            raise ValueError(f"basis = {basis!r} is invalid: expected one of {list(BASES)} or "
-                             "a scikit-learn transformer (fit/transform)")
-    elif not (callable(getattr(basis, "fit", None))
-              and callable(getattr(basis, "transform", None))):
-        raise ValueError(f"basis = {basis!r} is invalid: expected one of {list(BASES)} or a "
-                         "scikit-learn transformer (fit/transform)")
+    """ValueError unless ``basis`` meets :data:`BASIS`."""
+    check_value("basis", basis, BASIS)
 
 
 def distinct_observations(phi: ArrayLike) -> NDArray[np.float64]:

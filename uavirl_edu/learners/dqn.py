@@ -14,11 +14,12 @@ and one ``optimizer.step()`` moves them all. The runs' losses are summed, so no 
 gradient depends on another's; each run draws every random number from its own generator.
 :meth:`DQN.fit` is the batch of one.
 
-The rooms around this loop: the network of Fig. 4 in :mod:`~uavirl_edu.learners.networks`,
-the replay memory in :mod:`~uavirl_edu.learners.replay`, the epsilon schedules in
-:mod:`~uavirl_edu.learners.exploration`, the file in :mod:`~uavirl_edu.learners.dqn_file`.
-The training step (:meth:`DQN.td_targets`, :meth:`DQN.minibatch_losses`) reads as in
-CleanRL's ``dqn.py``::
+This module holds Algorithm 3's loop and the learned policy. The network of Fig. 4 is in
+:mod:`~uavirl_edu.learners.networks`, the replay memory in :mod:`~uavirl_edu.learners.replay`,
+the epsilon schedules and each run's random numbers in :mod:`~uavirl_edu.learners.exploration`,
+``fit`` and the parameters shared with Q-learning in :mod:`~uavirl_edu.learners.runs`, the file
+in :mod:`~uavirl_edu.learners.dqn_file`. The training step (:meth:`DQN.td_targets`,
+:meth:`DQN.minibatch_losses`) reads as in CleanRL's ``dqn.py``::
 
     with torch.no_grad():
         next_q = target_network(next_obs).max(dim=2).values
@@ -32,9 +33,9 @@ from __future__ import annotations
 
 import copy
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import torch
@@ -44,18 +45,17 @@ from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
 from .._internal.callbacks import TrainingCallback, callback_points
+from .._internal.constraints import BOOLEAN, AnyOf, ConstraintLike, Interval, Options, Predicate
 from ..sim.env import UAVEnv
-from ..sim.observations import ObservationEncoding, check_observation
+from ..sim.observations import ObservationEncoding
 from . import dqn_file
 from .dqn_file import load_dqn, save_dqn
 from .exploration import draw_block, exploration_rates
 from ..sim.mdp import FlatMDP, greedy_returns
 from .networks import StackedQNetwork, run_state, sequential_network, torch_threads
-from .params import (TRUNCATIONS, check_choice, check_eval_every, check_fraction,
-                     check_hidden_sizes, check_int, check_learning_rate, check_obs,
-                     check_run_weights, check_unit)
 from .replay import ReplayMemory
-from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
+from .runs import (EpisodeReports, FitRunsMixin, check_obs, check_run_weights, due_flights,
+                   record_episodes)
 
 __all__ = ["DQN", "PAPER_DQN", "LOSSES"]
 
@@ -73,6 +73,12 @@ PAPER_DQN: dict[str, Any] = {
     "truncation": "bootstrap", "eval_every": None,
 }
 """Algorithm 3 with Table 2's values: ``DQN(**PAPER_DQN)`` or :meth:`DQN.paper`."""
+
+
+def _is_layer_widths(sizes: object) -> bool:
+    """Whether ``sizes`` is a non-empty tuple of Python integers > 0 (the hidden widths)."""
+    return isinstance(sizes, tuple) and bool(sizes) and all(
+        isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in sizes)
 
 
 class DQN(FitRunsMixin, BaseEstimator):
@@ -134,6 +140,22 @@ class DQN(FitRunsMixin, BaseEstimator):
         when ``eval_every`` is None).
     """
 
+    _parameter_constraints: ClassVar[Mapping[str, ConstraintLike]] = {
+        **FitRunsMixin._parameter_constraints,
+        "batch_size": Interval(int, 1, None, closed="left"),
+        "buffer_size": Interval(int, 1, None, closed="left"),
+        "hidden_sizes": Predicate(_is_layer_widths, "a non-empty tuple of positive integers"),
+        "exploration_fraction": AnyOf(None, Interval(float, 0, 1, closed="right"), description=(
+            "None (Algorithm 3's schedule) or a number in (0, 1]")),
+        "learning_starts": AnyOf(None, Interval(int, 0, None, closed="left"),
+                                 description="an integer >= 0"),
+        "train_frequency": Interval(int, 1, None, closed="left"),
+        "target_update": AnyOf(None, Interval(int, 0, None, closed="left"),
+                               description="an integer >= 0"),
+        "double_q": BOOLEAN,
+        "loss": Options(LOSSES),
+    }
+
     def __init__(self, n_episodes: int = 10_000, gamma: float = 0.99,
                  learning_rate: float = 1e-3, batch_size: int = 24, buffer_size: int = 10_000,
                  hidden_sizes: tuple[int, ...] = (30, 30), epsilon_min: float = 0.05,
@@ -164,28 +186,6 @@ class DQN(FitRunsMixin, BaseEstimator):
     def paper(cls, **params: Any) -> "DQN":
         """Algorithm 3 with Table 2's values (:data:`PAPER_DQN`); ``params`` override them."""
         return cls(**{**PAPER_DQN, **params})
-
-    # -- validation --------------------------------------------------------------------------
-    def _validate_params(self) -> None:
-        check_int("n_episodes", self.n_episodes, 1)
-        check_unit("gamma", self.gamma)
-        check_learning_rate(self.learning_rate)
-        check_int("batch_size", self.batch_size, 1)
-        check_int("buffer_size", self.buffer_size, 1)
-        check_hidden_sizes(self.hidden_sizes)
-        check_unit("epsilon_min", self.epsilon_min)
-        check_fraction(self.exploration_fraction)
-        if self.learning_starts is not None:
-            check_int("learning_starts", self.learning_starts, 0)
-        check_int("train_frequency", self.train_frequency, 1)
-        if self.target_update is not None:
-            check_int("target_update", self.target_update, 0)
-        if not isinstance(self.double_q, (bool, np.bool_)):
-            raise ValueError(f"double_q = {self.double_q!r} is invalid: expected True or False")
-        check_eval_every(self.eval_every)
-        check_choice("loss", self.loss, LOSSES)
-        check_choice("truncation", self.truncation, TRUNCATIONS)
-        check_observation(self.observation)
 
     # -- Algorithm 3 -------------------------------------------------------------------------
     def fit_runs(self, env: UAVEnv, weights: ArrayLike,

@@ -12,9 +12,15 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .params import check_int, check_unit
+from .._internal.constraints import ConstraintLike, Interval, validate_params
 
-__all__ = ["epsilon_schedule", "exploration_rates", "draw_block"]
+__all__ = ["SCHEDULE_CONSTRAINTS", "epsilon_schedule", "exploration_rates", "draw_block"]
+
+SCHEDULE_CONSTRAINTS: dict[str, ConstraintLike] = {
+    "n_episodes": Interval(int, 1, None, closed="left"),
+    "epsilon_min": Interval(float, 0, 1, closed="both"),
+}
+"""NUM_EPS and the floor of epsilon of :func:`epsilon_schedule`, parameters of both learners."""
 
 
 def epsilon_schedule(n_episodes: int, epsilon_min: float = 0.1) -> NDArray[np.float64]:
@@ -24,8 +30,8 @@ def epsilon_schedule(n_episodes: int, epsilon_min: float = 0.1) -> NDArray[np.fl
     ``1 / n_episodes`` while above ``epsilon_min``. (With the paper's 1e4 episodes it reaches
     0.1002 in the last episode.)
     """
-    check_int("n_episodes", n_episodes, 1)
-    check_unit("epsilon_min", epsilon_min)
+    validate_params({"n_episodes": n_episodes, "epsilon_min": epsilon_min},
+                    SCHEDULE_CONSTRAINTS)
     episodes = np.arange(n_episodes)
     decays = np.maximum(episodes - 1 - n_episodes // 10, 0)  # episodes j < e with j > N/10
     return np.maximum(1.0 - decays / n_episodes, epsilon_min)

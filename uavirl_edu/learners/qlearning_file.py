@@ -70,7 +70,7 @@ def load_qlearning(cls: type[Estimator], path: str | os.PathLike) -> Estimator:
         if model.n_episodes != returns.shape[0]:  # before the schedule is built
             raise ValueError(f"n_episodes = {short_repr(model.n_episodes)} is invalid: "
                              f"field 'episode_returns' holds {returns.shape[0]} returns")
-        model._check_params()
+        model._validate_params()
 
     model = check_params(check, cls, check.json("params", fields["params"]), validate)
     weights = check.array("weights", fields["weights"], float, (N_FEATURES,))

@@ -30,9 +30,9 @@ the same bits in a batch as alone. The epsilon schedule is in
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -40,16 +40,16 @@ from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
 from .._internal.callbacks import callback_points
+from .._internal.checks import is_number
+from .._internal.constraints import ConstraintLike, Interval, Options, Relation
 from ..sim.env import UAVEnv
-from ..sim.observations import ObservationEncoding, check_observation
-from .basis import (basis_table, check_basis, distinct_observations, fit_basis, has_bias,
-                    transform)
+from ..sim.observations import ObservationEncoding
+from .basis import BASIS, basis_table, distinct_observations, fit_basis, has_bias, transform
 from .exploration import draw_block, epsilon_schedule
 from ..sim.mdp import FlatMDP, greedy_returns
-from .params import (TRUNCATIONS, check_choice, check_eval_every, check_learning_rate, check_obs,
-                     check_run_weights, check_unit)
 from .qlearning_file import QLEARNING_FILE, load_qlearning, save_qlearning
-from .runs import EpisodeReports, FitRunsMixin, due_flights, record_episodes
+from .runs import (EpisodeReports, FitRunsMixin, check_obs, check_run_weights, due_flights,
+                   record_episodes)
 
 __all__ = ["ALGORITHM_2", "AUTHORS_CODE", "exploration_draws", "QLearningLFA"]
 
@@ -140,6 +140,23 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
         basis reads (its kind, and the cells and hop limit of the world it was trained on).
     """
 
+    _parameter_constraints: ClassVar[Mapping[str, ConstraintLike]] = {
+        **FitRunsMixin._parameter_constraints,
+        "max_episode_steps": [Options(("hop_limit",)), None,
+                              Interval(int, 1, None, closed="left")],
+        "basis": BASIS,
+    }
+    _parameter_relations: ClassVar[tuple[Relation, ...]] = (
+        Relation(("l2", "learning_rate"),
+                 lambda l2, learning_rate: is_number(l2) and 0 <= l2 and learning_rate * l2 < 1,
+                 "l2 = {l2!r} is invalid: expected a number >= 0 with learning_rate * l2 < 1 "
+                 "(learning_rate = {learning_rate!r})"),
+        Relation(("max_episode_steps", "epsilon_min"),
+                 lambda steps, epsilon_min: steps is not None or epsilon_min > 0,
+                 "max_episode_steps = None is invalid with epsilon_min = 0: a greedy loop would "
+                 "never reach the destination (expected epsilon_min > 0 or a step limit)"),
+    )
+
     def __init__(self, n_episodes: int = 10_000, gamma: float = 0.99,
                  learning_rate: float = 1.0, l2: float = 0.0, epsilon_min: float = 0.1,
                  max_episode_steps: int | str | None = "hop_limit",
@@ -158,29 +175,6 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
         self.observation = observation
         self.random_state = random_state
 
-    def _check_params(self) -> None:
-        check_unit("gamma", self.gamma)
-        check_learning_rate(self.learning_rate)
-        if not (isinstance(self.l2, (int, float)) and 0.0 <= self.l2
-                and self.learning_rate * self.l2 < 1.0):
-            raise ValueError(f"l2 = {self.l2!r} is invalid: expected a number >= 0 with "
-                             f"learning_rate * l2 < 1 (learning_rate = {self.learning_rate!r})")
-        epsilon_schedule(self.n_episodes, self.epsilon_min)  # validates both
-        steps = self.max_episode_steps
-        if not (steps is None or (isinstance(steps, str) and steps == "hop_limit")
-                or (isinstance(steps, (int, np.integer)) and not isinstance(steps, bool)
-                    and steps >= 1)):
-            raise ValueError(f"max_episode_steps = {steps!r} is invalid: expected 'hop_limit', "
-                             "None or an integer >= 1")
-        if steps is None and self.epsilon_min == 0:
-            raise ValueError("max_episode_steps = None is invalid with epsilon_min = 0: a "
-                             "greedy loop would never reach the destination (expected "
-                             "epsilon_min > 0 or a step limit)")
-        check_choice("truncation", self.truncation, TRUNCATIONS)
-        check_basis(self.basis)
-        check_eval_every(self.eval_every)
-        check_observation(self.observation)
-
     @np.errstate(over="ignore", invalid="ignore")  # a diverging theta is reported below
     def fit_runs(self, env: UAVEnv, weights: ArrayLike, random_states: Sequence[Any], *,
                  callback: Callable[[int, NDArray[np.float64]], None] | None = None,
@@ -198,7 +192,7 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
         ``callback_every`` and ``n_episodes``, with ``returns_so_far`` the (R, episodes_done)
         returns of those episodes. Raises ValueError naming the run when its theta diverges.
         """
-        self._check_params()
+        self._validate_params()
         reports = EpisodeReports(callback_points(self.n_episodes, callback, callback_every),
                                  callback)
         w_runs, seeds = check_run_weights(weights, random_states)
@@ -219,7 +213,6 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
         shrink = 1.0 - rate * float(self.l2)
         epsilons = epsilon_schedule(self.n_episodes, self.epsilon_min)
         n_episodes = self.n_episodes
-        # one spare column past the model: the padding of sparse bases points there (value 0)
         # theta[r, column, a]: run r's eq. (25) models, one column per action; one spare row
         # past the model, where the padding of a sparse basis points (value 0, never read)
         theta = np.zeros((n_runs, table.n_columns + 1, n_actions))  # = the authors' warm start
@@ -240,10 +233,9 @@ class QLearningLFA(FitRunsMixin, BaseEstimator):
         t = 0
         while live.size:
             j = t % _BLOCK_STEPS
-            if j == 0:  # a new block of draws for every live run, as exploration_draws
+            if j == 0:  # every live run's next block: its exploration_draws stream
                 for r in live.tolist():
-                    uniforms[r] = rngs[r].random(_BLOCK_STEPS)
-                    random_actions[r] = rngs[r].integers(n_actions, size=_BLOCK_STEPS)
+                    uniforms[r], random_actions[r] = draw_block(rngs[r], n_actions, _BLOCK_STEPS)
             t += 1
             runs, s = live[:, None], state[live]
             cols, x = columns[s], values[s]  # x(s), its k stored entries

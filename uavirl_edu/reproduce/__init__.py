@@ -33,25 +33,20 @@ from matplotlib.figure import Figure
 from ..evaluation.budgets import reproduce_config
 from ..evaluation import ExperimentResult, run_experiment
 from .._internal.atomic_files import atomic_folder, atomic_write
-from ..plots.labels import CHANNEL_LABELS
-from .claims import CLAIM_IDS, MAIN_CHANNEL, MAIN_LEARNERS, Check, Claim, arrival_summary, claims
+from .claim_checks import MAIN_LEARNERS, Check, arrival_summary
+from .claims import CLAIM_IDS, MAIN_CHANNEL, Claim, claims
 from .counts import count_text, wilson_interval
-from .figures import COLOURS, FIGURES, make_figures, plot_hyper_distance
-from ..plots.labels import METRIC_LABELS
-from ..plots.section4 import plot_optimality_gaps, plot_paths, plot_regret, plot_step_metric
-from ..plots.training import plot_reward_convergence, plot_training_metric
-from .report import (NO_CLAIM, _clean, beyond_the_paper, beyond_the_paper_section, claim_text,
-                     claim_verdict, claims_markdown, expected_to_arrive, gust_claims_table,
-                     reproduce_command_line, results_dict, results_markdown)
+from .figures import FIGURES, make_figures
+from .gust_section import (NO_CLAIM, beyond_the_paper, beyond_the_paper_section, claim_text,
+                           claim_verdict, expected_to_arrive, gust_claims_table)
+from .report import (_clean, claims_markdown, reproduce_command_line, results_dict,
+                     results_markdown)
 
 __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson_interval",
            "count_text", "arrival_summary", "beyond_the_paper", "beyond_the_paper_section",
            "gust_claims_table", "expected_to_arrive", "claim_text", "claim_verdict", "NO_CLAIM",
            "claims", "claims_markdown", "results_dict", "results_markdown",
-           "plot_step_metric", "plot_hyper_distance", "plot_reward_convergence",
-           "plot_training_metric", "plot_paths", "plot_optimality_gaps", "plot_regret",
-           "make_figures", "write_results", "reproduce", "COLOURS", "CHANNEL_LABELS",
-           "MAIN_CHANNEL", "MAIN_LEARNERS", "METRIC_LABELS"]
+           "make_figures", "write_results", "reproduce", "MAIN_CHANNEL", "MAIN_LEARNERS"]
 
 
 # -- writing ------------------------------------------------------------------------------------

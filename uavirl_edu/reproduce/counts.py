@@ -78,3 +78,16 @@ def _median(values: NDArray[np.float64]) -> float:
     finite = np.asarray(values, dtype=float)
     finite = finite[np.isfinite(finite)]
     return float(np.median(finite)) if finite.size else float("nan")
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
+    """A Markdown table as lines: ``header``, then one line per row (a ``|`` in a cell becomes
+    ``/``)."""
+    cells = [[str(c).replace("|", "/") for c in row] for row in rows]
+    return (["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            + ["| " + " | ".join(row) + " |" for row in cells])
+
+
+def fmt_number(x: float, digits: int = 4) -> str:
+    """``x`` to ``digits`` significant digits, "n/a" when it is not finite."""
+    return "n/a" if not math.isfinite(x) else f"{x:.{digits}g}"

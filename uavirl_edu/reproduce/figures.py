@@ -9,7 +9,6 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from ..evaluation import methods as registry
 from ..evaluation import METHOD_LABELS, STEP_METRICS, ExperimentResult
 from ..plots.labels import CHANNEL_LABELS
 from ..plots.section4 import (plot_hyper_distance_runs, plot_optimality_gaps, plot_paths,
@@ -17,12 +16,8 @@ from ..plots.section4 import (plot_hyper_distance_runs, plot_optimality_gaps, pl
 from ..plots.training import plot_reward_convergence, plot_training_metric
 from .claims import MAIN_CHANNEL
 
-__all__ = ["FIGURES", "make_figures", "COLOURS", "plot_hyper_distance"]
+__all__ = ["FIGURES", "make_figures"]
 
-COLOURS = registry.COLOURS
-"""One colour per registered method (:data:`uavirl_edu.evaluation.methods.COLOURS`)."""
-plot_hyper_distance = plot_hyper_distance_runs
-"""Fig. 6 over the runs of an experiment: :func:`uavirl_edu.plots.plot_hyper_distance_runs`."""
 
 
 # -- the figures --------------------------------------------------------------------------------

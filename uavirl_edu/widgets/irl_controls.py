@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..evaluation import methods as registry
-from ..evaluation.budgets import IRLBudget
+from ..evaluation.budgets import Budget
 from .._internal.checks import is_number
 from ..sim.env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
@@ -52,11 +52,11 @@ class IRLRunner:
 
     def __init__(self, env: UAVEnv | None = None,
                  demonstrations: list[Trajectory] | None = None,
-                 budget: IRLBudget | None = None, random_state: int = 0) -> None:
+                 budget: Budget | None = None, random_state: int = 0) -> None:
         self.env = env if env is not None else UAVEnv()
         self.demonstrations = (demonstrations if demonstrations is not None else demonstrate(
             self.env, OptimalExpert().fit(self.env), 1, np.random.default_rng(random_state)))
-        self.budget = budget if budget is not None else IRLBudget.default()
+        self.budget = budget if budget is not None else Budget.irl_controls()
         self.random_state = random_state
         self.epsilon, self.method, self.learner = 0.1, METHODS[0], "irl_planner"
         self.result: ApprenticeshipLearning | None = None
@@ -89,7 +89,7 @@ class IRLRunner:
     def run(self) -> ApprenticeshipLearning:
         """Algorithm 1 with the current knobs; the fitted run is kept in :attr:`result`."""
         irl = ApprenticeshipLearning(self.make_learner(), method=self.method,
-                                     epsilon=self.epsilon, max_iter=self.budget.max_iter,
+                                     epsilon=self.epsilon, max_iter=self.budget.irl_max_iter,
                                      random_state=self.random_state, progress=False)
         self.result = irl.fit(self.demonstrations, self.env)
         self.result_knobs = (self.epsilon, self.method, self.learner)

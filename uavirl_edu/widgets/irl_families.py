@@ -48,17 +48,17 @@ class RewardFamilies:
     Parameters: ``env`` (default: the paper's world), ``demonstrations`` (default: the exact
     expert's optimal flight from the source), ``dqn_episodes`` (the DQN's budget per reward;
     paper: 1e4), ``dqn_seeds`` (the DQN runs per reward, trained as one batch),
-    ``maxent_iterations``, ``irl_iterations`` (Algorithm 1's at most), ``random_state``.
+    ``maxent_iterations``, ``irl_max_iter`` (Algorithm 1's at most), ``random_state``.
     Everything is fitted lazily and cached until the demonstrations change.
     """
 
     def __init__(self, env: UAVEnv | None = None,
                  demonstrations: Sequence[Trajectory] | None = None, *,
                  dqn_episodes: int = 10_000, dqn_seeds: int = 3, maxent_iterations: int = 600,
-                 irl_iterations: int = 10, random_state: int = 0) -> None:
+                 irl_max_iter: int = 10, random_state: int = 0) -> None:
         for name, value in (("dqn_episodes", dqn_episodes), ("dqn_seeds", dqn_seeds),
                             ("maxent_iterations", maxent_iterations),
-                            ("irl_iterations", irl_iterations)):
+                            ("irl_max_iter", irl_max_iter)):
             if not (is_integer(value) and value >= 1):
                 raise ValueError(f"{name} = {value!r} is invalid: expected an integer >= 1")
         if not (is_integer(random_state) and random_state >= 0):
@@ -67,7 +67,7 @@ class RewardFamilies:
         self.env = env if env is not None else UAVEnv()
         self.expert = OptimalExpert().fit(self.env)
         self.dqn_episodes, self.dqn_seeds = int(dqn_episodes), int(dqn_seeds)
-        self.maxent_iterations, self.irl_iterations = int(maxent_iterations), int(irl_iterations)
+        self.maxent_iterations, self.irl_max_iter = int(maxent_iterations), int(irl_max_iter)
         self.random_state = int(random_state)
         self.set_demonstrations(demonstrations if demonstrations is not None
                                 else [rollout(self.env, self.expert)])
@@ -94,7 +94,7 @@ class RewardFamilies:
                 w = fitted.unit_weights_
             else:
                 fitted = ApprenticeshipLearning(OptimalExpert(), method=family,
-                                                max_iter=self.irl_iterations,
+                                                max_iter=self.irl_max_iter,
                                                 random_state=self.random_state,
                                                 progress=False).fit(self.demonstrations,
                                                                     self.env)

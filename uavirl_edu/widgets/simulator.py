@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..evaluation import methods as registry
-from ..evaluation.budgets import TrainingBudget
+from ..evaluation.budgets import Budget
 from .._internal.checks import is_integer, is_number
 from ..sim.config import CHANNELS, MODEL_PRESETS, PRESETS, SimConfig
 from ..sim.env import UAVEnv
@@ -57,7 +57,8 @@ class SimulatorController:
     the UAV into a random neighbouring cell after its move), ``speed`` (steps
     per second when playing paced), ``live_training`` and ``train_every`` (the training view is
     updated every ``train_every`` episodes; off for speed), ``budget`` (a
-    :class:`TrainingBudget`, default for the current fast mode), ``progress`` (tqdm bars over
+    :class:`~uavirl_edu.evaluation.budgets.Budget`, default :meth:`Budget.app` for the current
+    fast mode), ``progress`` (tqdm bars over
     the apprenticeship iterations), ``random_state`` (seeds everything, training included).
 
     Listeners in :attr:`on_change` are called after every state change (the view redraws);
@@ -68,11 +69,11 @@ class SimulatorController:
     def __init__(self, config: SimConfig | None = None, *, policy: str = "shortest_path",
                  start_cell: int | None = None, wind: float = 0.0, speed: float = 4.0,
                  live_training: bool = True, train_every: int = 100,
-                 budget: TrainingBudget | None = None, progress: bool = False,
+                 budget: Budget | None = None, progress: bool = False,
                  random_state: int = 0) -> None:
         self.config = config if config is not None else SimConfig()
         self.progress = progress
-        self.budget = budget if budget is not None else TrainingBudget.default()
+        self.budget = budget if budget is not None else Budget.app()
         self.rng = np.random.default_rng(random_state)
         self.on_change: list[Listener] = []
         self.on_training: list[Listener] = []
