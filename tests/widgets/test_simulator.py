@@ -14,7 +14,8 @@ from uavirl_edu.irl.apprenticeship import ApprenticeshipLearning
 from uavirl_edu.learners import DQN, QLearningLFA
 from uavirl_edu.evaluation.budgets import Budget
 from uavirl_edu.sim.policies import HumanPolicy
-from uavirl_edu.widgets.simulator import (MAX_TRAINING_UPDATES, METRICS, SimulatorController,
+from uavirl_edu.plots.labels import PANEL_METRICS
+from uavirl_edu.widgets.simulator import (MAX_TRAINING_UPDATES, SimulatorController,
                                           policy_names)
 
 from .support import TINY_BUDGET
@@ -49,7 +50,7 @@ def test_play_n_steps_then_reset_to_another_start_cell(controller):
 def test_metrics_are_the_per_step_infos(controller):
     controller.play()
     history = controller.metrics()
-    assert set(history) == set(METRICS)
+    assert set(history) == set(PANEL_METRICS)
     infos = controller.trajectory.infos
     tables = controller.world.tables
     for t, info in enumerate(infos):

@@ -21,11 +21,12 @@ from matplotlib.figure import Figure
 
 from ..evaluation import methods as registry
 from ..sim.config import CHANNELS, MODEL_PRESETS, PRESETS
+from ..plots.labels import PANEL_METRICS
 from ..plots.flight import draw_flight_figure
 from ..plots.training import draw_training_curve
 from ..sim.world import MOVE_NAMES
 from .playback import figure_png
-from .simulator import METRICS, SimulatorController, policy_names
+from .simulator import SimulatorController, policy_names
 from .view import WidgetView
 
 __all__ = ["draw_app_figure", "SimulatorApp"]
@@ -41,7 +42,8 @@ def _status(controller: SimulatorController) -> str:
 
 def draw_app_figure(fig: Figure, controller: SimulatorController) -> list[Axes]:
     """The app's picture (:func:`~uavirl_edu.plots.draw_flight_figure`): the map with the
-    episode so far (left) and small running plots of every metric of :data:`METRICS` (right).
+    episode so far (left) and small running plots of every metric of
+    :data:`~uavirl_edu.plots.labels.PANEL_METRICS` (right).
     Clears ``fig`` first; returns the axes."""
     trajectory, config = controller.trajectory, controller.config
     gusts = f", {len(controller.gusts)} gusts (dashed)" if controller.gusts else ""
@@ -49,7 +51,7 @@ def draw_app_figure(fig: Figure, controller: SimulatorController) -> list[Axes]:
              f"{_status(controller)}\n{config.channel} channel, {config.preset}{gusts}")
     return draw_flight_figure(fig, controller.world, trajectory, controller.metrics(),
                               hop_limit=config.hop_limit, gusts=controller.gusts, title=title,
-                              metrics=METRICS)
+                              metrics=PANEL_METRICS)
 
 
 def _live_panel_html(controller: SimulatorController) -> str:
@@ -59,7 +61,8 @@ def _live_panel_html(controller: SimulatorController) -> str:
             ("cell", str(info["cell"])),
             ("power", f"{info['power_mw']:.0f} mW"),
             ("neighbour UEs", str(info["neighbour_ues"]))]
-    rows += [(label, f"{info[key] * scale:.3f}") for key, (label, scale) in METRICS.items()]
+    rows += [(label, f"{info[key] * scale:.3f}")
+             for key, (label, scale) in PANEL_METRICS.items()]
     rows.append(("wind gusts", str(len(controller.gusts))))
     cells = "".join(f"<tr><td>{k}</td><td><b>{v}</b></td></tr>" for k, v in rows)
     return f"<table style='font-size:12px'>{cells}</table>"

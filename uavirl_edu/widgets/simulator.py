@@ -31,15 +31,13 @@ from ..sim.wind import RandomWind
 from ..sim.world import MOVE_NAMES, World
 from .playback import trajectory_html
 
-__all__ = ["policy_names", "METRICS", "MAX_TRAINING_UPDATES", "SimulatorController"]
+__all__ = ["policy_names", "MAX_TRAINING_UPDATES", "SimulatorController"]
 
 def policy_names() -> tuple[str, ...]:
     """The app's policy menu: every registered method with ``in_app``, in registry order."""
     return registry.names(app=True)
 
 
-METRICS = PANEL_METRICS
-"""Per-step metrics of the live panel: info key -> (label, scale to the displayed unit)."""
 MAX_TRAINING_UPDATES = 25
 """Most updates of the live training view per apprenticeship iteration (each costs a figure
 render): the learner reports every ``max(train_every, ceil(n_episodes / 25))`` episodes."""
@@ -336,8 +334,8 @@ class SimulatorController:
                           tuple(self._infos), terminal=bool(self.terminated))
 
     def metrics(self) -> dict[str, NDArray[np.float64]]:
-        """Per-state history of every metric in :data:`METRICS` (T + 1 values each)."""
-        return {key: np.array([float(info[key]) for info in self._infos]) for key in METRICS}
+        """Per-state history of every metric in :data:`PANEL_METRICS` (T + 1 values each)."""
+        return {key: np.array([float(info[key]) for info in self._infos]) for key in PANEL_METRICS}
 
     def ue_history(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
         """UE positions (T+1, n_ues, 2) and neighbour-UE counts (T+1, n_cells) per state."""
