@@ -179,7 +179,8 @@ def test_validate_params_reports_the_first_bad_value_in_declaration_order():
 
 def test_relations_are_checked_after_every_constraint_with_their_own_message():
     validate_params({"n": 10, "p": 1.0}, CONSTRAINTS, [LIMIT])
-    with pytest.raises(ValueError, match=r"^n = 20 and p = 1.0 are invalid: expected n \* p <= 10$"):
+    message = r"^n = 20 and p = 1.0 are invalid: expected n \* p <= 10$"
+    with pytest.raises(ValueError, match=message):
         validate_params({"n": 20, "p": 1.0}, CONSTRAINTS, [LIMIT])
 
 

@@ -1,5 +1,5 @@
-"""The paper's numbers: the table of uavirl_edu._internal.numbering, and a scan of every chapter, module,
-README and results.md for citations the paper does not have or that name another item."""
+"""The paper's numbers: the table of uavirl_edu._internal.numbering, and a scan of every chapter,
+module, README and results.md for citations the paper does not have or that name another item."""
 
 from __future__ import annotations
 

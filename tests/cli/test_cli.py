@@ -352,8 +352,8 @@ def test_debug_before_or_after_the_command_shows_the_traceback(argv, tmp_path, m
     (["--debug", "lab", "list"], True), (["lab", "--debug", "list"], True),
     (["lab", "list", "--debug"], True), (["lab", "list"], False), (["methods"], False)])
 def test_debug_is_read_at_every_level(argv, debug):
-    from uavirl_edu.cli.main import _parser
-    assert _parser().parse_args(argv).debug is debug
+    from uavirl_edu.cli.parser import build_parser
+    assert build_parser().parse_args(argv).debug is debug
 
 
 def test_a_closed_pipe_on_stdout_exits_quietly_with_141():

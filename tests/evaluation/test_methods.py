@@ -12,7 +12,7 @@ from sklearn.base import BaseEstimator
 
 from uavirl_edu.evaluation import methods as registry
 from uavirl_edu.baselines import ShortestPathPolicy
-from uavirl_edu.evaluation.budgets import Budget, Budget
+from uavirl_edu.evaluation.budgets import Budget
 from uavirl_edu.evaluation import (IRL_LEARNERS, METHOD_LABELS, METHODS, ExperimentConfig,
                                    run_experiment)
 from uavirl_edu.evaluation.methods import APPRENTICESHIP, Method

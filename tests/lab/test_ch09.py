@@ -1,4 +1,5 @@
-"""Chapter 9's exercises: look-alike cells at any hop count, the gust's cell, where a copied action lands."""
+"""Chapter 9's exercises: look-alike cells at any hop count, the gust's cell, where a copied action
+lands."""
 
 from __future__ import annotations
 

@@ -12,7 +12,6 @@ from uavirl_edu.expert import OptimalExpert, demonstrate
 from uavirl_edu.irl.apprenticeship import ApprenticeshipLearning, feature_expectation
 from uavirl_edu.irl.weights import max_margin_weights
 from uavirl_edu.sim.policies import RandomPolicy
-from uavirl_edu.textbook import algorithm_1
 from uavirl_edu.textbook.algorithm_1 import (apprenticeship_learning, expert_feature_expectation,
                                              run_simulation, solve_qp)
 from uavirl_edu.sim.trajectories import rollout

@@ -27,7 +27,8 @@ class ExperimentConfig:
     behavioural cloning learns from.
 
     ``mu_form``: the reading of eq. (15) Algorithm 1 matches (``"paper"``, as printed, or
-    ``"reached"``, the authors' code's; :func:`~uavirl_edu.irl.apprenticeship.feature_expectation`); the
+    ``"reached"``, the authors' code's;
+    :func:`~uavirl_edu.irl.apprenticeship.feature_expectation`); the
     experiment also runs Algorithm 1 with the exact planner under both forms to compare them.
 
     ``train_per_channel``: True trains the learners of every run once per channel; False
@@ -128,7 +129,8 @@ class IRLRecord:
     holds per-episode metrics of the training of the returned policy (Fig. 9): the mean
     throughput and interference over the episode's steps and the hop distance where it ended.
 
-    The three policies Algorithm 1 can return (:data:`~uavirl_edu.irl.apprenticeship.RETURN_POLICIES`), as
+    The three policies Algorithm 1 can return
+    (:data:`~uavirl_edu.irl.apprenticeship.RETURN_POLICIES`), as
     0-based iteration indices: ``stopping_iteration`` (the paper's), ``closest_iteration``
     (closest to mu_E in L2) and ``returned_iteration`` (the one the experiment flew), with
     Abbeel and Ng's ``mixture`` coefficients over the iterations.

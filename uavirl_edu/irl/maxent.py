@@ -12,8 +12,8 @@ computed exactly on the flat MDP of :class:`~uavirl_edu.sim.mdp.FlatMDP`: no sam
 observation), the reward of a step is ``r(s') = w . phi(s')`` of eq. (12) for the state reached,
 the soft values discount it by gamma as the return of eq. (14) does, and ``mu_E`` is the
 feature expectation of eq. (15), ``(1/N) sum_j sum_t gamma^t phi(s_{t+1}^j)``
-(:func:`~uavirl_edu.irl.apprenticeship.feature_expectation`). The policy's ``mu_pi`` is the same sum in
-expectation, computed by a forward pass of state-visitation probabilities from the
+(:func:`~uavirl_edu.irl.apprenticeship.feature_expectation`). The policy's ``mu_pi`` is the same
+sum in expectation, computed by a forward pass of state-visitation probabilities from the
 demonstrations' start states (the source cell for :func:`~uavirl_edu.expert.demonstrate`).
 
 **The algorithm's source.** Ziebart, Bagnell and Dey, "Modeling interaction via the principle

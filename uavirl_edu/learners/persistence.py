@@ -2,8 +2,8 @@
 
 A learner's file holds ``format`` (what it is), ``version`` (of the layout), ``params`` (the
 estimator's parameters), the fitted arrays and ``sha256``, the
-:func:`~uavirl_edu._internal.loading.digest` of all the others. :class:`ModelFile` names one learner's
-layout; :meth:`ModelFile.write` signs and writes it, :meth:`ModelFile.check_header` checks
+:func:`~uavirl_edu._internal.loading.digest` of all the others. :class:`ModelFile` names one
+learner's layout; :meth:`ModelFile.write` signs and writes it, :meth:`ModelFile.check_header` checks
 the format and the version a file says it has before anything else is read.
 """
 
@@ -37,7 +37,8 @@ class ModelFile:
     what: str
 
     def checker(self, path: str | os.PathLike) -> FileCheck:
-        """The :class:`~uavirl_edu._internal.loading.FileCheck` of a file of this layout at ``path``."""
+        """The :class:`~uavirl_edu._internal.loading.FileCheck` of a file of this layout at
+        ``path``."""
         return FileCheck(path, self.what)
 
     def write(self, path: str | os.PathLike, fields: dict[str, Any],

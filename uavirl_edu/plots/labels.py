@@ -1,7 +1,8 @@
 """The words and units the figures put on the metrics of section 4 and on the two channels.
 
 The methods' labels and colours are the registry's (:data:`uavirl_edu.evaluation.methods.LABELS`,
-:data:`uavirl_edu.evaluation.methods.COLOURS`); this module holds the rest, typed once: the scale from each
+:data:`uavirl_edu.evaluation.methods.COLOURS`); this module holds the rest, typed once: the scale
+from each
 metric's unit in the environment's info (bit/s, mW, hops) to the unit shown, the axis labels of
 the section-4 figures (Figs. 9-11, 13), their short names in panel titles, the compact labels of
 the simulator's live panel, and the channels' names.

@@ -1,6 +1,7 @@
 """The results of section 4 drawn from an experiment
 (:class:`~uavirl_edu.evaluation.ExperimentResult`), one method a line or a panel in the
-registry's labels and colours (:mod:`uavirl_edu.evaluation.methods`): the metrics per step (Figs. 10, 11, 13), the hyper distance over
+registry's labels and colours (:mod:`uavirl_edu.evaluation.methods`): the metrics per step (Figs.
+10, 11, 13), the hyper distance over
 runs (Fig. 6), the paths after the gust (Fig. 12), the optimality gaps and the learners' regret.
 Each function takes an ``ax`` and returns the artists it added; :mod:`uavirl_edu.reproduce`
 composes them into the figures."""

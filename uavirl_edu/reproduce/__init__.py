@@ -61,7 +61,8 @@ def write_results(result: ExperimentResult, out_dir: str | Path,
                   command: str = "uavirl_edu.reproduce.write_results") -> list[Path]:
     """Write every figure, ``results.json`` and ``results.md`` into ``out_dir``.
 
-    Each file is written atomically (:func:`~uavirl_edu._internal.atomic_files.atomic_write`): interrupted at any
+    Each file is written atomically (:func:`~uavirl_edu._internal.atomic_files.atomic_write`):
+    interrupted at any
     point, the folder holds only complete files, some of them possibly from an earlier run.
     """
     out = Path(out_dir)

@@ -152,7 +152,8 @@ def _check_bc(attr: str, target: float, tolerance: float, scale: float = 1.0,
         return Check(_value_verdict(abs(mean - target) <= tolerance),
                      f"{mean:.4g}{unit} (mean of {values.size} runs, range "
                      f"{values.min():.4g}-{values.max():.4g}{unit})",
-                     f"gini tree on {cfg.budget.bc_demonstrations} demonstrations of our exact expert with "
+                     f"gini tree on {cfg.budget.bc_demonstrations} demonstrations of our exact "
+                     "expert with "
                      f"wind p = {cfg.budget.bc_wind:g}; it measures {what}, not the authors' data")
     return check
 

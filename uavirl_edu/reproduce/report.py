@@ -62,7 +62,8 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
     median; the three return rules' iterations and mixture coefficients, every iteration's
     return and arrival per scenario, and per rule the arrivals and median optimality gap
     (``return_rules``); counts over runs (``stopped``: D < epsilon_IRL; ``arrivals`` per
-    scenario) as ``{"k", "n", "interval_95"}`` with the Wilson score interval. ``scenarios[s][method]``
+    scenario) as ``{"k", "n", "interval_95"}`` with the Wilson score interval.
+    ``scenarios[s][method]``
     holds every method of ``config.methods``. ``n_jobs`` (processes, not a result) is left
     out of ``config``.
     """

@@ -67,7 +67,8 @@ def mu_forms_markdown(result: ExperimentResult) -> list[str]:
                   "default); *reached* sums gamma^t phi(s_{t+1}), the states reached, as the "
                   f"authors' code does. Between the two, the returned w differ by "
                   f"{fmt_number(float(np.median(angles)))} degrees in the median run (range "
-                  f"{fmt_number(min(angles))}-{fmt_number(max(angles))}), and {same_stop}/{len(a)} runs "
+                  f"{fmt_number(min(angles))}-{fmt_number(max(angles))}), and "
+                  f"{same_stop}/{len(a)} runs "
                   "stop at the same iteration.", ""]
         rows = []
         for form, records in forms.items():

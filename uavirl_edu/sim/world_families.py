@@ -1,4 +1,5 @@
-"""Worlds the demonstrations never saw: seeded families of :class:`~uavirl_edu.sim.config.SimConfig`.
+"""Worlds the demonstrations never saw: seeded families of
+:class:`~uavirl_edu.sim.config.SimConfig`.
 
 Section 4.6 tests what the paper calls unseen states with one gust into one cell of the
 paper's world. Abbeel and Ng's case for a reward is about new *environments*: each family

@@ -2,7 +2,8 @@
 
 :class:`IRLRunner` is the plain controller: it holds the world, the expert's demonstration and
 the knobs (epsilon_IRL, the weight rule, the learner) and runs
-:class:`~uavirl_edu.irl.apprenticeship.ApprenticeshipLearning`; :class:`IRLRunnerView` is a thin ipywidgets
+:class:`~uavirl_edu.irl.apprenticeship.ApprenticeshipLearning`; :class:`IRLRunnerView` is a thin
+ipywidgets
 adapter (sliders and menus set the knobs, a button runs). Its plot functions, Fig. 6 (hyper
 distance per iteration) and Figs. 7-8 (accumulated reward per training episode) on any ``ax``,
 are :mod:`uavirl_edu.plots.training`'s.
@@ -45,7 +46,8 @@ class IRLRunner:
     :func:`irl_learners`).
 
     ``demonstrations`` default to the default expert's trajectory in ``env``. :meth:`run` fits
-    :class:`~uavirl_edu.irl.apprenticeship.ApprenticeshipLearning` and keeps it in :attr:`result` (with the
+    :class:`~uavirl_edu.irl.apprenticeship.ApprenticeshipLearning` and keeps it in :attr:`result`
+    (with the
     knobs it ran with in :attr:`result_knobs`); listeners in :attr:`on_change` are called after
     every run.
     """

@@ -2,8 +2,8 @@
 
 :class:`ModelComparison` is the plain controller: it holds the radio model, the feature model
 and the discount of the feature expectation, flies the authors' stored demonstration
-(:data:`~uavirl_edu.sim.models.reference_code.DEMO_CELLS`) in that world and gives its features and mu.
-:class:`ModelComparisonApp` is the ipywidgets view; each callback is a one-line adapter.
+(:data:`~uavirl_edu.sim.models.reference_code.DEMO_CELLS`) in that world and gives its features and
+mu. :class:`ModelComparisonApp` is the ipywidgets view; each callback is a one-line adapter.
 The code's power set is used throughout, so that the demonstration's 150 mW exists.
 """
 

@@ -284,7 +284,8 @@ class SimulatorController:
 
     def _train(self, name: str) -> Policy:
         """Fit ``name`` on the current (static) world with :attr:`budget`, seeded by
-        ``random_state`` (:func:`~uavirl_edu.evaluation.fitting.fit_method`), feeding the training view.
+        ``random_state`` (:func:`~uavirl_edu.evaluation.fitting.fit_method`), feeding the training
+        view.
 
         For apprenticeship learning, :attr:`training_returns` are the per-episode returns of
         every iteration so far, and :attr:`training_segments` the episode at which each

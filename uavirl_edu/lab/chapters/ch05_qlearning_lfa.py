@@ -31,8 +31,8 @@ from ...sim.trajectories import rollout
 from ..checker import BUILDING_MINUTES, Exercise, close, register
 from ..stored import register_stored
 
-__all__ = ["td_step_inputs", "N_EPISODES", "SEEDS", "IRL_SEEDS", "SHORT_EPISODES", "LEARNER_SETTINGS",
-           "GREEDY_MAP_STATE", "LOOP_SETTINGS", "LOOP_EPISODES", "loop_world",
+__all__ = ["td_step_inputs", "N_EPISODES", "SEEDS", "IRL_SEEDS", "SHORT_EPISODES",
+           "LEARNER_SETTINGS", "GREEDY_MAP_STATE", "LOOP_SETTINGS", "LOOP_EPISODES", "loop_world",
            "td_step_reference", "episode_loop_case", "episode_loop_reference", "one_hot_reference",
            "normalised_regret_reference", "build_learner_comparison", "build_irl_fig7"]
 

@@ -80,6 +80,7 @@ register(Exercise(
     inputs=("env", "policy"),
     compare=same_list("the list of the starts from which the clone arrives"),
     hint="fly the cloned policy from every start cell but the destination, with the rollout "
-         "that flew the expert's own path in part 1, and keep the starts whose flight ends by arriving rather than at "
+         "that flew the expert's own path in part 1, and keep the starts whose flight ends by "
+         "arriving rather than at "
          "the hop limit; return them as a sorted list of ints",
 ))

@@ -1,7 +1,8 @@
 """Chapter 8's exercises: counting over runs and scoring a flight (section 4).
 
 The Wilson score interval of a count over runs, how many runs a unanimous verdict needs
-before its interval lies above a given level, and the discounted return ``sum_t gamma^t w_E . phi(s_{t+1})`` of a flown
+before its interval lies above a given level, and the discounted return
+``sum_t gamma^t w_E . phi(s_{t+1})`` of a flown
 path (eq. (12), the reward, summed as the value of eq. (14)), from which every optimality gap
 of the chapter is made.
 """
