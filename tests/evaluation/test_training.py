@@ -1,24 +1,9 @@
 """evaluation.training: the learners' runs spread over worker processes (joblib, loky)."""
 
-import os
 import warnings
 
-import numpy as np
-
-from uavirl_edu.evaluation.training import _in_workers, setup_channel, train_methods
+from uavirl_edu.evaluation.training import setup_channel, train_methods
 from uavirl_edu.reproduce import reproduce_config
-
-
-def _pid_and_sum(values):
-    return os.getpid(), float(np.sum(values))
-
-
-def test_calls_run_in_the_workers_in_order():
-    from joblib import delayed
-
-    done = _in_workers(2, [delayed(_pid_and_sum)(np.arange(k)) for k in range(6)])
-    assert [total for _, total in done] == [float(sum(range(k))) for k in range(6)]
-    assert all(pid != os.getpid() for pid, _ in done)  # in worker processes, not here
 
 
 def test_a_training_is_not_taken_for_a_memory_leak():

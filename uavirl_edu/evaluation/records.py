@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._internal.checks import is_integer
+from .._internal.workers import check_scheduler
 from ..sim.config import CHANNELS, SimConfig
 from ..sim.policies import Policy
 from . import methods as registry
@@ -36,6 +37,10 @@ class ExperimentConfig:
     channel. On the default map both give the same policies up to float noise: the channel
     changes the normalised features by about 1e-8, below float32 resolution, so the
     observations are bit-identical (see :func:`channel_feature_gap`).
+
+    ``n_jobs``: the batches each learner's runs are trained in, each a task of its own;
+    ``scheduler``: None runs the tasks in ``n_jobs`` processes of this machine, a Dask
+    scheduler's address (``tcp://HOST:PORT``) on that cluster's workers.
     """
 
     n_runs: int = 25
@@ -49,6 +54,7 @@ class ExperimentConfig:
     train_per_channel: bool = True
     paper_methods: tuple[str, ...] = ()
     n_jobs: int = 1
+    scheduler: str | None = None
     base_config: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
@@ -61,6 +67,7 @@ class ExperimentConfig:
                 or self.n_jobs < 1:
             raise ValueError(f"ExperimentConfig.n_jobs = {self.n_jobs!r} is invalid: expected "
                              "a positive integer (processes training the learners)")
+        check_scheduler(self.scheduler)
         if not is_integer(self.n_runs) or self.n_runs < 1:
             raise ValueError(f"ExperimentConfig.n_runs = {self.n_runs!r} is invalid: expected a "
                              "positive integer")

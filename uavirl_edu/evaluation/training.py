@@ -4,8 +4,6 @@ cloning."""
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -19,6 +17,7 @@ from ..sim.env import UAVEnv
 from ..expert import OptimalExpert, demonstrate
 from ..sim.policies import fit_each
 from ..sim.trajectories import Trajectory
+from .._internal.workers import interruptible, run_in_workers
 from .records import ExperimentConfig, IRLRecord
 from .scoring import Scenario, Scoring, evaluate_policy
 
@@ -195,11 +194,11 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
              for chunk in chunks]
     # the methods travel to the worker processes as objects: a worker's registry holds only
     # the package's own methods, not those registered at run time
-    done = _in_workers(config.n_jobs, [
-        delayed(_interruptible)(train_maxent, setup, config, chunk, _maxent_methods())
+    done = run_in_workers([
+        delayed(interruptible)(train_maxent, setup, config, chunk, _maxent_methods())
         if name == "maxent" else
-        delayed(_interruptible)(train_irl, setup, config, registry.get(name), chunk, progress)
-        for name, chunk in tasks])
+        delayed(interruptible)(train_irl, setup, config, registry.get(name), chunk, progress)
+        for name, chunk in tasks], config.n_jobs, config.scheduler)
     fitted: dict[str, dict[int, Any]] = {name: {} for name in (*config.learners, "maxent")}
     seconds_of: dict[str, float] = dict.fromkeys((*config.learners, "maxent"), 0.0)
     for (name, chunk), (models, elapsed) in zip(tasks, done):
@@ -239,57 +238,6 @@ def train_maxent(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence[
     out = [(w, {name: fitted[run] for name, fitted in per_method.items()})
            for run, w in enumerate(weights)]
     return out, time.perf_counter() - start
-
-
-def _in_workers(n_jobs: int, calls: list[Any]) -> list[Any]:
-    """Run joblib's delayed ``calls`` in ``n_jobs`` worker processes (loky), in order.
-
-    Ctrl-C in a terminal signals the whole process group. The workers are spawned with
-    SIGINT ignored (a disposition a new process inherits: none is stopped while its
-    interpreter starts), and ignore it afterwards except inside a task
-    (:func:`_interruptible`); the main process stops them.
-    """
-    from joblib import Parallel, parallel_config
-
-    with parallel_config(backend="loky", initializer=_prepare_worker):
-        with Parallel(n_jobs=n_jobs) as parallel:
-            _spawn_ignoring_interrupts(parallel)
-            return parallel(calls)
-
-
-def _spawn_ignoring_interrupts(parallel: Any) -> None:
-    """Spawn the workers of ``parallel`` now, with SIGINT ignored for the few milliseconds
-    that takes (loky spawns them at its first submit otherwise: ``_ensure_executor_running``
-    is loky's own, and without it, or outside the main thread, nothing is done here). The
-    first task is still a worker's first: loky measures its memory after it."""
-    spawn = getattr(getattr(parallel._backend, "_workers", None), "_ensure_executor_running",
-                    None)
-    if spawn is None or threading.current_thread() is not threading.main_thread():
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        spawn()
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-def _prepare_worker() -> None:
-    """A worker process's initializer: SIGINT ignored outside :func:`_interruptible`, and
-    tqdm's lock a thread lock (a process lock of a stopped worker would be reported as
-    leaked; the workers share no lock anyway)."""
-    from tqdm import tqdm
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    tqdm.set_lock(threading.RLock())
-
-
-def _interruptible(task: Any, *args: Any) -> Any:
-    """``task(*args)`` in a worker, with SIGINT raising KeyboardInterrupt meanwhile."""
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        return task(*args)
-    finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _maxent_methods() -> list[registry.Method]:

@@ -63,13 +63,12 @@ def results_dict(result: ExperimentResult) -> dict[str, Any]:
     return and arrival per scenario, and per rule the arrivals and median optimality gap
     (``return_rules``); counts over runs (``stopped``: D < epsilon_IRL; ``arrivals`` per
     scenario) as ``{"k", "n", "interval_95"}`` with the Wilson score interval.
-    ``scenarios[s][method]``
-    holds every method of ``config.methods``. ``n_jobs`` (processes, not a result) is left
-    out of ``config``.
+    ``scenarios[s][method]`` holds every method of ``config.methods``. ``n_jobs`` and
+    ``scheduler`` (where the work ran, not a result) are left out of ``config``.
     """
     cfg = result.config
     config = {f.name: getattr(cfg, f.name) for f in fields(cfg)
-              if f.name not in ("base_config", "n_jobs", "budget")}
+              if f.name not in ("base_config", "n_jobs", "scheduler", "budget")}
     config["budget"] = asdict(cfg.budget)
     config["base_config"] = {f.name: getattr(cfg.base_config, f.name)
                              for f in fields(cfg.base_config) if f.init}
