@@ -29,10 +29,12 @@ def check_scheduler(scheduler: Any) -> None:
                          "installed: pip install -c environment.txt -e \".[cluster]\"")
 
 
-def run_in_workers(calls: list[Any], n_jobs: int, scheduler: str | None = None) -> list[Any]:
+def run_in_workers(calls: list[Any], n_jobs: int, scheduler: str | None = None,
+                   progress: str | None = None) -> list[Any]:
     """Run joblib's delayed ``calls``, in order: in ``n_jobs`` worker processes of this
     machine (loky), or, given ``scheduler`` (a Dask scheduler's address, such as
     ``tcp://127.0.0.1:8786``), on that cluster's workers through joblib's ``dask`` backend.
+    ``progress``: None, or the unit of a tqdm bar that counts the calls done.
 
     Ctrl-C in a terminal signals the whole process group. loky's workers are spawned with
     SIGINT ignored (a disposition a new process inherits: none is stopped while its
@@ -46,11 +48,24 @@ def run_in_workers(calls: list[Any], n_jobs: int, scheduler: str | None = None) 
         from distributed import Client
 
         with Client(scheduler) as client, parallel_config(backend="dask", client=client):
-            return Parallel(n_jobs=-1)(calls)
+            return _collect(Parallel(n_jobs=-1, return_as="generator"), calls, progress)
     with parallel_config(backend="loky", initializer=_prepare_worker):
-        with Parallel(n_jobs=n_jobs) as parallel:
+        with Parallel(n_jobs=n_jobs, return_as="generator") as parallel:
             _spawn_ignoring_interrupts(parallel)
-            return parallel(calls)
+            return _collect(parallel, calls, progress)
+
+
+def _collect(parallel: Any, calls: list[Any], progress: str | None) -> list[Any]:
+    """The results of ``parallel(calls)`` in order, counted on a tqdm bar of unit
+    ``progress`` (none when None)."""
+    from tqdm.auto import tqdm
+
+    with tqdm(total=len(calls), unit=f" {progress}", disable=progress is None) as bar:
+        results = []
+        for result in parallel(calls):
+            results.append(result)
+            bar.update()
+        return results
 
 
 def _spawn_ignoring_interrupts(parallel: Any) -> None:
