@@ -47,3 +47,23 @@ def test_a_missing_distributed_is_named(monkeypatch):
                        r"pip install -c environment.txt -e \"\.\[cluster\]\""):
         check_scheduler("tcp://127.0.0.1:8786")
     check_scheduler(None)
+
+
+def test_interruptible_runs_a_task_outside_the_main_thread():
+    """A Dask worker runs its tasks in threads, where no signal handler can be set."""
+    import threading
+
+    from uavirl_edu._internal.workers import interruptible
+
+    done = []
+    thread = threading.Thread(target=lambda: done.append(interruptible(sum, [1, 2, 3])))
+    thread.start()
+    thread.join()
+    assert done == [6]
+
+
+def test_progress_counts_the_calls_and_keeps_their_order(capsys):
+    done = run_in_workers([delayed(_pid_and_sum)(np.arange(k)) for k in range(4)], 2,
+                          progress="tasks")
+    assert [total for _, total in done] == [float(sum(range(k))) for k in range(4)]
+    assert "4/4" in capsys.readouterr().err

@@ -95,7 +95,11 @@ def _prepare_worker() -> None:
 
 
 def interruptible(task: Any, *args: Any) -> Any:
-    """``task(*args)`` in a worker, with SIGINT raising KeyboardInterrupt meanwhile."""
+    """``task(*args)`` in a worker, with SIGINT raising KeyboardInterrupt meanwhile (in a
+    worker's main thread: a Dask worker runs its tasks in other threads, and stops them
+    itself)."""
+    if threading.current_thread() is not threading.main_thread():
+        return task(*args)
     signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         return task(*args)

@@ -1,4 +1,4 @@
-"""Command line: ``python -m uavirl_edu {demo,methods,bench,reproduce,app,lab}``.
+"""Command line: ``python -m uavirl_edu {demo,methods,bench,reproduce,transfer,app,lab}``.
 
 Expected failures speak in one line on stderr, naming the problem: a bad value or an unusable
 path exits with status 2, Ctrl-C with 130 (``app``: 0, Ctrl-C is how it stops), SIGTERM with
@@ -18,7 +18,8 @@ from pathlib import Path
 from .._internal.atomic_files import atomic_write, exit_on_sigterm
 from .parser import build_parser
 
-__all__ = ["main", "demo", "list_methods", "check_out_dir", "reproduce_command", "app_command",
+__all__ = ["main", "demo", "list_methods", "check_out_dir", "reproduce_command",
+           "transfer_command", "app_command",
            "lab_command", "CommandError"]
 
 
@@ -200,7 +201,8 @@ def reproduce_command(args: argparse.Namespace) -> int:
         budget["train_per_channel"] = True
     try:
         result = reproduce(args.out, fast=args.fast or fast_mode(), n_runs=args.runs,
-                           paper_dqn=args.paper_dqn, progress=not args.quiet, **budget)
+                           paper_dqn=args.paper_dqn, progress=not args.quiet,
+                           scheduler=args.scheduler, **budget)
         rows = claims(result)
     except KeyboardInterrupt:
         print(f"interrupted: {args.out}/ is as it was (the new files are written into a "
@@ -211,6 +213,47 @@ def reproduce_command(args: argparse.Namespace) -> int:
     print(claims_summary(rows))
     for claim in rows:
         print(f"  {claim.verdict:<9}  {claim.claim}: {claim.measured}")
+    return 0
+
+
+def transfer_command(args: argparse.Namespace) -> int:
+    """``transfer``: run the transfer experiment and print where the files went and each
+    family's verdicts. Returns the exit code: 0 done, 130 interrupted (``--out`` is then as
+    it was); a bad ``--out`` raises :class:`CommandError` before any training."""
+    problem = check_out_dir(args.out)
+    if problem is not None:
+        raise CommandError(problem)
+    from .._internal.fast import fast_mode
+    from ..evaluation.transfer import TransferConfig
+    from ..reproduce.transfer_report import transfer, transfer_summary
+
+    config = TransferConfig.fast() if args.fast or fast_mode() else TransferConfig()
+    changes = {name: value for name, value in (
+        ("n_worlds", args.worlds), ("n_learner_worlds", args.learner_worlds),
+        ("seeds", None if args.seeds is None else tuple(range(args.seeds))),
+        ("families", args.families)) if value is not None}
+    if "n_worlds" in changes and "n_learner_worlds" not in changes:
+        changes["n_learner_worlds"] = min(config.n_learner_worlds, changes["n_worlds"])
+    config = config.replace(scheduler=args.scheduler, **changes)
+    command = " ".join(["python -m uavirl_edu transfer", *(
+        flag for flag, given in (("--fast", args.fast), (f"--worlds {args.worlds}", args.worlds),
+                                 (f"--learner-worlds {args.learner_worlds}",
+                                  args.learner_worlds is not None),
+                                 (f"--seeds {args.seeds}", args.seeds),
+                                 (f"--families {','.join(args.families or ())}", args.families))
+        if given)])
+    try:
+        result, seconds = transfer(args.out, config, progress=not args.quiet, command=command)
+    except KeyboardInterrupt:
+        print(f"interrupted: {args.out}/ is as it was (the new files are written into a "
+              "temporary folder and moved in only when complete)", file=sys.stderr)
+        return 130
+    print(f"wrote transfer.json, transfer.md and the figures into {args.out}/ in {seconds:.0f} s")
+    for family, entry in transfer_summary(result)["families"].items():
+        for method, comparison in entry["against_bc"].items():
+            beats = comparison["beats_bc"]
+            print(f"  {family:<11} {method:<24} beats BC: {beats['verdict']:<9} "
+                  f"({beats['k']}/{beats['n']})")
     return 0
 
 
@@ -266,6 +309,8 @@ def _run(args: argparse.Namespace) -> int:
         demo(args.out, args.seed)
     elif args.command == "reproduce":
         return reproduce_command(args)
+    elif args.command == "transfer":
+        return transfer_command(args)
     elif args.command == "app":
         return app_command(args)
     elif args.command == "lab":

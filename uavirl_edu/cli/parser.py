@@ -41,6 +41,33 @@ def _port(text: str) -> int:
     return value
 
 
+_FAMILIES = ("ue_layouts", "endpoints", "grid_7x7", "grid_10x10")
+"""The world families (:data:`uavirl_edu.sim.world_families.FAMILIES`, tested equal; named
+here so that the parser imports nothing heavy)."""
+
+
+def _families(text: str) -> tuple[str, ...]:
+    """An argparse type: distinct world families, comma-separated."""
+    names = tuple(name.strip() for name in text.split(","))
+    if not names or len(set(names)) != len(names) or not set(names) <= set(_FAMILIES):
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: expected distinct families "
+                                         f"from {','.join(_FAMILIES)}, comma-separated")
+    return names
+
+
+def _scheduler(text: str) -> str:
+    """An argparse type: a Dask scheduler's address (``tcp://HOST:PORT``)."""
+    from .._internal.workers import check_scheduler
+
+    try:
+        check_scheduler(text)
+    except ValueError as error:
+        message = str(error).replace(f"scheduler = {text!r}", repr(text), 1)
+        raise argparse.ArgumentTypeError(message.replace("expected None or", "expected",
+                                                         1)) from None
+    return text
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse, with a usage error as one line (``--help`` shows the usage)."""
 
@@ -56,6 +83,8 @@ def build_parser(description: str | None = None) -> argparse.ArgumentParser:
     common = _Parser(add_help=False)  # --debug after a command too; absent there, kept as is
     common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=debug)
     sub = parser.add_subparsers(dest="command", required=True)
+    scheduler_help = ("run the tasks on the Dask cluster of this scheduler (e.g. "
+                      "tcp://127.0.0.1:8786; the cluster extra) instead of this machine's cores")
     p_demo = sub.add_parser("demo", parents=[common], help="fly the shortest path and draw the map")
     p_demo.add_argument("--out", type=Path, default=Path("figures"), help="output folder")
     p_demo.add_argument("--seed", type=_seed, default=0,
@@ -84,6 +113,24 @@ def build_parser(description: str | None = None) -> argparse.ArgumentParser:
                          help="train the learners again in every channel (default: once per "
                          "run, flown in both channels)")
     p_repro.add_argument("--quiet", action="store_true", help="no progress bar")
+    p_repro.add_argument("--scheduler", type=_scheduler, default=None, help=scheduler_help)
+    p_transfer = sub.add_parser("transfer", parents=[common], help="fly the rewards recovered "
+                                "in the paper's world in unseen worlds (transfer.json, "
+                                "transfer.md, PNGs)")
+    p_transfer.add_argument("--fast", action="store_true", help="6 worlds per family, 2 with "
+                            "learners, 2 seeds, tiny budgets (also when UAVIRL_FAST=1)")
+    p_transfer.add_argument("--out", type=Path, default=Path("figures"),
+                            help="output folder (default: figures)")
+    p_transfer.add_argument("--worlds", type=_positive, default=None, help="unseen worlds per "
+                            "family for the planners, BC and the baselines (default 100)")
+    p_transfer.add_argument("--learner-worlds", type=_seed, default=None, help="of those, the "
+                            "worlds the DQN and Q-learning train in (default 25)")
+    p_transfer.add_argument("--seeds", type=_positive, default=None, help="paper-world runs, "
+                            "seeds 0..N-1 (default 5)")
+    p_transfer.add_argument("--families", type=_families, default=None, help="comma-separated "
+                            "world families (default: all: " + ",".join(_FAMILIES) + ")")
+    p_transfer.add_argument("--scheduler", type=_scheduler, default=None, help=scheduler_help)
+    p_transfer.add_argument("--quiet", action="store_true", help="no progress bar")
     p_app = sub.add_parser("app", parents=[common], help="serve the simulator app as a web page "
                            "(Voila, the app extra); Ctrl-C stops it")
     p_app.add_argument("--port", type=_port, default=8866, help="TCP port (default 8866)")

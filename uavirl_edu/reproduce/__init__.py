@@ -76,15 +76,18 @@ def write_results(result: ExperimentResult, out_dir: str | Path,
 
 
 def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: int | None = None,
-              paper_dqn: bool = False, progress: bool = True, **budget: Any) -> ExperimentResult:
+              paper_dqn: bool = False, progress: bool = True, scheduler: str | None = None,
+              **budget: Any) -> ExperimentResult:
     """Run the section-4 experiment (:func:`reproduce_config`) and write its files, then
     ``timings.json`` (the seconds of each phase).
 
     The files are written into a temporary folder inside ``out_dir`` and moved in only once
     all are complete (:func:`~uavirl_edu._internal.atomic_files.atomic_folder`; files of ``out_dir``
     that this run does not write are kept): interrupted, ``out_dir`` stays as it was and no
-    temporary folder is left behind."""
-    config = reproduce_config(fast, n_runs, paper_dqn=paper_dqn, **budget)
+    temporary folder is left behind. ``scheduler``: None, or a Dask scheduler's address whose
+    workers train the runs (where they run changes no result)."""
+    config = reproduce_config(fast, n_runs, paper_dqn=paper_dqn, **budget).replace(
+        scheduler=scheduler)
     start = time.perf_counter()
     result = run_experiment(config, progress=progress)
     result.seconds["experiment_s"] = time.perf_counter() - start

@@ -230,11 +230,12 @@ def transfer_figures(result: TransferResult) -> dict[str, Figure]:
         worlds = result.family(family)
         plot_transfer_gaps(ax, {m: [f.gap for w in worlds for f in w.of(m)]
                                 for m in TRANSFER_METHODS}, family)
-    world = Figure(figsize=(8.5, 6.5), layout="constrained")
+    world = Figure(figsize=(7.5, 8.5), layout="constrained")
     record = result.family(families[0])[0]
     ax = world.subplots()
     plot_transfer_flights(ax, World(record.config), record)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7)
+    handles, labels = ax.get_legend_handles_labels()
+    world.legend(handles, labels, loc="outside lower center", ncol=2, fontsize=7)
     return {"transfer_gaps": gaps, "transfer_world": world}
 
 
