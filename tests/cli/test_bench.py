@@ -13,7 +13,8 @@ RATES_AND_TIMES = (
     "qlfa_batch_speedup", "dqn_updates_per_s_r1", "dqn_updates_per_s_r25", "dqn_batch_speedup",
     "irl_qlfa_s", "irl_dqn_s", "irl_dqn_markov_s", "expert_fit_reward_ms", "expert_fit_paper_ms",
     "expert_windy_demos_per_s", "reproduce_5_runs_s", "reproduce_paper_s_extrapolated",
-    "peak_memory_mib",
+    "transfer_worlds_per_min_w1", "transfer_worlds_per_min_w2",
+    "transfer_worlds_per_min_dask_w2", "peak_memory_mib",
 )
 REGRETS = ("dqn_regret", "dqn_regret_markov", "irl_qlfa_regret", "irl_dqn_regret",
            "irl_dqn_markov_regret")

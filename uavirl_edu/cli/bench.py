@@ -39,6 +39,12 @@ The keys:
   command: the extrapolation takes the cost as linear in the runs, while the learners train
   all runs as one batch, whose cost grows more slowly than the number of runs (see the
   ``*_batch_speedup`` keys), and the per-channel set-up is paid once.
+- ``transfer_worlds_per_min_w1`` / ``_w2``: unseen worlds flown per minute by the
+  ``transfer`` experiment (:func:`~uavirl_edu.evaluation.transfer.run_transfer` at its default
+  budget: 4 worlds of each family, the first with the learners, 5 seeds; the paper world's
+  rewards trained once beforehand, untimed) on 1 and 2 worker processes of this machine;
+  ``transfer_worlds_per_min_dask_w2``: the same on a local Dask cluster of 2 worker processes
+  (when ``distributed`` is installed: the cluster extra).
 - ``peak_memory_mib``: the peak resident memory of this process or of its largest child
   process (the learners may train in joblib workers), whichever is larger.
 """
@@ -58,7 +64,8 @@ from ..sim.env import UAVEnv
 
 __all__ = ["BENCHMARKS", "BATCH_RUNS", "bench_env_steps", "bench_world_build",
            "bench_qlfa_batch", "bench_dqn_batch", "bench_dqn_regret", "bench_irl_qlfa",
-           "bench_irl_dqn", "bench_expert", "bench_reproduce", "run_benchmarks"]
+           "bench_irl_dqn", "bench_expert", "bench_reproduce", "bench_transfer",
+           "run_benchmarks"]
 
 BATCH_RUNS = (1, 25)
 """The batch sizes (runs trained together) of the throughput benchmarks."""
@@ -266,9 +273,38 @@ def bench_reproduce(fast: bool = False) -> dict[str, float]:
             "reproduce_paper_s_extrapolated": elapsed * _PAPER_RUNS / _REPRODUCE_RUNS}
 
 
+def bench_transfer(fast: bool = False) -> dict[str, float]:
+    """Unseen worlds per minute of the transfer experiment on 1 and 2 worker processes, and
+    on a local Dask cluster of 2 workers when ``distributed`` is installed."""
+    import importlib.util
+
+    from ..evaluation.transfer import TransferConfig, run_transfer, train_in_paper_world
+
+    config = (TransferConfig.fast(n_worlds=1, n_learner_worlds=1) if fast
+              else TransferConfig(n_worlds=4, n_learner_worlds=1))
+    rewards = train_in_paper_world(config)
+    n_worlds = config.n_worlds * len(config.families)
+
+    def per_minute(run_config: TransferConfig) -> float:
+        start = time.perf_counter()
+        run_transfer(run_config, rewards=rewards)
+        return 60.0 * n_worlds / (time.perf_counter() - start)
+
+    rates = {f"transfer_worlds_per_min_w{n}": per_minute(config.replace(n_jobs=n))
+             for n in (1, 2)}
+    if importlib.util.find_spec("distributed") is not None:
+        from distributed import LocalCluster
+
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                          dashboard_address=None, silence_logs=40) as cluster:
+            rates["transfer_worlds_per_min_dask_w2"] = per_minute(
+                config.replace(scheduler=cluster.scheduler_address))
+    return rates
+
+
 BENCHMARKS: list[Callable[[bool], dict[str, float]]] = [
     bench_env_steps, bench_world_build, bench_qlfa_batch, bench_dqn_batch, bench_dqn_regret,
-    bench_irl_qlfa, bench_irl_dqn, bench_expert, bench_reproduce]
+    bench_irl_qlfa, bench_irl_dqn, bench_expert, bench_reproduce, bench_transfer]
 
 
 def _peak_memory_mib() -> float:
