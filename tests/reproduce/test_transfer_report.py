@@ -37,15 +37,15 @@ def test_the_verdicts_count_the_pairs_that_differ(result):
     (the world where the expert does not arrive is left out)."""
     config = result.worlds[0].config
     worlds = (
-        WorldRecord("endpoints", 0, config, (
+        WorldRecord("endpoints", 0, config, 3, (
             _flight("expert", None, 0.0, True), _flight("irl_planner", 0, 0.1, True),
             _flight("bc", 0, 0.5, False), _flight("irl_planner", 1, 0.2, True),
             _flight("bc", 1, 0.2, True))),
-        WorldRecord("endpoints", 1, config, (
+        WorldRecord("endpoints", 1, config, 3, (
             _flight("expert", None, 0.0, True), _flight("irl_planner", 0, 0.7, False),
             _flight("bc", 0, 0.3, True), _flight("irl_planner", 1, 0.1, True),
             _flight("bc", 1, 0.4, True))),
-        WorldRecord("endpoints", 2, config, (
+        WorldRecord("endpoints", 2, config, 3, (
             _flight("expert", None, 0.0, False), _flight("irl_planner", 0, 0.0, True),
             _flight("bc", 0, 0.9, False))))
     comparison = transfer_report._comparison(worlds, "irl_planner")

@@ -218,7 +218,8 @@ def fly_world(family: str, index: int, world: SimConfig, rewards: PaperWorldRewa
         flights.append(fly("shortest_path", seed,
                            rollout(env, ShortestPathPolicy(env, random_state=draws))))
         flights.append(fly("random", seed, rollout(env, RandomPolicy(env, random_state=draws))))
-    return WorldRecord(family, index, world, tuple(flights))
+    destination_ues = int(env.world.tables.neighbour_ue_counts[world.destination_cell])
+    return WorldRecord(family, index, world, destination_ues, tuple(flights))
 
 
 @dataclass(frozen=True)

@@ -73,11 +73,14 @@ class Flight:
 
 @dataclass(frozen=True)
 class WorldRecord:
-    """Every flight in world ``index`` of ``family`` (its :class:`SimConfig` is ``config``)."""
+    """Every flight in world ``index`` of ``family`` (its :class:`SimConfig` is ``config``);
+    ``destination_ues``: the UEs that the BSs around the destination serve (those its
+    transmissions interfere with, eq. (7))."""
 
     family: str
     index: int
     config: SimConfig
+    destination_ues: int
     flights: tuple[Flight, ...]
 
     def of(self, method: str) -> tuple[Flight, ...]:

@@ -114,9 +114,15 @@ def _family_summary(worlds: tuple[WorldRecord, ...]) -> dict[str, Any]:
     arrived = [f.arrived for f in expert]
     irl = {a: [f.gap for w, e in zip(worlds, expert) if e.arrived == a for f in w.of(
         "irl_planner")] for a in (True, False)}
+    dense = {a: [w.destination_ues for w, e in zip(worlds, expert) if e.arrived == a]
+             for a in (True, False)}
     return {
         "worlds": len(worlds),
         "learner_worlds": len(learner_worlds),
+        "hop_limit": {"median": float(np.median([w.config.hop_limit for w in worlds]))},
+        "destination_ues_where_expert": {
+            "arrives": float(np.median(dense[True])) if dense[True] else None,
+            "does_not_arrive": float(np.median(dense[False])) if dense[False] else None},
         "expert_arrives": _any_count(sum(arrived), len(arrived)),
         "fewest_moves": {"median": float(np.median(hops)), "min": int(min(hops)),
                          "max": int(max(hops))},
@@ -154,6 +160,14 @@ def _reading(family: str, summary: dict[str, Any]) -> list[str]:
              f"{_any_count_text(summary['expert_arrives'])} of the worlds (fewest moves from source "
              f"to destination: median {summary['fewest_moves']['median']:g}, "
              f"{summary['fewest_moves']['min']}-{summary['fewest_moves']['max']})."]
+    dense = summary["destination_ues_where_expert"]
+    if dense["arrives"] is not None and dense["does_not_arrive"] is not None:
+        denser = dense["does_not_arrive"] > dense["arrives"]
+        lines.append(f"Where it arrives, the BSs around the destination serve a median of "
+                     f"{dense['arrives']:g} UEs; where it does not, {dense['does_not_arrive']:g}"
+                     + (": a destination in a dense neighbourhood costs interference on the "
+                        "last hops that the success feature does not pay back under the "
+                        "expert's weights." if denser else "."))
     verdict = against["irl_planner"]["beats_bc"]
     word = {"agree": "beats", "differ": "does not beat",
             "undecided": "cannot be told apart from"}[verdict["verdict"]]
