@@ -25,7 +25,8 @@ from ..sim.world_families import FAMILIES, unseen_worlds
 from .playback import figure_png
 from .view import WidgetView
 
-__all__ = ["TransferWorlds", "TransferWorldsView", "MAX_LIVE_WORLDS"]
+__all__ = ["TransferWorlds", "TransferWorldsView", "TransferRerunView",
+           "rerun_table_html", "MAX_LIVE_WORLDS"]
 
 MAX_LIVE_WORLDS = 40
 """The most worlds :meth:`TransferWorlds.rerun` flies (live, in the notebook)."""
@@ -115,6 +116,44 @@ class TransferWorlds:
         config = self.config.replace(families=(self.family,), n_worlds=int(n_worlds),
                                      n_learner_worlds=0)
         return run_transfer(config, rewards=self.rewards)
+
+
+def rerun_table_html(result: TransferResult) -> str:
+    """Each method's median gap and arrivals where the world's expert arrives, over the
+    worlds and seeds of ``result`` (an HTML table)."""
+    from ..reproduce.transfer_report import transfer_summary
+
+    rows = []
+    for family, entry in transfer_summary(result)["families"].items():
+        for method, scores in entry["methods"].items():
+            where = scores["arrives_where_expert_does"]
+            rows.append(f"<tr><td>{family}</td><td>{TRANSFER_LABELS[method]}</td>"
+                        f"<td>{scores['gap']['median']:.3f}</td>"
+                        f"<td>{where['k']}/{where['n']}</td></tr>")
+    return ("<table><tr><th>family</th><th>method</th><th>median gap</th><th>arrives where "
+            "the expert does</th></tr>" + "".join(rows) + "</table>")
+
+
+class TransferRerunView(WidgetView):
+    """``display(TransferRerunView(controls))``: how many of the chosen family's worlds to
+    fly again, a button that flies them (no learners), and their table."""
+
+    def __init__(self, controls: TransferWorlds, n_worlds: int = 5) -> None:
+        import ipywidgets as W
+
+        self.controls = controls
+        self.n_worlds = W.IntSlider(value=n_worlds, min=1, max=MAX_LIVE_WORLDS,
+                                    description="worlds")
+        self.run = W.Button(description="fly them", tooltip="the chosen family's first worlds, "
+                            "every method but the learners")
+        self.table = W.HTML()
+        self.result: TransferResult | None = None
+        self.run.on_click(lambda _: self.fly())
+        self.widget = W.VBox([W.HBox([self.n_worlds, self.run]), self.table])
+
+    def fly(self) -> None:
+        self.result = self.controls.rerun(self.n_worlds.value)
+        self.table.value = rerun_table_html(self.result)
 
 
 class TransferWorldsView(WidgetView):
