@@ -259,8 +259,9 @@ def run_transfer(config: TransferConfig | None = None, *, progress: bool = False
                                                          config.world_seed))]
     # the worlds with learners first: they take longest
     order = sorted(range(len(tasks)), key=lambda t: not tasks[t][3])
-    done = run_in_workers([delayed(interruptible)(fly_world, *tasks[t][:3], rewards, config,
-                                                  tasks[t][3]) for t in order], config.n_jobs, config.scheduler,
+    calls = [delayed(interruptible)(fly_world, *tasks[t][:3], rewards, config, tasks[t][3])
+             for t in order]
+    done = run_in_workers(calls, config.n_jobs, config.scheduler,
                           progress="worlds" if progress else None)
     records: list[WorldRecord | None] = [None] * len(tasks)
     for t, record in zip(order, done):

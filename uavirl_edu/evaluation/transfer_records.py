@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 from ..sim.config import SimConfig
 
-__all__ = ["TRANSFER_LABELS", "TRANSFER_COLOURS", "TRANSFER_METHODS", "LEARNER_METHODS", "Flight", "WorldRecord"]
+__all__ = ["TRANSFER_LABELS", "TRANSFER_COLOURS", "TRANSFER_METHODS", "LEARNER_METHODS",
+           "Flight", "WorldRecord"]
 
 TRANSFER_LABELS = {
     "expert": "the new world's expert",

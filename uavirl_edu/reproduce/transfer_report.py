@@ -32,7 +32,8 @@ from .claims import VERDICT_RULE
 from .counts import (UNDECIDED, _count, count_text, count_verdict, fmt_number,
                      markdown_table)
 
-__all__ = ["REWARD_METHODS", "GAP_TOLERANCE", "TRANSFER_FILES", "transfer_summary", "transfer_markdown",
+__all__ = ["REWARD_METHODS", "GAP_TOLERANCE", "TRANSFER_FILES", "transfer_summary",
+           "transfer_markdown",
            "transfer_figures", "write_transfer", "transfer", "load_transfer_summary"]
 
 REWARD_METHODS = ("irl_planner", "maxent_planner", "irl_dqn_markov", "maxent_dqn_markov",
@@ -157,8 +158,8 @@ def _reading(family: str, summary: dict[str, Any]) -> list[str]:
     methods, against = summary["methods"], summary["against_bc"]
     irl, bc = methods["irl_planner"], methods["bc"]
     lines = [f"In `{family}` the world's own expert arrives in "
-             f"{_any_count_text(summary['expert_arrives'])} of the worlds (fewest moves from source "
-             f"to destination: median {summary['fewest_moves']['median']:g}, "
+             f"{_any_count_text(summary['expert_arrives'])} of the worlds (fewest moves from "
+             f"source to destination: median {summary['fewest_moves']['median']:g}, "
              f"{summary['fewest_moves']['min']}-{summary['fewest_moves']['max']})."]
     dense = summary["destination_ues_where_expert"]
     if dense["arrives"] is not None and dense["does_not_arrive"] is not None:
@@ -172,8 +173,9 @@ def _reading(family: str, summary: dict[str, Any]) -> list[str]:
     word = {"agree": "beats", "differ": "does not beat",
             "undecided": "cannot be told apart from"}[verdict["verdict"]]
     lines.append(
-        f"Algorithm 1's reward, planned exactly, has median gap {fmt_number(irl['gap']['median'], 3)}"
-        f" (equal to the expert in {irl['gap']['zero']}/{irl['flights']} flights) against BC's "
+        f"Algorithm 1's reward, planned exactly, has median gap "
+        f"{fmt_number(irl['gap']['median'], 3)} (equal to the expert in "
+        f"{irl['gap']['zero']}/{irl['flights']} flights) against BC's "
         f"{fmt_number(bc['gap']['median'], 3)}: it {word} BC (lower gap in "
         f"{_any_count_text(verdict)} of the pairs that differ).")
     where = summary["irl_planner_gap_where_expert"]
@@ -214,7 +216,8 @@ def transfer_markdown(summary: dict[str, Any], command: str = "python -m uavirl_
         lines += [f"## {family}", ""]
         rows = [[TRANSFER_LABELS[m], s["flights"],
                  f"{fmt_number(s['gap']['median'], 3)} [{fmt_number(s['gap']['q1'], 3)}-"
-                 f"{fmt_number(s['gap']['q3'], 3)}]", _any_count_text(s["arrives_where_expert_does"]),
+                 f"{fmt_number(s['gap']['q3'], 3)}]",
+                 _any_count_text(s["arrives_where_expert_does"]),
                  fmt_number(s["throughput_mbps"], 3), fmt_number(s["interference_mw"], 3)]
                 for m, s in entry["methods"].items()]
         lines += markdown_table(["method", "flights", "gap: median [quartiles]",

@@ -9,7 +9,6 @@ comparison (throughput, interference, distance) and summarises each method in a 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -17,8 +16,7 @@ from matplotlib.figure import Figure
 from ..evaluation import METHOD_LABELS, METHODS, SCENARIOS, STEP_METRICS, ExperimentResult
 from ..plots.section4 import plot_step_metric
 from ..reproduce import arrival_summary
-from .playback import figure_png
-from .view import WidgetView
+from .view import RedrawnView
 
 __all__ = ["EvaluationControls", "EvaluationControlsApp"]
 
@@ -92,7 +90,7 @@ class EvaluationControls:
                 "<th>optimality gap (return)</th></tr>" + body + "</table>")
 
 
-class EvaluationControlsApp(WidgetView):
+class EvaluationControlsApp(RedrawnView):
     """``display(EvaluationControlsApp(result))``: scenario, channel and method pickers, the
     per-step comparison and the summary table."""
 
@@ -119,17 +117,4 @@ class EvaluationControlsApp(WidgetView):
                               self.message, self.image, self.table])
         self.redraw()
 
-    def _then_redraw(self, setter: Any, change: dict) -> None:
-        try:
-            setter(change["new"])
-        except ValueError as err:  # e.g. every method deselected: keep the last selection
-            self.message.value = f"<b>{err}</b>"
-            return
-        self.message.value = ""
-        self.redraw()
-
-    def redraw(self) -> None:
-        self.controls.draw(self.figure)
-        self.image.value = figure_png(self.figure)
-        self.table.value = self.controls.table_html()
 

@@ -22,8 +22,7 @@ from ..evaluation.transfer_records import TRANSFER_LABELS, WorldRecord
 from ..plots.transfer import plot_transfer_flights
 from ..sim.world import World
 from ..sim.world_families import FAMILIES, unseen_worlds
-from .playback import figure_png
-from .view import WidgetView
+from .view import RedrawnView, WidgetView
 
 __all__ = ["TransferWorlds", "TransferWorldsView", "TransferRerunView",
            "rerun_table_html", "MAX_LIVE_WORLDS"]
@@ -156,7 +155,7 @@ class TransferRerunView(WidgetView):
         self.table.value = rerun_table_html(self.result)
 
 
-class TransferWorldsView(WidgetView):
+class TransferWorldsView(RedrawnView):
     """``display(TransferWorldsView(TransferWorlds(rewards)))``: the family, the world, the
     seed and the learners, the map with every flight and its table."""
 
@@ -182,16 +181,3 @@ class TransferWorldsView(WidgetView):
                               self.message, W.HBox([self.image, self.table])])
         self.redraw()
 
-    def _then_redraw(self, setter: Any, change: dict) -> None:
-        try:
-            setter(change["new"])
-        except ValueError as error:
-            self.message.value = f"<b>{error}</b>"
-            return
-        self.message.value = ""
-        self.redraw()
-
-    def redraw(self) -> None:
-        self.controls.draw(self.figure)
-        self.image.value = figure_png(self.figure)
-        self.table.value = self.controls.table_html()

@@ -13,7 +13,9 @@ from typing import Any
 
 import ipywidgets as W
 
-__all__ = ["WidgetView", "snapshot_png"]
+from .playback import figure_png
+
+__all__ = ["WidgetView", "RedrawnView", "snapshot_png"]
 
 
 def _images(widget: W.Widget) -> Iterator[W.Image]:
@@ -42,3 +44,30 @@ class WidgetView:
         if png is not None:
             bundle["image/png"] = base64.b64encode(png).decode("ascii")
         return bundle
+
+
+class RedrawnView(WidgetView):
+    """A panel over a controller with ``draw(figure)`` and ``table_html()``: each widget
+    change calls a setter of the controller (:meth:`_then_redraw`), then the figure
+    (``self.image``) and the table (``self.table``) are drawn again; a setter's ValueError
+    shows in ``self.message`` instead, and the last good state stays."""
+
+    controls: Any
+    figure: Any
+    image: W.Image
+    table: W.HTML
+    message: W.HTML
+
+    def _then_redraw(self, setter: Any, change: dict) -> None:
+        try:
+            setter(change["new"])
+        except ValueError as error:
+            self.message.value = f"<b>{error}</b>"
+            return
+        self.message.value = ""
+        self.redraw()
+
+    def redraw(self) -> None:
+        self.controls.draw(self.figure)
+        self.image.value = figure_png(self.figure)
+        self.table.value = self.controls.table_html()
