@@ -199,6 +199,20 @@ def test_paper_dqn_flag_adds_the_paper_dqn(tmp_path, capsys, monkeypatch):
     assert config.n_runs == 25 and config.budget.qlearning_episodes == 10_000
 
 
+def test_scheduler_reaches_the_experiment_and_not_the_command_line(tmp_path, capsys,
+                                                                   monkeypatch):
+    seen = {}
+
+    def interrupted(config, progress=True):
+        seen["config"] = config
+        raise KeyboardInterrupt
+    monkeypatch.setattr(reproduce_module, "run_experiment", interrupted)
+    assert main(["reproduce", "--fast", "--quiet", "--scheduler", "tcp://127.0.0.1:8786",
+                 "--out", str(tmp_path)]) == 130
+    assert seen["config"].scheduler == "tcp://127.0.0.1:8786"
+    assert "scheduler" not in reproduce_module.reproduce_command_line(fast=True)
+
+
 def test_reproduce_help_names_the_budgets():
     done = subprocess.run([sys.executable, "-m", "uavirl_edu", "reproduce", "--help"],
                           capture_output=True, text=True, check=True)
