@@ -68,7 +68,9 @@ def test_the_view_drives_the_controller_and_shows_an_error_instead_of_raising(re
 
 def test_the_rerun_flies_the_familys_first_worlds(rewards):
     worlds = TransferWorlds(rewards, CONFIG, family="endpoints")
-    rerun = TransferRerunView(worlds, n_worlds=2)
+    rerun = TransferRerunView(worlds, n_worlds=1)
+    assert len(rerun.result.worlds) == 1 and bytes(rerun.image.value)  # flown at once
+    rerun.n_worlds.value = 2
     rerun.run.click()
     assert [(w.family, w.index) for w in rerun.result.worlds] == [("endpoints", 0),
                                                                  ("endpoints", 1)]

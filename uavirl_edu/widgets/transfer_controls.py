@@ -19,9 +19,10 @@ from .._internal.checks import is_integer
 from ..evaluation.transfer import (PaperWorldRewards, TransferConfig, TransferResult,
                                    fly_world, run_transfer)
 from ..evaluation.transfer_records import TRANSFER_LABELS, WorldRecord
-from ..plots.transfer import plot_transfer_flights
+from ..plots.transfer import plot_transfer_flights, plot_transfer_gaps
 from ..sim.world import World
 from ..sim.world_families import FAMILIES, unseen_worlds
+from .playback import figure_png
 from .view import RedrawnView, WidgetView
 
 __all__ = ["TransferWorlds", "TransferWorldsView", "TransferRerunView",
@@ -135,24 +136,34 @@ def rerun_table_html(result: TransferResult) -> str:
 
 class TransferRerunView(WidgetView):
     """``display(TransferRerunView(controls))``: how many of the chosen family's worlds to
-    fly again, a button that flies them (no learners), and their table."""
+    fly again, a button that flies them (no learners), their gaps per method and their
+    table; the first ``n_worlds`` are flown at once."""
 
     def __init__(self, controls: TransferWorlds, n_worlds: int = 5) -> None:
         import ipywidgets as W
 
         self.controls = controls
+        self.figure = Figure(figsize=(6.5, 3.2), layout="constrained")
         self.n_worlds = W.IntSlider(value=n_worlds, min=1, max=MAX_LIVE_WORLDS,
                                     description="worlds")
         self.run = W.Button(description="fly them", tooltip="the chosen family's first worlds, "
                             "every method but the learners")
+        self.image = W.Image(format="png")
         self.table = W.HTML()
         self.result: TransferResult | None = None
         self.run.on_click(lambda _: self.fly())
-        self.widget = W.VBox([W.HBox([self.n_worlds, self.run]), self.table])
+        self.widget = W.VBox([W.HBox([self.n_worlds, self.run]), self.image, self.table])
+        self.fly()
 
     def fly(self) -> None:
-        self.result = self.controls.rerun(self.n_worlds.value)
-        self.table.value = rerun_table_html(self.result)
+        self.result = result = self.controls.rerun(self.n_worlds.value)
+        self.figure.clear()
+        plot_transfer_gaps(self.figure.subplots(),
+                           {m: [f.gap for w in result.worlds for f in w.of(m)]
+                            for m in TRANSFER_LABELS},
+                           f"{self.controls.family}: {len(result.worlds)} worlds, live")
+        self.image.value = figure_png(self.figure)
+        self.table.value = rerun_table_html(result)
 
 
 class TransferWorldsView(RedrawnView):
