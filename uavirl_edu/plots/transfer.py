@@ -31,7 +31,7 @@ def plot_transfer_gaps(ax: Axes, gaps: dict[str, Sequence[float]], title: str = 
         patch.set_alpha(0.55)
     ax.set_yticks(range(1, len(methods) + 1), [TRANSFER_LABELS[m] for m in methods],
                   fontsize=7)
-    ax.invert_yaxis()
+    ax.set_ylim(len(methods) + 0.5, 0.5)  # the first method on top (idempotent: sharey)
     ax.set_xlabel("optimality gap V*(source) - V(source), world expert's weights")
     ax.set_title(title, fontsize=9)
     ax.grid(axis="x", alpha=0.3)

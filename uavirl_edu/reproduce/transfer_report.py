@@ -241,12 +241,17 @@ def transfer_figures(result: TransferResult) -> dict[str, Figure]:
     from ..sim.world import World
 
     families = result.config.families
-    gaps = Figure(figsize=(5.2 * len(families), 4.2), layout="constrained")
-    gaps.suptitle("Optimality gap against each unseen world's expert (lower is better)")
-    for ax, family in zip(np.atleast_1d(gaps.subplots(1, len(families))), families):
+    gaps = Figure(figsize=(2.2 + 3.0 * len(families), 4.2), layout="constrained")
+    gaps.suptitle("Optimality gap against each unseen world's expert, V*(source) - V(source) "
+                  "on its weights (lower is better)")
+    axes = np.atleast_1d(gaps.subplots(1, len(families), sharey=True))
+    for k, (ax, family) in enumerate(zip(axes, families)):
         worlds = result.family(family)
         plot_transfer_gaps(ax, {m: [f.gap for w in worlds for f in w.of(m)]
                                 for m in TRANSFER_METHODS}, family)
+        ax.set_xlabel("optimality gap")
+        if k:
+            ax.tick_params(labelleft=False)
     world = Figure(figsize=(7.5, 8.5), layout="constrained")
     record = result.family(families[0])[0]
     ax = world.subplots()
