@@ -70,6 +70,18 @@ def no_experiment(monkeypatch):
     monkeypatch.setattr(reproduce_module, "run_experiment", forbidden)
 
 
+@pytest.fixture
+def seen_config(monkeypatch):
+    """The config reproduce would train, captured; the experiment stops there (Ctrl-C)."""
+    seen = {}
+
+    def interrupted(config, progress=True):
+        seen["config"] = config
+        raise KeyboardInterrupt
+    monkeypatch.setattr(reproduce_module, "run_experiment", interrupted)
+    return seen
+
+
 def _one_line_error(capsys) -> str:
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
@@ -183,14 +195,9 @@ def test_ctrl_c_exits_130_with_one_line(tmp_path, capsys, monkeypatch):
     assert not (tmp_path / "out").exists()
 
 
-def test_paper_dqn_flag_adds_the_paper_dqn(tmp_path, capsys, monkeypatch):
+def test_paper_dqn_flag_adds_the_paper_dqn(tmp_path, capsys, monkeypatch, seen_config):
     monkeypatch.delenv("UAVIRL_FAST", raising=False)  # the full budget, never run here
-    seen = {}
-
-    def interrupted(config, progress=True):
-        seen["config"] = config
-        raise KeyboardInterrupt
-    monkeypatch.setattr(reproduce_module, "run_experiment", interrupted)
+    seen = seen_config
     assert main(["reproduce", "--paper-dqn", "--quiet", "--dqn-episodes", "7",
                  "--out", str(tmp_path)]) == 130
     config = seen["config"]
@@ -200,13 +207,8 @@ def test_paper_dqn_flag_adds_the_paper_dqn(tmp_path, capsys, monkeypatch):
 
 
 def test_scheduler_reaches_the_experiment_and_not_the_command_line(tmp_path, capsys,
-                                                                   monkeypatch):
-    seen = {}
-
-    def interrupted(config, progress=True):
-        seen["config"] = config
-        raise KeyboardInterrupt
-    monkeypatch.setattr(reproduce_module, "run_experiment", interrupted)
+                                                                   seen_config):
+    seen = seen_config
     assert main(["reproduce", "--fast", "--quiet", "--scheduler", "tcp://127.0.0.1:8786",
                  "--out", str(tmp_path)]) == 130
     assert seen["config"].scheduler == "tcp://127.0.0.1:8786"

@@ -129,3 +129,9 @@ def test_the_defaults_are_the_documented_experiment():
     assert set(TRANSFER_COLOURS) == set(TRANSFER_METHODS)
     fast = TransferConfig.fast()
     assert fast.n_worlds < config.n_worlds and dataclasses.replace(fast) == fast
+
+
+def test_an_unknown_reward_is_named(rewards):
+    assert rewards.weights("maxent") is rewards.maxent
+    with pytest.raises(ValueError, match=r"reward = 'bc' is invalid: expected 'irl' or 'maxent'"):
+        rewards.weights("bc")

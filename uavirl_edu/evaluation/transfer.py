@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._internal.checks import is_integer
-from .._internal.constraints import Interval, Options, Predicate, check_value
+from .._internal.constraints import Interval, Options, Predicate, Relation, validate_params
 from .._internal.workers import check_scheduler, interruptible, run_in_workers
 from ..sim.config import SimConfig
 from ..sim.env import UAVEnv
@@ -73,6 +73,10 @@ _CONSTRAINTS = {
     "mu_form": Options(("paper", "reached")),
     "n_jobs": Interval(int, 1, None, closed="left"),
 }
+_RELATIONS = (Relation(("n_learner_worlds", "n_worlds"),
+                       lambda learners, worlds: learners <= worlds,
+                       "n_learner_worlds = {n_learner_worlds!r} is invalid: expected at most "
+                       "n_worlds = {n_worlds}"),)
 
 
 @dataclass(frozen=True)
@@ -105,11 +109,7 @@ class TransferConfig:
     scheduler: str | None = None
 
     def __post_init__(self) -> None:
-        for name, constraint in _CONSTRAINTS.items():
-            check_value(name, getattr(self, name), constraint)
-        if self.n_learner_worlds > self.n_worlds:
-            raise ValueError(f"n_learner_worlds = {self.n_learner_worlds!r} is invalid: "
-                             f"expected at most n_worlds = {self.n_worlds}")
+        validate_params(self, _CONSTRAINTS, _RELATIONS)
         check_scheduler(self.scheduler)
 
     @classmethod
@@ -139,6 +139,8 @@ class PaperWorldRewards:
 
     def weights(self, reward: str) -> NDArray[np.float64]:
         """The recovered weights of ``reward`` (``"irl"`` or ``"maxent"``), one row per seed."""
+        if reward not in ("irl", "maxent"):
+            raise ValueError(f"reward = {reward!r} is invalid: expected 'irl' or 'maxent'")
         return self.irl if reward == "irl" else self.maxent
 
 

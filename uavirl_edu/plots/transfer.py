@@ -50,26 +50,11 @@ def plot_transfer_flights(ax: Axes, world: World, record: WorldRecord, seed: int
     shown = [f for f in flown if f.seed is None or f.seed == chosen]
     shift = 0.06 * world.grid.radius_m
     for k, flight in enumerate(shown):  # offset each path a little: they often overlap
-        offset = shift * (k - (len(shown) - 1) / 2)
-        moved = _Shifted(world, offset)
-        artists += draw_path(ax, moved, flight.cells, colour=TRANSFER_COLOURS[flight.method],
+        artists += draw_path(ax, world, flight.cells, colour=TRANSFER_COLOURS[flight.method],
                              label=f"{TRANSFER_LABELS[flight.method]}: gap {flight.gap:.3f}"
                              f"{'' if flight.arrived else ', does not arrive'}",
-                             show_uav=False)
+                             show_uav=False, offset_m=shift * (k - (len(shown) - 1) / 2))
     ax.set_title(f"{record.family} world {record.index}"
                  + ("" if chosen is None else f", run {chosen}"), fontsize=9)
     return artists
 
-
-class _Shifted:
-    """``world`` with its cell centres moved by ``offset`` metres along both axes (to draw
-    overlapping paths side by side)."""
-
-    def __init__(self, world: World, offset: float) -> None:
-        self.grid = _ShiftedGrid(world.grid, offset)
-
-
-class _ShiftedGrid:
-    def __init__(self, grid: object, offset: float) -> None:
-        self.centres_m = np.asarray(grid.centres_m) + offset  # type: ignore[attr-defined]
-        self.radius_m = grid.radius_m  # type: ignore[attr-defined]

@@ -85,10 +85,12 @@ def power_radius_m(world: World, power_index: int) -> float:
 
 def draw_path(ax: Axes, world: World, cells: Sequence[int],
               power_indices: Sequence[int] | None = None, *, colour: str = "k",
-              label: str | None = None, show_uav: bool = True) -> list:
+              label: str | None = None, show_uav: bool = True, offset_m: float = 0.0) -> list:
     """The UAV's path as arrows, a circle per visited cell whose radius grows with the power,
-    and the UAV at its last cell. ``power_indices[t]`` is the power used in ``cells[t]``."""
-    centres = world.grid.centres_m
+    and the UAV at its last cell. ``power_indices[t]`` is the power used in ``cells[t]``;
+    ``offset_m`` moves the whole path by that many metres along both axes (to draw paths that
+    overlap side by side)."""
+    centres = world.grid.centres_m + offset_m
     artists: list = []
     for a, b in zip(cells[:-1], cells[1:]):
         start, end = centres[a], centres[b]
