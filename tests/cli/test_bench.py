@@ -11,6 +11,9 @@ RATES_AND_TIMES = (
     "env_steps_per_s", "world_build_100x100_s", "world_build_100x100_mib",
     "qlfa_env_steps_per_s_r1", "qlfa_env_steps_per_s_r25",
     "qlfa_batch_speedup", "dqn_updates_per_s_r1", "dqn_updates_per_s_r25", "dqn_batch_speedup",
+    "dqn_paper_updates_per_s_r25", "dqn_bare_updates_per_s_r25", "dqn_bare_gflops",
+    "float32_peak_gflops", "dqn_update_limit_per_s_r25", "dqn_updates_r25_of_bare",
+    "dqn_updates_r25_of_limit",
     "irl_qlfa_s", "irl_dqn_s", "irl_dqn_markov_s", "expert_fit_reward_ms", "expert_fit_paper_ms",
     "expert_windy_demos_per_s", "reproduce_5_runs_s", "reproduce_paper_s_extrapolated",
     "transfer_worlds_per_min_w1", "transfer_worlds_per_min_w2",
@@ -41,9 +44,22 @@ def test_derived_keys_follow_from_the_measured_ones(results):
         results["qlfa_env_steps_per_s_r25"] / results["qlfa_env_steps_per_s_r1"])
     assert results["dqn_batch_speedup"] == pytest.approx(
         results["dqn_updates_per_s_r25"] / results["dqn_updates_per_s_r1"])
+    assert results["dqn_updates_r25_of_bare"] == pytest.approx(
+        results["dqn_updates_per_s_r25"] / results["dqn_bare_updates_per_s_r25"])
+    assert results["dqn_updates_r25_of_limit"] == pytest.approx(
+        results["dqn_updates_per_s_r25"] / results["dqn_update_limit_per_s_r25"])
     assert results["reproduce_paper_s_extrapolated"] == pytest.approx(
         5 * results["reproduce_5_runs_s"])  # linear in the runs, 25 / 5
     assert results["irl_dqn_reaches_destination"] in (0.0, 1.0)
     assert results["irl_dqn_markov_reaches_destination"] in (0.0, 1.0)
     assert 1 <= results["irl_qlfa_iterations"] <= 2 and 1 <= results["irl_dqn_iterations"] <= 2
     assert 1 <= results["irl_dqn_markov_iterations"] <= 2
+
+
+def test_update_flops_counts_each_multiply_add_twice():
+    """Three forward passes of 5-30-30-36 (2,130 multiply-adds a row), the weights' gradients
+    (2,130) and the inputs' but the first layer's (1,980), over 24 rows."""
+    from uavirl_edu.cli.arithmetic_limit import update_flops
+
+    assert update_flops((5, 30, 30, 36), 24) == 2 * 24 * (3 * 2130 + 2130 + 1980)
+    assert update_flops((2, 3), 1, n_forward=1) == 2 * (6 + 6)

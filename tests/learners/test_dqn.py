@@ -95,15 +95,15 @@ def test_paper_setting_is_table_2():
 
 def test_run_of_a_batch_equals_that_run_alone(tiny_env):
     """fit_runs trains each run from its own seed and weights: run r of the batch is run r
-    trained alone, and the batch of one is fit."""
+    trained alone, bit for bit, and the batch of one is fit."""
     w = np.array([W_TINY, [0.3, -0.2, 0.8, 0.1, -0.4], -W_TINY])
     learner = DQN(n_episodes=120, **QUICK)
     batch = learner.fit_runs(tiny_env, w, [5, 6, 7])
     for run, seed in enumerate([5, 6, 7]):
         alone = clone(learner).set_params(random_state=seed).fit(tiny_env, w[run])
-        torch.testing.assert_close(flat(batch[run]), flat(alone), rtol=1e-5, atol=1e-6)
-        np.testing.assert_allclose(batch[run].episode_returns_, alone.episode_returns_,
-                                   rtol=1e-5, atol=1e-6)
+        assert torch.equal(flat(batch[run]), flat(alone))  # bit for bit
+        np.testing.assert_array_equal(batch[run].episode_returns_, alone.episode_returns_)
+        np.testing.assert_array_equal(batch[run].episode_losses_, alone.episode_losses_)
         np.testing.assert_array_equal(batch[run].weights_, w[run])
         assert batch[run].random_state == seed
         assert batch[run].n_gradient_steps_ == alone.n_gradient_steps_
@@ -246,22 +246,23 @@ def test_one_backward_gives_each_run_its_own_gradient():
 
 
 def test_replay_memory_ring_and_sampling():
-    memory = ReplayMemory(n_runs=2, capacity=4)
-    for i in range(6):
-        memory.add(np.array([0, 1]), np.array([i, i]), np.array([i, 10 + i]),
-                   np.array([i, i], dtype=float), np.array([i + 1, i + 1]),
-                   np.array([i % 2, 0]))
-    assert memory.n_added.tolist() == [6, 6]
-    assert sorted(memory.actions[0].tolist()) == [2, 3, 4, 5]  # the two oldest overwritten
+    """Transitions stored as state-action pairs; a minibatch looks up s', R(s') and done."""
+    next_state = np.array([[1, 2], [2, 0], [0, 1], [3, 3]])  # 4 states, 2 actions
+    reward = np.array([[0.0, 1.0, 2.0, 3.0], [0.0, 10.0, 20.0, 30.0]], dtype=np.float32)
+    done = np.array([0.0, 0.0, 1.0, 1.0], dtype=np.float32)
+    memory = ReplayMemory(2, 4, next_state, reward, done)
+    for i in range(6):  # run 0 in state i % 4, run 1 in state (i + 1) % 4, action i % 2
+        memory.add(np.array([i % 4, (i + 1) % 4]), np.array([i % 2, i % 2]))
+    assert memory.n_added == 6
     u = np.array([[0.0, 0.26, 0.51, 0.99], [0.0, 0.26, 0.51, 0.99]])
-    s, a, r, s_next, done = memory.sample(u)
-    assert a.shape == (2, 4) and a.dtype == np.int64
-    assert a[0].tolist() == memory.actions[0].tolist()  # floor(u * 4) = rows 0, 1, 2, 3
-    assert (a[1] - a[0]).tolist() == [10] * 4
-    np.testing.assert_array_equal(s_next[0], a[0] + 1)
-    memory.add(np.array([0]), np.array([0]), np.array([7]), np.array([0.0]), np.array([0]),
-               np.array([0]))
-    assert memory.n_added.tolist() == [7, 6]
+    s, a, r, s_next, d = memory.sample(u)  # floor(u * 4) = rows 0, 1, 2, 3 of the ring
+    assert s.shape == (2, 4) and s.dtype == np.int64 and r.dtype == np.float32
+    np.testing.assert_array_equal(s[0], [0, 1, 2, 3])  # steps 4 and 5 overwrote rows 0 and 1
+    np.testing.assert_array_equal(a[0], [0, 1, 0, 1])
+    np.testing.assert_array_equal(s[1], [1, 2, 3, 0])
+    np.testing.assert_array_equal(s_next, next_state[s, a])
+    np.testing.assert_array_equal(r, np.take_along_axis(reward, s_next, axis=1))
+    np.testing.assert_array_equal(d, done[s_next])
 
 
 def test_clone_keeps_params(fitted):
@@ -372,7 +373,9 @@ def test_other_files_rejected(tmp_path):
     with pytest.raises(ValueError, match="wrong.pt.*not a DQN file"):
         DQN.load(wrong)
     pickled = tmp_path / "pickled.pt"
-    torch.save({"format": "uavirl_edu.DQN", "obj": ReplayMemory(1, 1)}, pickled)
+    memory = ReplayMemory(1, 1, np.zeros((1, 1), dtype=np.int64),
+                          np.zeros((1, 1), dtype=np.float32), np.zeros(1, dtype=np.float32))
+    torch.save({"format": "uavirl_edu.DQN", "obj": memory}, pickled)
     with pytest.raises(ValueError, match="pickled.pt.*not a readable DQN file"):
         DQN.load(pickled)  # weights_only refuses arbitrary objects
     with pytest.raises(FileNotFoundError):

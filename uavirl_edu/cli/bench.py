@@ -19,7 +19,15 @@ The keys:
 - ``dqn_updates_per_s_r1`` / ``_r25``: run-updates per second of the DQN (Algorithm 3) training
   1 and 25 runs as one batch, a run-update being one gradient step of one run (the fitted
   models' ``n_gradient_steps_`` summed over runs; learning from the first minibatch on);
-  ``dqn_batch_speedup`` = r25 / r1.
+  ``dqn_batch_speedup`` = r25 / r1; ``dqn_paper_updates_per_s_r25``: the same for
+  ``DQN.paper()``, Algorithm 3 with Table 2's values (a gradient step per move).
+- The limit, measured in the same run (:mod:`~uavirl_edu.cli.arithmetic_limit`):
+  ``dqn_bare_updates_per_s_r25`` and ``dqn_bare_gflops``, the bare PyTorch loop of the default
+  update at R = 25 (no environment, memory or bookkeeping) and the FLOP/s it reaches;
+  ``float32_peak_gflops``, a 1024 x 1024 float32 matrix product on one thread;
+  ``dqn_update_limit_per_s_r25`` = peak / FLOP of one run-update, the rate if the update's
+  arithmetic ran at the peak; ``dqn_updates_r25_of_bare`` and ``dqn_updates_r25_of_limit``,
+  the engine's r25 over each.
 - ``dqn_regret``: the normalised regret from the source (:func:`~uavirl_edu.regret.regret`; 0 =
   optimal, 1 = no better than random) of ``DQN()`` trained alone on the expert's own weights
   :data:`~uavirl_edu.expert.DEFAULT_EXPERT_WEIGHTS` for 1e4 episodes, the median over seeds
@@ -146,23 +154,36 @@ def bench_qlfa_batch(fast: bool = False) -> dict[str, float]:
 
 def bench_dqn_batch(fast: bool = False) -> dict[str, float]:
     """Run-updates per second of the DQN training R = 1 and R = 25 runs as one batch on the
-    expert's weights (gradient steps of every run counted, ``n_gradient_steps_``). The DQN
-    has its defaults but ``learning_starts`` = one minibatch (24 steps), so that gradient
-    steps fill the measured time from the start."""
+    expert's weights (gradient steps of every run counted, ``n_gradient_steps_``), with its
+    defaults and as Algorithm 3 with Table 2's values (``DQN.paper()``), both with
+    ``learning_starts`` = one minibatch (24 steps), so that gradient steps fill the measured
+    time from the start; beside them the bare update loop and the core's float32 peak
+    (:mod:`~uavirl_edu.cli.arithmetic_limit`), measured in the same run."""
     from ..learners import DQN
+    from .arithmetic_limit import bare_update_rate, peak_flops, update_flops
 
     env = UAVEnv()
     n_episodes = 40 if fast else 1_000
     DQN(n_episodes=4, learning_starts=1).fit_runs(env, _expert_weights(1), [0])  # warm-up
-    rates = {}
-    for n_runs in BATCH_RUNS:
+
+    def rate(learner: DQN, n_runs: int) -> float:
         start = time.perf_counter()
-        models = DQN(n_episodes=n_episodes, learning_starts=24).fit_runs(
-            env, _expert_weights(n_runs), list(range(n_runs)))
-        elapsed = time.perf_counter() - start
-        rates[n_runs] = sum(m.n_gradient_steps_ for m in models) / elapsed
+        models = learner.fit_runs(env, _expert_weights(n_runs), list(range(n_runs)))
+        return sum(m.n_gradient_steps_ for m in models) / (time.perf_counter() - start)
+
+    rates = {n_runs: rate(DQN(n_episodes=n_episodes, learning_starts=24), n_runs)
+             for n_runs in BATCH_RUNS}
+    paper = rate(DQN.paper(n_episodes=n_episodes, learning_starts=24), BATCH_RUNS[-1])
+    bare, bare_flops = bare_update_rate(n_runs=BATCH_RUNS[-1], seconds=0.3 if fast else 3.0)
+    peak = peak_flops(size=256 if fast else 1024)
+    limit = peak / update_flops((5, 30, 30, 36), 24)
+    r25 = rates[BATCH_RUNS[-1]]
     return {**{f"dqn_updates_per_s_r{r}": v for r, v in rates.items()},
-            "dqn_batch_speedup": rates[BATCH_RUNS[-1]] / rates[BATCH_RUNS[0]]}
+            "dqn_batch_speedup": r25 / rates[BATCH_RUNS[0]],
+            "dqn_paper_updates_per_s_r25": paper,
+            "dqn_bare_updates_per_s_r25": bare, "dqn_bare_gflops": bare_flops / 1e9,
+            "float32_peak_gflops": peak / 1e9, "dqn_update_limit_per_s_r25": limit,
+            "dqn_updates_r25_of_bare": r25 / bare, "dqn_updates_r25_of_limit": r25 / limit}
 
 
 def bench_dqn_regret(fast: bool = False) -> dict[str, float]:

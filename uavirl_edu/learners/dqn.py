@@ -31,7 +31,6 @@ in :mod:`~uavirl_edu.learners.dqn_file`. The training step (:meth:`DQN.td_target
 
 from __future__ import annotations
 
-import copy
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -53,9 +52,10 @@ from .dqn_file import load_dqn, save_dqn
 from .exploration import draw_block, exploration_rates
 from ..sim.mdp import FlatMDP, greedy_returns
 from .networks import StackedQNetwork, run_state, sequential_network, torch_threads
+from .episode_log import EpisodeLog
 from .replay import ReplayMemory
-from .runs import (EpisodeReports, FitRunsMixin, check_obs, check_run_weights, due_flights,
-                   record_episodes)
+from .training_step import TrainingStep
+from .runs import EpisodeReports, FitRunsMixin, check_obs, check_run_weights, record_episodes
 
 __all__ = ["DQN", "PAPER_DQN", "LOSSES"]
 
@@ -217,96 +217,85 @@ class DQN(FitRunsMixin, BaseEstimator):
         obs = torch.from_numpy(encoding.table(env).astype(np.float32))  # what s shows the net
         reward = (mdp.phi @ w.T).T.astype(np.float32)  # [run, s]: w_r . phi(s)
         # where Q+ = R: the end of every episode, or (bootstrap) the destination only
-        no_bootstrap = mdp.done if self.truncation == "terminal" else mdp.at_destination
+        no_bootstrap = (mdp.done if self.truncation == "terminal"
+                        else mdp.at_destination).astype(np.float32)
         n_actions, runs = mdp.n_actions, np.arange(n_runs)
 
         q_network = StackedQNetwork(obs.shape[1], self.hidden_sizes, n_actions, generators)
-        use_target = bool(self.target_update)
-        target_network = copy.deepcopy(q_network)  # frozen between copies (if use_target)
-        optimizer = torch.optim.Adam(q_network.parameters(), lr=self.learning_rate, fused=True)
-        memory = ReplayMemory(n_runs, self.buffer_size)
+        training_step = TrainingStep(q_network, obs, gamma=self.gamma, loss=self.loss,
+                                     learning_rate=self.learning_rate,
+                                     target_update=self.target_update, double_q=self.double_q)
+        memory = ReplayMemory(n_runs, self.buffer_size, mdp.next_state, reward, no_bootstrap)
         epsilon = exploration_rates(n_episodes, self.epsilon_min, self.exploration_fraction)
         paper_start = n_episodes // 10 * hop_limit  # NUM_EPS/10 episodes at the hop limit
         learning_starts = (paper_start if self.learning_starts is None
                            else min(self.learning_starts, n_episodes * hop_limit // 10))
+        log = EpisodeLog(n_runs, n_episodes, hop_limit, mdp.start, mdp.done, reward)
+        obs_array = obs.numpy()
+        greedy = lambda states: q_network.greedy_actions(obs_array[states])  # noqa: E731
 
-        returns = np.zeros((n_runs, n_episodes))
-        losses = np.full((n_runs, n_episodes), np.nan)
-        visited = np.full((n_runs, n_episodes, hop_limit + 1), -1, dtype=np.int64)
         final: list[dict[str, torch.Tensor] | None] = [None] * n_runs
         best_return = np.full(n_runs, -np.inf)
         best_episode = np.zeros(n_runs, dtype=np.int64)
-        n_updates = np.zeros(n_runs, dtype=np.int64)  # gradient steps in the current episode
-        updates_of_run = np.zeros(n_runs, dtype=np.int64)
         s = np.full(n_runs, mdp.start)  # Reset UAV()
-        episode = np.zeros(n_runs, dtype=np.int64)
-        step_in_episode = np.zeros(n_runs, dtype=np.int64)
-        loss_sum = np.zeros(n_runs)
-        visited[:, 0, 0] = mdp.start
-        active = np.ones(n_runs, dtype=bool)
+        episode = np.zeros(n_runs, dtype=np.int64)  # episodes finished (a finished run steps on)
+        explore_rate = epsilon[episode]
+        reached = np.zeros((_BLOCK_STEPS, n_runs), dtype=np.int64)  # this block's steps
+        losses = np.zeros((_BLOCK_STEPS, n_runs), dtype=np.float32)
+        trained = np.zeros(_BLOCK_STEPS, dtype=bool)
         gradient_steps = 0
 
+        def write_block(n_steps: int) -> None:
+            log.write(reached[:n_steps].T, np.broadcast_to(trained[:n_steps], (n_runs, n_steps)),
+                      losses[:n_steps].T)
+            reports.update(np.minimum(log.episode, n_episodes), log.returns)
+
         for t in range(n_episodes * hop_limit):  # global step: every run steps once
-            if t % _BLOCK_STEPS == 0:  # each run's random numbers, in blocks
+            k = t % _BLOCK_STEPS
+            if k == 0:  # each run's random numbers, in blocks; the last block recorded
+                if t:
+                    write_block(_BLOCK_STEPS)
                 draws = [draw_block(rng, n_actions, _BLOCK_STEPS, self.batch_size)
                          for rng in rngs]
-                explore_u, random_a, batch_u = (np.stack(d) for d in zip(*draws))
-            k = t % _BLOCK_STEPS
-            live = runs[active]
-            # epsilon-greedy action of every live run
-            with torch.no_grad():
-                greedy = q_network(obs[s][:, None, :])[:, 0].argmax(dim=1).numpy()
-            explore = explore_u[:, k] < epsilon[np.minimum(episode, n_episodes - 1)]
-            a = np.where(explore, random_a[:, k], greedy)
+                explore_u, random_a, batch_u = (np.stack(d, axis=1) for d in zip(*draws))
+                trained[:] = False
+            # epsilon-greedy action of every run
+            a = np.where(explore_u[k] < explore_rate, random_a[k], greedy(s))
+            memory.add(s, a)
             s_next = mdp.next_state[s, a]
-            r = reward[runs, s_next]
-            memory.add(live, s[live], a[live], r[live], s_next[live],
-                       no_bootstrap[s_next[live]].astype(np.float32))
-            step_in_episode[live] += 1
-            visited[live, episode[live], step_in_episode[live]] = s_next[live]
-            returns[live, episode[live]] += r[live]
+            reached[k] = s_next
 
             if t >= learning_starts and (t + 1) % self.train_frequency == 0:
-                loss_sum[live] += self._gradient_step(q_network, target_network, optimizer,
-                                                      memory, batch_u[:, k], obs)[live]
-                n_updates[live] += 1
-                updates_of_run[live] += 1
+                losses[k] = training_step(memory.sample(batch_u[k]))
+                trained[k] = True
                 gradient_steps += 1
-                if use_target and gradient_steps % self.target_update == 0:
-                    target_network.load_state_dict(q_network.state_dict())
+                if training_step.use_target and gradient_steps % self.target_update == 0:
+                    training_step.copy_target()
 
-            ended = live[mdp.done[s_next[live]]]
-            s = np.where(active, s_next, s)
-            for run in ended:  # episode over: reset, or the run is done
-                e = episode[run]
-                if n_updates[run]:
-                    losses[run, e] = loss_sum[run] / n_updates[run]
-                loss_sum[run] = n_updates[run] = 0
-                episode[run] += 1
-                step_in_episode[run] = 0
-                s[run] = mdp.start
-                if episode[run] < n_episodes:
-                    visited[run, episode[run], 0] = mdp.start
-                else:
-                    active[run] = False
-                    if self.eval_every is None:
-                        final[run], best_episode[run] = run_state(q_network, run), e
-            due = due_flights(ended, episode, self.eval_every, n_episodes)
-            if due.size:  # fly the greedy policies; keep each run's best network so far
-                with torch.no_grad():
-                    flown = greedy_returns(mdp, reward, lambda states: q_network(
-                        obs[states][:, None, :])[:, 0].argmax(dim=1).numpy(), self.gamma,
-                        hop_limit)
-                for run in due:
-                    if flown[run] > best_return[run]:
+            ended = mdp.done[s_next]
+            s = np.where(ended, mdp.start, s_next)
+            if not ended.any():
+                continue
+            episode += ended  # episode over: reset, or the run is done
+            explore_rate = epsilon[np.minimum(episode, n_episodes - 1)]
+            last = ended & (episode == n_episodes)
+            if self.eval_every is None:
+                for run in np.flatnonzero(last):
+                    final[run], best_episode[run] = run_state(q_network, run), n_episodes - 1
+            else:  # fly the greedy policies; keep each run's best network so far
+                due = np.flatnonzero(ended & (episode <= n_episodes) & (
+                    (episode % self.eval_every == 0) | last))
+                if due.size:
+                    flown = greedy_returns(mdp, reward, greedy, self.gamma, hop_limit)
+                    for run in due[flown[due] > best_return[due]]:
                         best_return[run], best_episode[run] = flown[run], episode[run] - 1
                         final[run] = run_state(q_network, run)
-            reports.update(episode, returns)
-            if not active.any():
+            if episode.min() >= n_episodes:
                 break
-        return {"final": final, "returns": returns, "losses": losses, "encoding": encoding,
-                "visited": visited, "gradient_steps": updates_of_run,
-                "best_episode": best_episode}
+        write_block(k + 1)
+        return {"final": final, "returns": log.returns, "losses": log.losses,
+                "encoding": encoding, "visited": log.visited,
+                "gradient_steps": log.gradient_steps, "best_episode": best_episode}
 
     def td_targets(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
                    rewards: torch.Tensor, next_obs: torch.Tensor,
@@ -336,17 +325,6 @@ class DQN(FitRunsMixin, BaseEstimator):
         old_val = q_network(obs).gather(2, a[..., None])[..., 0]
         loss_fn = F.mse_loss if self.loss == "mse" else F.smooth_l1_loss
         return td_target, loss_fn(old_val, td_target, reduction="none").mean(dim=1)
-
-    def _gradient_step(self, q_network: StackedQNetwork, target_network: StackedQNetwork,
-                       optimizer: torch.optim.Optimizer, memory: ReplayMemory,
-                       uniforms: NDArray[np.float64], obs: torch.Tensor) -> NDArray[np.float64]:
-        """One Adam step on every run's minibatch loss (eq. (29)); returns each run's loss."""
-        batch = [torch.from_numpy(x) for x in memory.sample(uniforms)]
-        _, run_losses = self.minibatch_losses(q_network, target_network, batch, obs)
-        optimizer.zero_grad()
-        run_losses.sum().backward()  # each run's gradient is its own loss's
-        optimizer.step()
-        return run_losses.detach().numpy().astype(float)
 
     def _fitted_run(self, run: int, env: UAVEnv, w: NDArray[np.float64],
                     random_state: Any, state: dict[str, Any]) -> "DQN":

@@ -3,13 +3,15 @@
 5 features phi(s) of eq. (11) -> 30 -> 30 -> 36 joint action values Q(s, .), ReLU hidden
 layers and a linear output layer; the input is the Markov observation instead (31 numbers in
 the default world, :mod:`~uavirl_edu.sim.observations`) when the DQN reads that.
-:class:`StackedQNetwork` holds one such network per run, so one batched forward pass and one
-``loss.backward()`` serve every run of Algorithm 3.
+:class:`StackedQNetwork` holds one such network per run, so one batched forward pass serves
+every run of Algorithm 3. All its parameters live in one flat tensor, so that one Adam step
+moves every layer of every run (:mod:`~uavirl_edu.learners.training_step`).
 """
 
 from __future__ import annotations
 
 import contextlib
+import math
 from collections.abc import Iterator, Sequence
 
 import numpy as np
@@ -17,6 +19,10 @@ import torch
 from torch import nn
 
 __all__ = ["StackedQNetwork", "run_state", "sequential_network", "torch_threads"]
+
+_VECTOR = 64
+"""The flat parameter tensor's length is a multiple of this many float32 (a cache line's 16,
+four times)."""
 
 
 class StackedQNetwork(nn.Module):
@@ -26,6 +32,10 @@ class StackedQNetwork(nn.Module):
     forward pass maps observations (R, B, n_features) to action values (R, B, n_actions)
     with one ``torch.baddbmm`` per layer. Run r's weights are drawn from ``generators[r]``
     with PyTorch's ``nn.Linear`` rule, U(-1/sqrt(fan_in), 1/sqrt(fan_in)).
+
+    Every weight and bias is a view of one flat tensor, :attr:`flat` (layer by layer, each
+    layer's weights then its biases); :attr:`layers` holds the same views as plain tensors,
+    for the no-gradient passes of the training loop.
     """
 
     def __init__(self, n_features: int, hidden_sizes: tuple[int, ...], n_actions: int,
@@ -33,27 +43,73 @@ class StackedQNetwork(nn.Module):
         super().__init__()
         sizes = (n_features, *hidden_sizes, n_actions)
         n_runs = len(generators)
-        self.weights = nn.ParameterList()
-        self.biases = nn.ParameterList()
-        for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
-            self.weights.append(nn.Parameter(torch.empty(n_runs, fan_in, fan_out)))
-            self.biases.append(nn.Parameter(torch.empty(n_runs, 1, fan_out)))
+        shapes = [shape for fan_in, fan_out in zip(sizes[:-1], sizes[1:])
+                  for shape in ((n_runs, fan_in, fan_out), (n_runs, 1, fan_out))]
+        # padded to whole SIMD vectors, so that every element of every run takes the same
+        # path through the fused Adam kernel whatever the number of runs
+        size = sum(math.prod(shape) for shape in shapes)
+        self.flat = torch.zeros(-(-size // _VECTOR) * _VECTOR)
+        self.layers: list[tuple[torch.Tensor, torch.Tensor]] = list(zip(
+            *[iter(self.views_of(self.flat, shapes))] * 2))
+        self.weights = nn.ParameterList([nn.Parameter(w) for w, _ in self.layers])
+        self.biases = nn.ParameterList([nn.Parameter(b) for _, b in self.layers])
         # the (weight, bias) pairs as a plain list: indexing a ParameterList costs more than
         # a small layer's arithmetic
-        self._layers = list(zip(self.weights, self.biases))
+        self._parameter_layers = list(zip(self.weights, self.biases))
+        self._numpy_layers = [(w.numpy(), b.numpy()) for w, b in self.layers]
         bound = [1.0 / np.sqrt(fan_in) for fan_in in sizes[:-1]]
         with torch.no_grad():
             for run, generator in enumerate(generators):
-                for layer, (weight, bias) in enumerate(zip(self.weights, self.biases)):
+                for layer, (weight, bias) in enumerate(self.layers):
                     weight[run].uniform_(-bound[layer], bound[layer], generator=generator)
                     bias[run].uniform_(-bound[layer], bound[layer], generator=generator)
 
+    @staticmethod
+    def views_of(flat: torch.Tensor, shapes: Sequence[tuple[int, ...]]) -> list[torch.Tensor]:
+        """Consecutive views of ``flat`` with the given shapes."""
+        views, offset = [], 0
+        for shape in shapes:
+            size = math.prod(shape)
+            views.append(flat[offset:offset + size].view(shape))
+            offset += size
+        return views
+
+    @property
+    def shapes(self) -> list[tuple[int, ...]]:
+        """The shapes of the views of :attr:`flat`, in order."""
+        return [tuple(t.shape) for layer in self.layers for t in layer]
+
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        *hidden, (weight, bias) = self._layers
+        *hidden, (weight, bias) = self._parameter_layers
         h = obs
         for w, b in hidden:
             h = torch.relu(torch.baddbmm(b, h, w))
         return torch.baddbmm(bias, h, weight)  # linear output layer
+
+    def hidden_activations(self, obs: torch.Tensor) -> list[torch.Tensor]:
+        """The input and each hidden layer's output (R, B, width), without a gradient."""
+        activations = [obs]
+        for w, b in self.layers[:-1]:
+            activations.append(torch.baddbmm(b, activations[-1], w).relu_())
+        return activations
+
+    def output(self, hidden: torch.Tensor) -> torch.Tensor:
+        """Q(s, .) (R, B, n_actions) from the last hidden layer's output, without a gradient."""
+        weight, bias = self.layers[-1]
+        return torch.baddbmm(bias, hidden, weight)
+
+    def q_values(self, obs: torch.Tensor) -> torch.Tensor:
+        """Q(s, .) of observations (R, B, n_features), without a gradient."""
+        return self.output(self.hidden_activations(obs)[-1])
+
+    def greedy_actions(self, obs: np.ndarray) -> np.ndarray:
+        """Each run's greedy action (eq. (24)) for its one observation, ``obs`` (R, n_features)
+        float32, computed in NumPy on the same storage (a batch of one costs less there)."""
+        h = obs[:, None, :]
+        *hidden, (weight, bias) = self._numpy_layers
+        for w, b in hidden:
+            h = np.maximum(np.matmul(h, w) + b, 0.0)
+        return (np.matmul(h, weight) + bias)[:, 0].argmax(axis=1)
 
     def sequential(self, run: int) -> nn.Sequential:
         """Run ``run``'s network as a plain ``nn.Sequential`` of ``nn.Linear`` and ``nn.ReLU``."""
@@ -71,7 +127,7 @@ def sequential_network(state: dict[str, torch.Tensor]) -> nn.Sequential:
     layers: list[nn.Module] = []
     for layer in range(len(state) // 2):
         weight, bias = state[f"weights.{layer}"], state[f"biases.{layer}"]
-        linear = nn.Linear(weight.shape[0], weight.shape[1])
+        linear = nn.utils.skip_init(nn.Linear, weight.shape[0], weight.shape[1])
         with torch.no_grad():
             linear.weight.copy_(weight.T)
             linear.bias.copy_(bias[0])

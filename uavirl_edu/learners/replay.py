@@ -9,34 +9,36 @@ __all__ = ["ReplayMemory"]
 
 
 class ReplayMemory:
-    """The replay memories of Algorithm 3 for R runs: each run's last ``capacity``
-    transitions ``(s, a, R(s'), s', done)`` in a ring, states stored by their index in the
-    flat MDP (``phi[s]`` is looked up when a minibatch is drawn)."""
+    """The replay memories of Algorithm 3 for R runs that step in lockstep: each run's last
+    ``capacity`` transitions in a ring.
 
-    def __init__(self, n_runs: int, capacity: int) -> None:
-        self.capacity = capacity
-        self.states = np.zeros((n_runs, capacity), dtype=np.int64)
-        self.actions = np.zeros((n_runs, capacity), dtype=np.int64)
-        self.rewards = np.zeros((n_runs, capacity), dtype=np.float32)
-        self.next_states = np.zeros((n_runs, capacity), dtype=np.int64)
-        self.dones = np.zeros((n_runs, capacity), dtype=np.float32)
-        self.n_added = np.zeros(n_runs, dtype=np.int64)
+    The MDP is deterministic and its reward a function of the state reached, so a transition
+    ``(s, a, R(s'), s', done)`` is stored as the index ``s * n_actions + a`` of its
+    state-action pair; :meth:`sample` looks up s' in ``next_state`` (n_states, n_actions), R in
+    ``reward`` (R, n_states) and done in ``done`` (n_states,)."""
 
-    def add(self, runs: NDArray[np.int64], states: NDArray, actions: NDArray, rewards: NDArray,
-            next_states: NDArray, dones: NDArray) -> None:
-        """One transition for each run in ``runs`` (the oldest row is overwritten first)."""
-        slot = self.n_added[runs] % self.capacity
-        self.states[runs, slot], self.actions[runs, slot] = states, actions
-        self.rewards[runs, slot], self.next_states[runs, slot] = rewards, next_states
-        self.dones[runs, slot] = dones
-        self.n_added[runs] += 1
+    def __init__(self, n_runs: int, capacity: int, next_state: NDArray[np.int64],
+                 reward: NDArray[np.float32], done: NDArray[np.float32]) -> None:
+        self.capacity, self.n_actions = capacity, next_state.shape[1]
+        self.next_state, self.reward, self.done = next_state.reshape(-1), reward, done
+        n_states = next_state.shape[0]  # s and a of each pair index, looked up
+        self._state = np.repeat(np.arange(n_states), self.n_actions)
+        self._action = np.tile(np.arange(self.n_actions), n_states)
+        self.pairs = np.zeros((capacity, n_runs), dtype=np.int64)  # row: one step of all runs
+        self.n_added = 0
+        self._runs = np.arange(n_runs)
+
+    def add(self, states: NDArray[np.int64], actions: NDArray[np.int64]) -> None:
+        """One transition of every run: the state s and action a of each, (R,) (the oldest
+        row is overwritten first)."""
+        self.pairs[self.n_added % self.capacity] = states * self.n_actions + actions
+        self.n_added += 1
 
     def sample(self, uniforms: NDArray[np.float64]) -> tuple[NDArray, ...]:
         """A minibatch per run, uniformly with replacement: ``uniforms`` (R, B) in [0, 1)
         pick rows ``floor(u * size)``. Returns ``(s, a, R, s', done)``, each (R, B)."""
-        size = np.minimum(self.n_added, self.capacity)
-        rows = (uniforms * size[:, None]).astype(np.int64)
-        runs = np.arange(len(size))[:, None]
-        return (self.states[runs, rows], self.actions[runs, rows], self.rewards[runs, rows],
-                self.next_states[runs, rows], self.dones[runs, rows])
-
+        rows = (uniforms * min(self.n_added, self.capacity)).astype(np.int64)
+        pairs = self.pairs[rows, self._runs[:, None]]
+        next_states = self.next_state[pairs]
+        return (self._state[pairs], self._action[pairs],
+                self.reward[self._runs[:, None], next_states], next_states, self.done[next_states])
