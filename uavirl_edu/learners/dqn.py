@@ -54,7 +54,7 @@ from ..sim.mdp import FlatMDP, greedy_returns
 from .networks import StackedQNetwork, run_state, sequential_network, torch_threads
 from .episode_log import EpisodeLog
 from .replay import ReplayMemory
-from .training_step import TrainingStep
+from .training_step import TrainingStep, minibatch_losses
 from .runs import EpisodeReports, FitRunsMixin, check_obs, check_run_weights, record_episodes
 
 __all__ = ["DQN", "PAPER_DQN", "LOSSES"]
@@ -241,13 +241,14 @@ class DQN(FitRunsMixin, BaseEstimator):
         episode = np.zeros(n_runs, dtype=np.int64)  # episodes finished (a finished run steps on)
         explore_rate = epsilon[episode]
         reached = np.zeros((_BLOCK_STEPS, n_runs), dtype=np.int64)  # this block's steps
-        losses = np.zeros((_BLOCK_STEPS, n_runs), dtype=np.float32)
+        td_errors = np.zeros((_BLOCK_STEPS, n_runs, self.batch_size), dtype=np.float32)
         trained = np.zeros(_BLOCK_STEPS, dtype=bool)
         gradient_steps = 0
 
         def write_block(n_steps: int) -> None:
+            losses = minibatch_losses(td_errors[:n_steps], self.loss)  # (n_steps, R)
             log.write(reached[:n_steps].T, np.broadcast_to(trained[:n_steps], (n_runs, n_steps)),
-                      losses[:n_steps].T)
+                      losses.T)
             reports.update(np.minimum(log.episode, n_episodes), log.returns)
 
         for t in range(n_episodes * hop_limit):  # global step: every run steps once
@@ -266,7 +267,7 @@ class DQN(FitRunsMixin, BaseEstimator):
             reached[k] = s_next
 
             if t >= learning_starts and (t + 1) % self.train_frequency == 0:
-                losses[k] = training_step(memory.sample(batch_u[k]))
+                td_errors[k] = training_step(memory.sample(batch_u[k]))
                 trained[k] = True
                 gradient_steps += 1
                 if training_step.use_target and gradient_steps % self.target_update == 0:

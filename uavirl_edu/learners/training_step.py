@@ -30,7 +30,7 @@ import torch
 
 from .networks import StackedQNetwork
 
-__all__ = ["TrainingStep"]
+__all__ = ["TrainingStep", "minibatch_losses"]
 
 _relu_backward = torch.ops.aten.threshold_backward
 """The gradient through a ReLU: ``grad`` where the layer's output is > 0, else 0."""
@@ -59,7 +59,8 @@ class TrainingStep:
         # Adam's moments and step count (torch.optim.Adam's state, for the one flat tensor)
         self.exp_avg, self.exp_avg_sq = torch.zeros_like(network.flat), torch.zeros_like(
             network.flat)
-        self.adam_steps = torch.zeros(())
+        self._adam_steps = np.zeros((), dtype=np.float32)  # counted in NumPy, read by torch
+        self.adam_steps = torch.from_numpy(self._adam_steps)
         self.target_values: np.ndarray | None = None
         if self.use_target:
             self.copy_target()
@@ -74,8 +75,8 @@ class TrainingStep:
         self.target_values = values if self.double_q else values.max(axis=2)
 
     def __call__(self, batch: tuple[np.ndarray, ...]) -> np.ndarray:
-        """One step on ``batch = (s, a, R, s', done)`` (NumPy, each (R, B)); returns each
-        run's minibatch loss (R,)."""
+        """One step on ``batch = (s, a, R, s', done)`` (NumPy, each (R, B)); returns the TD
+        errors Q(s, a) - Q+(s, a) (R, B), whose :func:`minibatch_losses` are each run's loss."""
         s, a, r, s_next, done = batch
         n_runs, batch_size = s.shape
         rows = np.concatenate((s, s_next), axis=1) if self.online_next else s
@@ -86,23 +87,16 @@ class TrainingStep:
         q_sa = q[runs, samples, a]
 
         # lines 10-13, eq. (26): Q+ = R where done, else R + gamma * Q(s', a')
-        if not self.use_target:
-            next_q = q[:, batch_size:].max(axis=2)
-        elif self.double_q:
-            best = q[:, batch_size:].argmax(axis=2)
-            next_q = self.target_values[runs, s_next, best]
-        else:
+        if self.use_target and not self.double_q:
             next_q = self.target_values[runs, s_next]
-        td_error = q_sa - (r + self.gamma * next_q * (1.0 - done))
-
-        # eq. (29) (or Huber's loss) and its derivative in Q(s, a), each run's mean over B
-        if self.loss == "mse":
-            losses = np.square(td_error).mean(axis=1)
-            d_q_sa = td_error * np.float32(2.0 / batch_size)
         else:
-            size = np.abs(td_error)
-            losses = np.where(size < 1.0, 0.5 * np.square(td_error), size - 0.5).mean(axis=1)
-            d_q_sa = np.clip(td_error, -1.0, 1.0) / np.float32(batch_size)
+            best = q[:, batch_size:].argmax(axis=2)  # a' (argmax: the first maximum)
+            next_q = (self.target_values[runs, s_next, best] if self.use_target
+                      else q[:, batch_size:][runs, samples, best])
+        td_error = q_sa - (r + self.gamma * next_q * (1.0 - done))
+        # the derivative in Q(s, a) of each run's mean loss over B, eq. (29) or Huber's
+        d_q_sa = (td_error * np.float32(2.0 / batch_size) if self.loss == "mse"
+                  else np.clip(td_error, -1.0, 1.0) / np.float32(batch_size))
 
         # line 15: the chain rule back through the layers, then one Adam step
         d_q = np.zeros((n_runs, batch_size, q.shape[2]), dtype=np.float32)
@@ -116,12 +110,21 @@ class TrainingStep:
             torch.sum(d_out, dim=1, keepdim=True, out=d_bias)
             if layer:
                 d_out = _relu_backward(torch.bmm(d_out, weight.transpose(1, 2)), inputs, 0)
-        self.adam_steps += 1
+        self._adam_steps += 1
         torch._fused_adam_([self.network.flat], [self.gradient], [self.exp_avg],
                            [self.exp_avg_sq], [], [self.adam_steps], lr=self.learning_rate,
                            beta1=0.9, beta2=0.999, weight_decay=0.0, eps=1e-8, amsgrad=False,
                            maximize=False)
-        return losses
+        return td_error
+
+
+def minibatch_losses(td_errors: np.ndarray, loss: str) -> np.ndarray:
+    """The loss of each minibatch, the mean over its last axis (B) of the TD errors
+    ``td_errors`` squared (``"mse"``, eq. (29)) or of Huber's loss of them (``"huber"``)."""
+    if loss == "mse":
+        return np.square(td_errors).mean(axis=-1)
+    size = np.abs(td_errors)
+    return np.where(size < 1.0, 0.5 * np.square(td_errors), size - 0.5).mean(axis=-1)
 
 
 @functools.lru_cache(maxsize=8)
