@@ -191,19 +191,21 @@ def test_ctrl_c_exits_130_with_one_line(tmp_path, capsys, monkeypatch):
     assert main(["reproduce", "--fast", "--quiet", "--out", str(tmp_path / "out")]) == 130
     line = _one_line_error(capsys)
     assert line.startswith("interrupted: ") and "is as it was" in line
-    assert seen["config"].paper_methods == ("irl_qlearning_paper",)
+    assert seen["config"].paper_methods == ("irl_qlearning_paper", "irl_dqn_paper")
     assert not (tmp_path / "out").exists()
 
 
-def test_paper_dqn_flag_adds_the_paper_dqn(tmp_path, capsys, monkeypatch, seen_config):
+def test_reproduce_trains_the_paper_dqn_unless_told_not_to(tmp_path, capsys, monkeypatch,
+                                                            seen_config):
     monkeypatch.delenv("UAVIRL_FAST", raising=False)  # the full budget, never run here
     seen = seen_config
-    assert main(["reproduce", "--paper-dqn", "--quiet", "--dqn-episodes", "7",
-                 "--out", str(tmp_path)]) == 130
+    assert main(["reproduce", "--quiet", "--dqn-episodes", "7", "--out", str(tmp_path)]) == 130
     config = seen["config"]
     assert config.paper_methods == ("irl_qlearning_paper", "irl_dqn_paper")
     assert config.learners[-1] == "irl_dqn_paper" and config.budget.dqn_episodes == 7
     assert config.n_runs == 25 and config.budget.qlearning_episodes == 10_000
+    assert main(["reproduce", "--no-paper-dqn", "--quiet", "--out", str(tmp_path)]) == 130
+    assert seen["config"].paper_methods == ("irl_qlearning_paper",)
 
 
 def test_scheduler_reaches_the_experiment_and_not_the_command_line(tmp_path, capsys,
@@ -220,7 +222,7 @@ def test_reproduce_help_names_the_budgets():
                           capture_output=True, text=True, check=True)
     text = " ".join(done.stdout.split())
     assert "DQN episodes per IRL iteration (default 1e4, the paper's budget)" in text
-    assert "--paper-dqn" in text and "Algorithm 3 with Table 2's values" in text
+    assert "--no-paper-dqn" in text and "Algorithm 3 with Table 2's values" in text
 
 
 @pytest.mark.parametrize("argv, expected", [

@@ -16,10 +16,10 @@ def test_reproduce_config_budgets():
     assert full.budget == Budget() and full.channels == ("probabilistic", "los")
     assert full.budget.qlearning_episodes == full.budget.dqn_episodes == 10_000  # Table 2
     assert full.budget.irl_max_iter == 10
-    assert full.paper_methods == ("irl_qlearning_paper",)
-    assert reproduce_config(paper_dqn=True).paper_methods == ("irl_qlearning_paper",
-                                                              "irl_dqn_paper")
-    assert "irl_dqn_paper" in reproduce_config(fast=True, paper_dqn=True).learners
+    assert full.paper_methods == ("irl_qlearning_paper", "irl_dqn_paper")  # as written
+    assert reproduce_config(paper_dqn=False).paper_methods == ("irl_qlearning_paper",)
+    assert "irl_dqn_paper" in reproduce_config(fast=True).learners
+    assert "irl_dqn_paper" not in reproduce_config(fast=True, paper_dqn=False).learners
     fast = reproduce_config(fast=True).budget
     assert fast.dqn_episodes < full.budget.dqn_episodes
     assert fast.qlearning_episodes < full.budget.qlearning_episodes

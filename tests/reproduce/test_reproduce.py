@@ -134,12 +134,12 @@ def test_wilson_interval_known_values():
 
 def test_results_json_has_every_learner_with_regrets_and_counts(out_dir):
     data = json.loads((out_dir / "results.json").read_text())
-    assert data["config"]["paper_methods"] == ["irl_qlearning_paper"]
+    assert data["config"]["paper_methods"] == ["irl_qlearning_paper", "irl_dqn_paper"]
     assert "n_jobs" not in data["config"]
     for channel in ("probabilistic", "los"):
         irl = data["channels"][channel]["irl"]
         assert set(irl) == {"irl_qlearning", "irl_dqn", "irl_qlearning_markov", "irl_dqn_markov",
-                            "irl_planner", "irl_qlearning_paper"}
+                            "irl_planner", "irl_qlearning_paper", "irl_dqn_paper"}
         assert irl["irl_planner"]["episodes_per_iteration"] == 0
         assert all(r == 0.0 for runs in irl["irl_planner"]["regrets"] for r in runs)
         scenarios = data["channels"][channel]["scenarios"]
@@ -266,7 +266,7 @@ def test_results_md_has_the_learner_table_and_the_settings(out_dir):
         assert any(f"| {entry['label']} | {episodes} | {stopped} | {nominal} |" in text
                    for episodes in (0, 100, 300))
     assert "IRL + Q-learning (paper's Algorithm 2) (Table 2's values)" in text
-    assert "IRL + DQN (paper's Algorithm 3): not run; add --paper-dqn." in text
+    assert "IRL + DQN (paper's Algorithm 3) (Table 2's values)" in text
     assert "| IRL + Q-learning (paper's Algorithm 2) |" in text  # also in the method tables
 
 
@@ -417,7 +417,8 @@ def test_results_md_states_the_rule_once_and_counts_every_verdict(result):
 @pytest.mark.parametrize("kwargs, command", [
     ({}, "python -m uavirl_edu reproduce"),
     ({"fast": True, "n_runs": 3, "paper_dqn": True},
-     "python -m uavirl_edu reproduce --fast --runs 3 --paper-dqn"),
+     "python -m uavirl_edu reproduce --fast --runs 3"),
+    ({"fast": True, "paper_dqn": False}, "python -m uavirl_edu reproduce --fast --no-paper-dqn"),
     ({"fast": True, "qlearning_episodes": 50, "dqn_episodes": np.int64(20),
       "train_per_channel": True},
      "python -m uavirl_edu reproduce --fast --qlearning-episodes 50 --dqn-episodes 20 "
@@ -430,3 +431,12 @@ def test_results_md_states_the_rule_once_and_counts_every_verdict(result):
 def test_produced_by_names_every_flag_given(kwargs, command):
     from uavirl_edu.reproduce.report import reproduce_command_line
     assert reproduce_command_line(**kwargs) == command
+
+
+def test_the_settings_name_the_paper_dqn_when_it_did_not_run():
+    from uavirl_edu.evaluation.budgets import reproduce_config
+    from uavirl_edu.reproduce.report import _settings_text
+
+    without = _settings_text(reproduce_config(fast=True, paper_dqn=False))
+    assert "IRL + DQN (paper's Algorithm 3): not run; drop --no-paper-dqn." in without
+    assert "not run" not in _settings_text(reproduce_config(fast=True))

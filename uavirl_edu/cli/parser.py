@@ -106,9 +106,10 @@ def build_parser(description: str | None = None) -> argparse.ArgumentParser:
                          help="Q-learning episodes per IRL iteration (default 1e4)")
     p_repro.add_argument("--dqn-episodes", type=_positive, default=None,
                          help="DQN episodes per IRL iteration (default 1e4, the paper's budget)")
-    p_repro.add_argument("--paper-dqn", action="store_true",
-                         help="also train the paper's Algorithm 3 with Table 2's values "
-                         "(slow: a gradient step per move, 4 times the default DQN's steps)")
+    p_repro.add_argument("--no-paper-dqn", dest="paper_dqn", action="store_false",
+                         help="skip the paper's Algorithm 3 with Table 2's values (trained by "
+                         "default beside the package's DQN: a gradient step per move, 4 "
+                         "times the default DQN's steps)")
     p_repro.add_argument("--train-per-channel", action="store_true",
                          help="train the learners again in every channel (default: once per "
                          "run, flown in both channels)")

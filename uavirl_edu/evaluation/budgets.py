@@ -78,16 +78,16 @@ def dqn_panel_episodes(fast: bool | None = None) -> int:
     return 100 if (fast_mode() if fast is None else fast) else 500
 
 
-def reproduce_config(fast: bool = False, n_runs: int | None = None, *, paper_dqn: bool = False,
+def reproduce_config(fast: bool = False, n_runs: int | None = None, *, paper_dqn: bool = True,
                      **budget: Any) -> ExperimentConfig:
     """The experiment ``reproduce`` runs.
 
     Full: the paper's budget, 25 runs (seeds 0..24) on both channels, Q-learning and the DQN
     at Table 2's 1e4 training episodes per IRL iteration, at most 10 IRL iterations with
     epsilon_IRL = 0.1 (section 4.2). Beside the package's two learners it trains the
-    paper's own Q-learning setting (Algorithm 2 with Table 2's values,
-    ``"irl_qlearning_paper"``); ``paper_dqn=True`` adds the paper's Algorithm 3 with Table 2's
-    values (``"irl_dqn_paper"``), which takes far longer than every other method together.
+    paper's own learners as written: Algorithm 2 with Table 2's values
+    (``"irl_qlearning_paper"``) and, unless ``paper_dqn=False``, Algorithm 3 with Table 2's
+    values (``"irl_dqn_paper"``), which takes a gradient step per move.
     The learners of a run are trained once, in the probabilistic channel, and flown in both
     channels: on the default map the two channels' float32 observations are identical, so
     training again in the LoS channel would repeat the same computation (pass

@@ -124,12 +124,15 @@ def make_learner(method: str | registry.Method, config: ExperimentConfig) -> Any
     return method.make_learner(config.budget, gamma=config.gamma)
 
 
-def _training_cost(name: str) -> int:
-    """Rank of a task's training time: the learners on the DQN's budget (and MaxEnt IRL,
-    whose reward a DQN learns) first."""
+def _training_cost(name: str, config: ExperimentConfig) -> int:
+    """Rank of a task's training time: the DQN that takes a gradient step per move (the
+    paper's Algorithm 3), then the other learners on the DQN's budget and MaxEnt IRL (whose
+    reward a DQN learns), then the rest."""
     if name == "maxent":
         return 1
-    return 1 if registry.get(name).budget == "dqn" else 0
+    if registry.get(name).budget != "dqn":
+        return 0
+    return 2 if getattr(make_learner(name, config), "train_frequency", None) == 1 else 1
 
 
 def train_irl(setup: ChannelSetup, config: ExperimentConfig, method: str | registry.Method,
@@ -174,8 +177,9 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
 
     The IRL learners (``config.learners``): Algorithm 1 on the expert's demonstrations with
     each learner's budget; maximum causal entropy IRL and every registered ``"maxent"``
-    method on its reward (:func:`train_maxent`); each learner's runs in ``config.n_jobs``
-    batches spread over as many processes (joblib; each process runs torch on one thread);
+    method on its reward (:func:`train_maxent`); each learner's runs as one batch, the
+    learners spread over ``config.n_jobs`` processes, the slowest first (joblib; each process
+    runs torch on one thread);
     behavioural cloning: a decision tree per run on ``config.budget.bc_demonstrations`` expert
     demonstrations flown with wind probability ``config.budget.bc_wind``.
     """
@@ -184,14 +188,11 @@ def train_methods(setup: ChannelSetup, config: ExperimentConfig, seeds: Sequence
     from ..bc import BehavioralCloning
 
     seeds = list(seeds)
-    # every learner's runs in n_jobs batches, the slowest learners first; the batch a run is
-    # trained in does not change its flights or verdicts: Q-learning's run is the run alone
-    # bit for bit, the DQN's weights agree with the run alone to float32 rounding (2.1e-7 at
-    # most where measured), not bitwise
-    chunks = [list(c) for c in np.array_split(seeds, min(config.n_jobs, len(seeds))) if len(c)]
-    tasks = [(name, chunk) for name in sorted((*config.learners, "maxent"), key=_training_cost,
-                                              reverse=True)
-             for chunk in chunks]
+    # every learner's runs as one batch, the slowest learners first, spread over the
+    # processes; a run's result does not depend on the batch it is trained in (the learners'
+    # runs are the runs alone, bit for bit)
+    tasks = [(name, seeds) for name in sorted((*config.learners, "maxent"), reverse=True,
+                                              key=lambda name: _training_cost(name, config))]
     # the methods travel to the worker processes as objects: a worker's registry holds only
     # the package's own methods, not those registered at run time
     done = run_in_workers([

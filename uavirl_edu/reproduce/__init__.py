@@ -76,7 +76,7 @@ def write_results(result: ExperimentResult, out_dir: str | Path,
 
 
 def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: int | None = None,
-              paper_dqn: bool = False, progress: bool = True, scheduler: str | None = None,
+              paper_dqn: bool = True, progress: bool = True, scheduler: str | None = None,
               **budget: Any) -> ExperimentResult:
     """Run the section-4 experiment (:func:`reproduce_config`) and write its files, then
     ``timings.json`` (the seconds of each phase).

@@ -171,22 +171,23 @@ def claims_section(rows: Sequence[Claim]) -> list[str]:
             claims_markdown(rows)]
 
 
-_FLAGS = {"fast": "--fast", "n_runs": "--runs", "paper_dqn": "--paper-dqn",
+_FLAGS = {"fast": "--fast", "n_runs": "--runs", "paper_dqn": "--no-paper-dqn",
           "qlearning_episodes": "--qlearning-episodes", "dqn_episodes": "--dqn-episodes",
           "train_per_channel": "--train-per-channel"}
 """The arguments of :func:`~uavirl_edu.reproduce.reproduce` that ``python -m uavirl_edu
-reproduce`` takes as flags (a switch: the bare flag, when True)."""
+reproduce`` takes as flags (a switch: the bare flag, when it differs from the default: True,
+but ``paper_dqn`` False)."""
 
 
 def reproduce_command_line(fast: bool = False, n_runs: int | None = None,
-                           paper_dqn: bool = False, **budget: Any) -> str:
+                           paper_dqn: bool = True, **budget: Any) -> str:
     """The command that runs :func:`~uavirl_edu.reproduce.reproduce` with these arguments, for
     results.md's "Produced by": ``python -m uavirl_edu reproduce`` with a flag for each
-    argument given (``--fast``, ``--runs``, ``--paper-dqn``, then the budgets in the order
+    argument given (``--fast``, ``--runs``, ``--no-paper-dqn``, then the budgets in the order
     given); a budget that has no flag makes it the Python call instead."""
+    switches = {"fast": fast, "n_runs": n_runs, "paper_dqn": not paper_dqn or None}
     given = {key: value.item() if isinstance(value, np.generic) else value
-             for key, value in {"fast": fast, "n_runs": n_runs, "paper_dqn": paper_dqn,
-                                **budget}.items()
+             for key, value in {**switches, **budget}.items()
              if key in budget or (value is not None and value is not False)}
     if not set(given) <= set(_FLAGS):
         return "uavirl_edu.reproduce.reproduce(" + ", ".join(
@@ -275,7 +276,7 @@ def _settings_text(cfg: ExperimentConfig) -> str:
             for _, m in MARKOV_PAIRS if m in cfg.learners]
     ran += [f"{METHOD_LABELS[m]} (Table 2's values)" for m in cfg.paper_methods]
     text = "Learners that ran: " + "; ".join(ran) + "."
-    flags = {"irl_dqn_paper": "add --paper-dqn",
+    flags = {"irl_dqn_paper": "drop --no-paper-dqn",
              "irl_qlearning_paper": "add paper_methods=('irl_qlearning_paper',)"}
     for method in ("irl_qlearning_paper", "irl_dqn_paper"):
         if method not in cfg.paper_methods:
