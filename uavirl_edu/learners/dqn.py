@@ -9,17 +9,21 @@ of eq. (29) (or the Huber loss) and Adam.
 
 Runs. :meth:`DQN.fit_runs` trains R independent runs in lockstep, each with its own seed and
 its own reward weights w_r: :class:`StackedQNetwork` holds R networks as stacked weight
-tensors (R, fan_in, fan_out), so one batched forward and one ``loss.backward()`` serve them all
-and one ``optimizer.step()`` moves them all. The runs' losses are summed, so no run's
-gradient depends on another's; each run draws every random number from its own generator.
-:meth:`DQN.fit` is the batch of one.
+tensors (R, fan_in, fan_out) in one flat tensor, so that one batched forward pass serves them
+all and one Adam step moves them all. No run's gradient depends on another's, and each run
+draws every random number from its own generator: a run gives the same bits in a batch of any
+size as alone. :meth:`DQN.fit` is the batch of one.
 
 This module holds Algorithm 3's loop and the learned policy. The network of Fig. 4 is in
-:mod:`~uavirl_edu.learners.networks`, the replay memory in :mod:`~uavirl_edu.learners.replay`,
-the epsilon schedules and each run's random numbers in :mod:`~uavirl_edu.learners.exploration`,
-``fit`` and the parameters shared with Q-learning in :mod:`~uavirl_edu.learners.runs`, the file
-in :mod:`~uavirl_edu.learners.dqn_file`. The training step (:meth:`DQN.td_targets`,
-:meth:`DQN.minibatch_losses`) reads as in CleanRL's ``dqn.py``::
+:mod:`~uavirl_edu.learners.networks`, the training step (lines 7-15) with its backward pass
+written out in :mod:`~uavirl_edu.learners.training_step`, the replay memory in
+:mod:`~uavirl_edu.learners.replay`, the per-episode record in
+:mod:`~uavirl_edu.learners.episode_log`, the epsilon schedules and each run's random numbers in
+:mod:`~uavirl_edu.learners.exploration`, ``fit`` and the parameters shared with Q-learning in
+:mod:`~uavirl_edu.learners.runs`, the file in :mod:`~uavirl_edu.learners.dqn_file`. The
+training step reads, as a specification, as in CleanRL's ``dqn.py``
+(:meth:`DQN.td_targets`, :meth:`DQN.minibatch_losses`; the tests hold the training step of
+:mod:`~uavirl_edu.learners.training_step` to it)::
 
     with torch.no_grad():
         next_q = target_network(next_obs).max(dim=2).values
@@ -54,7 +58,7 @@ from ..sim.mdp import FlatMDP, greedy_returns
 from .networks import StackedQNetwork, run_state, sequential_network, torch_threads
 from .episode_log import EpisodeLog
 from .replay import ReplayMemory
-from .training_step import TrainingStep, minibatch_losses
+from .training_step import TrainingStep, regression_losses
 from .runs import EpisodeReports, FitRunsMixin, check_obs, check_run_weights, record_episodes
 
 __all__ = ["DQN", "PAPER_DQN", "LOSSES"]
@@ -246,7 +250,7 @@ class DQN(FitRunsMixin, BaseEstimator):
         gradient_steps = 0
 
         def write_block(n_steps: int) -> None:
-            losses = minibatch_losses(td_errors[:n_steps], self.loss)  # (n_steps, R)
+            losses = regression_losses(td_errors[:n_steps], self.loss)  # (n_steps, R)
             log.write(reached[:n_steps].T, np.broadcast_to(trained[:n_steps], (n_runs, n_steps)),
                       losses.T)
             reports.update(np.minimum(log.episode, n_episodes), log.returns)

@@ -49,8 +49,8 @@ class StackedQNetwork(nn.Module):
         # path through the fused Adam kernel whatever the number of runs
         size = sum(math.prod(shape) for shape in shapes)
         self.flat = torch.zeros(-(-size // _VECTOR) * _VECTOR)
-        self.layers: list[tuple[torch.Tensor, torch.Tensor]] = list(zip(
-            *[iter(self.views_of(self.flat, shapes))] * 2))
+        self._shapes = shapes
+        self.layers = self.layers_of(self.flat)
         self.weights = nn.ParameterList([nn.Parameter(w) for w, _ in self.layers])
         self.biases = nn.ParameterList([nn.Parameter(b) for _, b in self.layers])
         # the (weight, bias) pairs as a plain list: indexing a ParameterList costs more than
@@ -64,20 +64,15 @@ class StackedQNetwork(nn.Module):
                     weight[run].uniform_(-bound[layer], bound[layer], generator=generator)
                     bias[run].uniform_(-bound[layer], bound[layer], generator=generator)
 
-    @staticmethod
-    def views_of(flat: torch.Tensor, shapes: Sequence[tuple[int, ...]]) -> list[torch.Tensor]:
-        """Consecutive views of ``flat`` with the given shapes."""
+    def layers_of(self, flat: torch.Tensor) -> list[tuple[torch.Tensor, torch.Tensor]]:
+        """The (weight, bias) views of each layer in ``flat``, a tensor laid out as
+        :attr:`flat` (its gradient, say)."""
         views, offset = [], 0
-        for shape in shapes:
+        for shape in self._shapes:
             size = math.prod(shape)
             views.append(flat[offset:offset + size].view(shape))
             offset += size
-        return views
-
-    @property
-    def shapes(self) -> list[tuple[int, ...]]:
-        """The shapes of the views of :attr:`flat`, in order."""
-        return [tuple(t.shape) for layer in self.layers for t in layer]
+        return list(zip(views[0::2], views[1::2]))
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         *hidden, (weight, bias) = self._parameter_layers

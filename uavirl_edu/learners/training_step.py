@@ -30,7 +30,7 @@ import torch
 
 from .networks import StackedQNetwork
 
-__all__ = ["TrainingStep", "minibatch_losses"]
+__all__ = ["TrainingStep", "regression_losses"]
 
 _relu_backward = torch.ops.aten.threshold_backward
 """The gradient through a ReLU: ``grad`` where the layer's output is > 0, else 0."""
@@ -54,8 +54,7 @@ class TrainingStep:
         self.online_next = not self.use_target or double_q  # the online net reads s'
         self.learning_rate = learning_rate
         self.gradient = torch.zeros_like(network.flat)
-        self.gradients = list(zip(*[iter(StackedQNetwork.views_of(
-            self.gradient, network.shapes))] * 2))
+        self.gradients = network.layers_of(self.gradient)  # (weight, bias) of each layer
         # Adam's moments and step count (torch.optim.Adam's state, for the one flat tensor)
         self.exp_avg, self.exp_avg_sq = torch.zeros_like(network.flat), torch.zeros_like(
             network.flat)
@@ -76,7 +75,7 @@ class TrainingStep:
 
     def __call__(self, batch: tuple[np.ndarray, ...]) -> np.ndarray:
         """One step on ``batch = (s, a, R, s', done)`` (NumPy, each (R, B)); returns the TD
-        errors Q(s, a) - Q+(s, a) (R, B), whose :func:`minibatch_losses` are each run's loss."""
+        errors Q(s, a) - Q+(s, a) (R, B), whose :func:`regression_losses` are each run's loss."""
         s, a, r, s_next, done = batch
         n_runs, batch_size = s.shape
         rows = np.concatenate((s, s_next), axis=1) if self.online_next else s
@@ -118,7 +117,7 @@ class TrainingStep:
         return td_error
 
 
-def minibatch_losses(td_errors: np.ndarray, loss: str) -> np.ndarray:
+def regression_losses(td_errors: np.ndarray, loss: str) -> np.ndarray:
     """The loss of each minibatch, the mean over its last axis (B) of the TD errors
     ``td_errors`` squared (``"mse"``, eq. (29)) or of Huber's loss of them (``"huber"``)."""
     if loss == "mse":
