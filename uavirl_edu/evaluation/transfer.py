@@ -100,8 +100,8 @@ class TransferConfig:
     n_learner_worlds: int = 25
     seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
     world_seed: int = 0
-    budget: Budget = field(default_factory=lambda: Budget(dqn_episodes=1000,
-                                                          qlearning_episodes=3000))
+    budget: Budget = field(default_factory=lambda: Budget(dqn_episodes=5000,
+                                                          qlearning_episodes=10_000))
     gamma: float = 0.99
     irl_epsilon: float = 0.1
     mu_form: str = "paper"

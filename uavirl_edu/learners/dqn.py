@@ -223,7 +223,7 @@ class DQN(FitRunsMixin, BaseEstimator):
         # where Q+ = R: the end of every episode, or (bootstrap) the destination only
         no_bootstrap = (mdp.done if self.truncation == "terminal"
                         else mdp.at_destination).astype(np.float32)
-        n_actions, runs = mdp.n_actions, np.arange(n_runs)
+        n_actions = mdp.n_actions
 
         q_network = StackedQNetwork(obs.shape[1], self.hidden_sizes, n_actions, generators)
         training_step = TrainingStep(q_network, obs, gamma=self.gamma, loss=self.loss,
