@@ -440,3 +440,24 @@ def test_the_settings_name_the_paper_dqn_when_it_did_not_run():
     without = _settings_text(reproduce_config(fast=True, paper_dqn=False))
     assert "IRL + DQN (paper's Algorithm 3): not run; drop --no-paper-dqn." in without
     assert "not run" not in _settings_text(reproduce_config(fast=True))
+
+
+def test_the_phase_times_line_holds_every_phase_of_timings_json():
+    from uavirl_edu.reproduce import phase_times
+
+    line = phase_times({"irl_dqn_s": 170.1, "experiment_s": 532.7, "irl_dqn_paper_s": 514.7,
+                        "writing_s": 6.9, "bc_s": 0.6})
+    assert line == ("phase times (timings.json): experiment_s 533 s, writing_s 7 s; training, "
+                    "process time: irl_dqn_paper_s 515 s, irl_dqn_s 170 s, bc_s 1 s")
+
+
+def test_the_command_prints_the_phase_times_it_keeps_in_timings_json(out_dir, tmp_path,
+                                                                      capsys, monkeypatch,
+                                                                      result):
+    from uavirl_edu.reproduce import phase_times
+
+    data = json.loads((out_dir / "timings.json").read_text())
+    assert set(data) >= {"experiment_s", "writing_s", "irl_dqn_paper_s", "irl_dqn_s"}
+    monkeypatch.setattr(reproduce_module, "reproduce", lambda *args, **kwargs: result)
+    assert main(["reproduce", "--fast", "--runs", "2", "--out", str(tmp_path), "--quiet"]) == 0
+    assert phase_times(result.seconds) in capsys.readouterr().out.splitlines()

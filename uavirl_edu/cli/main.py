@@ -192,7 +192,7 @@ def reproduce_command(args: argparse.Namespace) -> int:
         raise CommandError(problem)
     # the experiment's modules: only once the arguments are good
     from .._internal.fast import fast_mode
-    from ..reproduce import claims, reproduce
+    from ..reproduce import claims, phase_times, reproduce
     from ..reproduce.claims import claims_summary
     budget = {name: value for name, value in (("qlearning_episodes", args.qlearning_episodes),
                                               ("dqn_episodes", args.dqn_episodes))
@@ -210,6 +210,7 @@ def reproduce_command(args: argparse.Namespace) -> int:
         return 130
     print(f"wrote the figures, results.json and results.md into {args.out}/ in "
           f"{sum(result.seconds[k] for k in ('experiment_s', 'writing_s')):.0f} s")
+    print(phase_times(result.seconds))
     print(claims_summary(rows))
     for claim in rows:
         print(f"  {claim.verdict:<9}  {claim.claim}: {claim.measured}")

@@ -21,8 +21,8 @@ from torch import nn
 __all__ = ["StackedQNetwork", "run_state", "sequential_network", "torch_threads"]
 
 _VECTOR = 64
-"""The flat parameter tensor's length is a multiple of this many float32 (a cache line's 16,
-four times)."""
+"""The flat parameter tensor's length is a multiple of this many float32, so that the fused
+Adam kernel takes every element through the same (vector) path whatever the number of runs."""
 
 
 class StackedQNetwork(nn.Module):
@@ -45,8 +45,6 @@ class StackedQNetwork(nn.Module):
         n_runs = len(generators)
         shapes = [shape for fan_in, fan_out in zip(sizes[:-1], sizes[1:])
                   for shape in ((n_runs, fan_in, fan_out), (n_runs, 1, fan_out))]
-        # padded to whole SIMD vectors, so that every element of every run takes the same
-        # path through the fused Adam kernel whatever the number of runs
         size = sum(math.prod(shape) for shape in shapes)
         self.flat = torch.zeros(-(-size // _VECTOR) * _VECTOR)
         self._shapes = shapes
@@ -99,7 +97,7 @@ class StackedQNetwork(nn.Module):
 
     def greedy_actions(self, obs: np.ndarray) -> np.ndarray:
         """Each run's greedy action (eq. (24)) for its one observation, ``obs`` (R, n_features)
-        float32, computed in NumPy on the same storage (a batch of one costs less there)."""
+        float32, computed in NumPy on the parameters' storage."""
         h = obs[:, None, :]
         *hidden, (weight, bias) = self._numpy_layers
         for w, b in hidden:

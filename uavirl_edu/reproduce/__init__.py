@@ -46,7 +46,8 @@ __all__ = ["FIGURES", "CLAIM_IDS", "Check", "Claim", "reproduce_config", "wilson
            "count_text", "arrival_summary", "beyond_the_paper", "beyond_the_paper_section",
            "gust_claims_table", "expected_to_arrive", "claim_text", "claim_verdict", "NO_CLAIM",
            "claims", "claims_markdown", "results_dict", "results_markdown",
-           "make_figures", "write_results", "reproduce", "MAIN_CHANNEL", "MAIN_LEARNERS"]
+           "make_figures", "write_results", "reproduce", "phase_times", "MAIN_CHANNEL",
+           "MAIN_LEARNERS"]
 
 
 # -- writing ------------------------------------------------------------------------------------
@@ -73,6 +74,17 @@ def write_results(result: ExperimentResult, out_dir: str | Path,
     md = results_markdown(result, command)
     written.append(atomic_write(out / "results.md", lambda h: h.write(md.encode())))
     return written
+
+
+def phase_times(seconds: dict[str, float]) -> str:
+    """One line of ``timings.json``'s phases: the wall-clock seconds of the experiment and of
+    the writing, then each training task's seconds (process time, summed over its workers),
+    the longest first."""
+    wall = {key: seconds[key] for key in ("experiment_s", "writing_s") if key in seconds}
+    tasks = sorted(((key, value) for key, value in seconds.items() if key not in wall),
+                   key=lambda item: (-item[1], item[0]))
+    return ("phase times (timings.json): " + ", ".join(f"{k} {v:.0f} s" for k, v in wall.items())
+            + "; training, process time: " + ", ".join(f"{k} {v:.0f} s" for k, v in tasks))
 
 
 def reproduce(out_dir: str | Path = "figures", *, fast: bool = False, n_runs: int | None = None,
