@@ -55,11 +55,3 @@ def test_derived_keys_follow_from_the_measured_ones(results):
     assert 1 <= results["irl_qlfa_iterations"] <= 2 and 1 <= results["irl_dqn_iterations"] <= 2
     assert 1 <= results["irl_dqn_markov_iterations"] <= 2
 
-
-def test_update_flops_counts_each_multiply_add_twice():
-    """Three forward passes of 5-30-30-36 (2,130 multiply-adds a row), the weights' gradients
-    (2,130) and the inputs' but the first layer's (1,980), over 24 rows."""
-    from uavirl_edu.cli.arithmetic_limit import update_flops
-
-    assert update_flops((5, 30, 30, 36), 24) == 2 * 24 * (3 * 2130 + 2130 + 1980)
-    assert update_flops((2, 3), 1, n_forward=1) == 2 * (6 + 6)

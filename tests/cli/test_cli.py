@@ -347,7 +347,7 @@ def test_ctrl_c_while_the_workers_train_prints_one_line(tmp_path):
         _, err = process.communicate(timeout=60)
     finally:
         process.kill()
-    assert process.returncode == 130
+    assert process.returncode == 130, err[-2000:]
     err = "\n".join(line for line in err.replace("\r", "\n").splitlines()
                     if line.strip() and "it/s]" not in line and "s/it]" not in line)  # bars
     assert err.splitlines() == [f"interrupted: {tmp_path / 'figures'}/ is as it was (the new "
