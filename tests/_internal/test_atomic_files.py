@@ -190,3 +190,27 @@ def test_atomic_write_replaces_whole_files_only(tmp_path):
         atomic_write(target, fails)
     assert target.read_bytes() == b"old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.bin"]
+
+
+def test_interrupt_once_raises_at_the_first_ctrl_c_and_ignores_the_next():
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent("""
+        import os, signal, time
+        from uavirl_edu._internal.atomic_files import interrupt_once
+        interrupt_once()
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(5)
+        except KeyboardInterrupt:
+            print("interrupted")
+        os.kill(os.getpid(), signal.SIGINT)  # ignored: the exit goes on
+        time.sleep(0.1)
+        print("exited cleanly")
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["interrupted", "exited", "cleanly"]

@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import BinaryIO
 
-__all__ = ["atomic_write", "atomic_folder", "exit_on_sigterm"]
+__all__ = ["atomic_write", "atomic_folder", "exit_on_sigterm", "interrupt_once"]
 
 
 @contextlib.contextmanager
@@ -37,6 +37,22 @@ def exit_on_sigterm() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def interrupt_once() -> None:
+    """From now on the first SIGINT (Ctrl-C) raises KeyboardInterrupt and every later one is
+    ignored: a command stopping its workers, writing its one line and exiting is not cut short
+    by the presses that follow (a terminal signals the whole process group, again at each
+    press). Only in the main thread and only over Python's default handler."""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        return
+
+    def interrupt(signum: int, frame: object) -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, interrupt)
 
 
 def atomic_write(path: str | os.PathLike, write: Callable[[BinaryIO], None]) -> Path:
