@@ -200,6 +200,7 @@ def test_interrupt_once_raises_at_the_first_ctrl_c_and_ignores_the_next():
     code = textwrap.dedent("""
         import os, signal, time
         from uavirl_edu._internal.atomic_files import interrupt_once
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # whatever was inherited
         interrupt_once()
         try:
             os.kill(os.getpid(), signal.SIGINT)
